@@ -1,0 +1,59 @@
+# AFEIS over DDS: gesture-programmed underwater robots.
+cmake_minimum_required(VERSION 3.22)
+project(afeis VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Release, Debug, RelWithDebInfo or Sanitize" FORCE)
+endif()
+
+# Warnings are errors in CI (CI=true in the environment) unless told otherwise.
+if(DEFINED ENV{CI})
+  set(_afeis_werror_default ON)
+else()
+  set(_afeis_werror_default OFF)
+endif()
+option(AFEIS_WERROR "Treat compiler warnings as errors" ${_afeis_werror_default})
+option(AFEIS_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+# The Sanitize build type: AddressSanitizer + UndefinedBehaviorSanitizer, any error fatal.
+set(_afeis_san "-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer")
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g ${_afeis_san}" CACHE STRING "" FORCE)
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "${_afeis_san}" CACHE STRING "" FORCE)
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "${_afeis_san}" CACHE STRING "" FORCE)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(AFEIS_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+enable_testing()
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+
+# afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label]): one
+# GoogleTest binary, its tests discovered by ctest, run from the source tree so
+# golden files resolve. LABELS (one label, default "unit") is what `ctest -L`
+# selects: the sanitizer build runs `-L unit`; integration tests pass
+# LABELS integration. (gtest_discover_tests flattens lists, hence one label.)
+function(afeis_add_test name)
+  cmake_parse_arguments(T "" "LABELS" "SOURCES;LINKS" ${ARGN})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 120 LABELS ${T_LABELS})
+endfunction()
+include(GoogleTest)
+
+add_subdirectory(common)
+add_subdirectory(interpreter)
+add_subdirectory(app)
+add_subdirectory(tests)

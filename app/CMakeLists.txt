@@ -1,0 +1,5 @@
+# The `afeis` program: one binary, one subcommand per job.
+file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_executable(afeis ${_sources})
+target_include_directories(afeis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(afeis PRIVATE afeis_interpreter)

@@ -1,0 +1,216 @@
+// afeis dryrun: rehearse a program before the dive. Gesture names (or a
+// per-frame recognition stream through the confirmation filter) go through
+// the interpreter; each completed statement prints as one JSON line.
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+#include "afeis/interpreter/confirmation.hpp"
+#include "afeis/interpreter/interpreter.hpp"
+#include "commands.hpp"
+#include "flags.hpp"
+
+namespace afeis::app {
+namespace {
+
+namespace ki = afeis::interpreter;
+
+// Reads `t_ms gesture confidence` lines ('-' for no hand; '#' comments).
+Result<std::vector<ki::Recognition>> read_frames(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{path + ": cannot read the frame file"};
+  std::vector<ki::Recognition> frames;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream words(line);
+    std::string t, gesture, confidence, extra;
+    if (!(words >> t)) continue;  // blank or comment
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    if (!(words >> gesture >> confidence) || (words >> extra)) {
+      return Error{where + "expected 't_ms gesture confidence', got '" + line + "'"};
+    }
+    ki::Recognition r;
+    char* end = nullptr;
+    r.t_ms = std::strtoll(t.c_str(), &end, 10);
+    if (*end != '\0' || r.t_ms < 0) return Error{where + "bad time '" + t + "' (whole ms >= 0)"};
+    if (!frames.empty() && r.t_ms < frames.back().t_ms) {
+      return Error{where + "time " + t + " goes back (previous frame " +
+                   std::to_string(frames.back().t_ms) + ")"};
+    }
+    r.confidence = std::strtod(confidence.c_str(), &end);
+    if (*end != '\0' || !(r.confidence >= 0.0 && r.confidence <= 1.0)) {
+      return Error{where + "bad confidence '" + confidence + "' (a number from 0 to 1)"};
+    }
+    if (gesture != "-") r.gesture = gesture;
+    frames.push_back(std::move(r));
+  }
+  return frames;
+}
+
+// Fills a ConfirmationConfig from the flags; the error names the flag.
+Result<ki::ConfirmationConfig> confirmation_config(const Flags& flags) {
+  ki::ConfirmationConfig c;
+  auto mode = ki::confirmation_mode_from_string(*flags.get("confirm"));
+  if (!mode) return Error{"--confirm must be 'edge' or 'window', got '" + *flags.get("confirm") + "'"};
+  c.mode = *mode;
+  struct Int {
+    const char* flag;
+    std::int64_t* field;
+    std::int64_t lo, hi;
+  };
+  std::int64_t min_frames = c.min_frames;
+  for (const Int& f : {Int{"window-ms", &c.window_ms, 1, 600000},
+                       Int{"edge-window-ms", &c.edge_window_ms, 1, 600000},
+                       Int{"min-frames", &min_frames, 1, 10000}}) {
+    if (!flags.has(f.flag)) continue;
+    auto v = flags.get_int(f.flag, f.lo, f.hi);
+    if (!v.ok()) return v.error();
+    *f.field = *v;
+  }
+  c.min_frames = static_cast<int>(min_frames);
+  struct Real {
+    const char* flag;
+    double* field;
+  };
+  for (const Real& f : {Real{"threshold", &c.threshold}, Real{"min-confidence", &c.min_confidence},
+                        Real{"accept-support", &c.accept_support},
+                        Real{"release-support", &c.release_support}}) {
+    if (!flags.has(f.flag)) continue;
+    auto v = flags.get_double(f.flag, 0.0, 1.0);
+    if (!v.ok()) return v.error();
+    *f.field = *v;
+  }
+  c.weight_by_confidence = flags.has("weighted");
+  Status s = ki::validate(c);
+  if (!s.ok()) return Error{s.message()};
+  return c;
+}
+
+}  // namespace
+
+int run_dryrun(const std::vector<std::string>& args) {
+  Flags flags("afeis dryrun", "--keymaps DIR [--signals \"A 1 D ...\" | --frames FILE] [FLAGS]",
+              "Rehearses a program before the dive. Reads whitespace-separated gesture names\n"
+              "from --signals or standard input ('#' and '//' start comments), or with --frames\n"
+              "a per-frame stream 't_ms gesture confidence' ('-' for no hand) that goes through\n"
+              "the confirmation filter first. Prints one JSON object per line for each completed\n"
+              "statement (program, define, set, keymap), abort and error; with --frames also\n"
+              "each accepted signal. Exit 0 when the input ends between statements, 1 when it\n"
+              "ends mid-statement or an error was printed, 2 for bad flags or files.");
+  flags.value("keymaps", "DIR", "the keymap set (required)")
+      .value("signals", "TEXT", "gesture names (default: read standard input)")
+      .value("frames", "FILE", "a per-frame recognition stream instead of gesture names")
+      .value("vocabulary", "FILE", "gesture names the recognizer knows, one per line")
+      .value("max-commands", "N", "commands in one expanded program", "10000")
+      .value("max-steps", "N", "commands and variable operations one program may run", "1000000")
+      .value("max-signals", "N", "signals in one statement", "1000")
+      .value("timeout", "S", "drop a half-finished statement after S s without a signal; 0: never",
+             "30")
+      .value("confirm", "MODE", "confirmation filter for --frames: edge or window", "edge")
+      .value("window-ms", "MS", "window mode: interval length [ms]", "1000")
+      .value("threshold", "X", "window mode: accept when count > X * frames in the interval", "0.5")
+      .value("min-confidence", "X", "frames below this confidence count as no hand", "0.5")
+      .value("edge-window-ms", "MS", "edge mode: sliding window [ms]", "400")
+      .value("accept-support", "X", "edge mode: support that accepts a gesture", "0.7")
+      .value("release-support", "X", "edge mode: support at or below which it re-arms", "0.3")
+      .value("min-frames", "N", "edge mode: frames needed in the window", "3")
+      .toggle("weighted", "edge mode: weight votes by confidence");
+  switch (flags.parse(args)) {
+    case Flags::Outcome::kHelp: return kExitOk;
+    case Flags::Outcome::kError: return kExitUsage;
+    case Flags::Outcome::kRun: break;
+  }
+  if (!flags.has("keymaps")) return flags.usage_error("missing --keymaps DIR");
+  if (flags.has("signals") && flags.has("frames")) {
+    return flags.usage_error("give --signals or --frames, not both");
+  }
+
+  ki::InterpreterOptions options;
+  auto max_commands = flags.get_int("max-commands", 1, 100000000);
+  auto max_steps = flags.get_int("max-steps", 1, 1000000000);
+  auto max_signals = flags.get_int("max-signals", 1, 1000000);
+  auto timeout = flags.get_double("timeout", 0.0, 86400.0);
+  for (const Status& s : {Status(max_commands.ok() ? Status() : max_commands.error()),
+                          Status(max_steps.ok() ? Status() : max_steps.error()),
+                          Status(max_signals.ok() ? Status() : max_signals.error()),
+                          Status(timeout.ok() ? Status() : timeout.error())}) {
+    if (!s.ok()) return flags.usage_error(s.message());
+  }
+  options.limits.max_commands = *max_commands;
+  options.limits.max_steps = *max_steps;
+  options.limits.max_statement_signals = *max_signals;
+  options.timeout_ms = static_cast<std::int64_t>(*timeout * 1000.0);
+
+  std::vector<std::string> vocabulary;
+  if (flags.has("vocabulary")) {
+    auto v = ki::read_vocabulary(*flags.get("vocabulary"));
+    if (!v.ok()) return flags.usage_error(v.error().message);
+    vocabulary = std::move(v.value());
+  }
+  auto keymaps = ki::load_keymap_set(*flags.get("keymaps"),
+                                     flags.has("vocabulary") ? &vocabulary : nullptr);
+  if (!keymaps.ok()) {
+    std::cerr << keymaps.error().message << "\n";
+    return flags.usage_error("the keymap set " + *flags.get("keymaps") + " has problems");
+  }
+  ki::Interpreter interpreter(std::move(keymaps.value()), options);
+
+  bool failed = false;
+  auto print = [&failed](const std::vector<ki::Event>& events) {
+    for (const ki::Event& e : events) {
+      std::cout << ki::to_json(e) << "\n";
+      if (e.kind == ki::Event::Kind::kError) failed = true;
+    }
+  };
+
+  if (flags.has("frames")) {
+    auto config = confirmation_config(flags);
+    if (!config.ok()) return flags.usage_error(config.error().message);
+    auto frames = read_frames(*flags.get("frames"));
+    if (!frames.ok()) return flags.usage_error(frames.error().message);
+    auto filter = ki::make_confirmation_filter(*config);
+    if (!filter.ok()) return flags.usage_error(filter.error().message);
+    std::int64_t signal_index = 0;
+    auto accept = [&](const std::vector<ki::ConfirmedSignal>& signals) {
+      for (const ki::ConfirmedSignal& s : signals) {
+        std::cout << "{\"kind\":\"signal\",\"index\":" << signal_index++
+                  << ",\"gesture\":" << ki::json_string(s.gesture) << ",\"t_ms\":" << s.t_ms
+                  << ",\"support\":" << ki::json_number(s.support) << "}\n";
+        print(interpreter.feed(s.gesture, s.t_ms).events);
+      }
+    };
+    for (const ki::Recognition& frame : *frames) {
+      print(interpreter.tick(frame.t_ms));
+      accept((*filter)->push(frame));
+    }
+    if (!frames->empty()) {
+      // The stream has ended: close the last window mode interval.
+      accept((*filter)->flush(frames->back().t_ms + config->window_ms));
+    }
+  } else {
+    std::string text;
+    if (flags.has("signals")) {
+      text = *flags.get("signals");
+    } else {
+      text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+    }
+    for (const std::string& gesture : ki::split_signals(text)) {
+      print(interpreter.feed(gesture).events);
+    }
+  }
+
+  if (interpreter.in_statement()) {
+    std::string pending;
+    for (const ki::Signal& s : interpreter.pending()) pending += " " + s.gesture;
+    std::string next;
+    for (const std::string& g : interpreter.expected_gestures()) next += " " + g;
+    std::cerr << "afeis dryrun: the input ended in the middle of a statement:" << pending
+              << "\n  next may come:" << next << "\n";
+    return kExitFailed;
+  }
+  return failed ? kExitFailed : kExitOk;
+}
+
+}  // namespace afeis::app

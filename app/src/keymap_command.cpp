@@ -1,0 +1,64 @@
+// afeis keymap check DIR [--vocabulary FILE]: every problem of a keymap set.
+#include <iostream>
+
+#include "afeis/interpreter/keymap.hpp"
+#include "commands.hpp"
+#include "flags.hpp"
+
+namespace afeis::app {
+
+namespace ki = afeis::interpreter;
+
+static int run_keymap_check(const std::vector<std::string>& args) {
+  Flags flags("afeis keymap check", "DIR [--vocabulary FILE]",
+              "Validates the keymap set in DIR (files N.ini or N-name.ini; N is the slot that\n"
+              "SET N loads) and prints every problem as file:line: message. Exit 0 when the\n"
+              "set is sound, 1 when it has problems, 2 for bad flags.");
+  flags.value("vocabulary", "FILE", "gesture names the recognizer knows, one per line")
+      .positionals("DIR", 1);
+  switch (flags.parse(args)) {
+    case Flags::Outcome::kHelp: return kExitOk;
+    case Flags::Outcome::kError: return kExitUsage;
+    case Flags::Outcome::kRun: break;
+  }
+  std::vector<std::string> vocabulary;
+  if (flags.has("vocabulary")) {
+    auto v = ki::read_vocabulary(*flags.get("vocabulary"));
+    if (!v.ok()) return flags.usage_error(v.error().message);
+    vocabulary = std::move(v.value());
+  }
+  const std::string& dir = flags.args()[0];
+  std::vector<ki::Diagnostic> problems;
+  ki::KeymapSet set =
+      ki::read_keymap_set(dir, flags.has("vocabulary") ? &vocabulary : nullptr, &problems);
+  for (const ki::Diagnostic& d : problems) std::cout << d.str() << "\n";
+  if (!problems.empty()) {
+    std::cout << dir << ": " << problems.size() << (problems.size() == 1 ? " problem" : " problems")
+              << "\n";
+    return kExitFailed;
+  }
+  std::cout << dir << ": ok, " << set.slots.size() << (set.slots.size() == 1 ? " keymap" : " keymaps")
+            << " (slots";
+  for (const auto& [slot, km] : set.slots) std::cout << " " << slot;
+  std::cout << ")\n";
+  return kExitOk;
+}
+
+int run_keymap(const std::vector<std::string>& args) {
+  const char* help =
+      "usage: afeis keymap check DIR [--vocabulary FILE]\n\n"
+      "  check    validate a keymap set; 'afeis keymap check --help' tells more\n";
+  if (args.empty()) {
+    std::cerr << "afeis keymap: missing the tool name\n" << help;
+    return kExitUsage;
+  }
+  if (args[0] == "--help" || args[0] == "-h") {
+    std::cout << help;
+    return kExitOk;
+  }
+  if (args[0] == "check") return run_keymap_check({args.begin() + 1, args.end()});
+  std::cerr << "afeis keymap: unknown tool '" << args[0] << "'\n" << help;
+  return kExitUsage;
+}
+
+}  // namespace afeis::app

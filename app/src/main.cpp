@@ -1,0 +1,57 @@
+// afeis: one program, one subcommand per job.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "flags.hpp"
+
+namespace {
+
+struct Subcommand {
+  const char* name;
+  const char* summary;
+  int (*run)(const std::vector<std::string>&);
+};
+
+const Subcommand kSubcommands[] = {
+    {"dryrun", "rehearse a program: gesture names or a frame stream in, statements out",
+     afeis::app::run_dryrun},
+    {"keymap", "keymap tools: 'afeis keymap check DIR' validates a keymap set",
+     afeis::app::run_keymap},
+};
+
+void print_help() {
+  std::cout << "usage: afeis SUBCOMMAND [FLAGS]\n\n"
+               "AFEIS: program an underwater robot with hand gestures.\n\nsubcommands:\n";
+  for (const Subcommand& s : kSubcommands) {
+    std::string name = s.name;
+    name.resize(12, ' ');
+    std::cout << "  " << name << s.summary << "\n";
+  }
+  std::cout << "\n'afeis SUBCOMMAND --help' tells more.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    print_help();
+    return afeis::app::kExitUsage;
+  }
+  const std::string& name = args[0];
+  if (name == "--help" || name == "-h" || name == "help") {
+    print_help();
+    return afeis::app::kExitOk;
+  }
+  if (name == "--version") {
+    std::cout << "afeis 0.1.0\n";
+    return afeis::app::kExitOk;
+  }
+  for (const Subcommand& s : kSubcommands) {
+    if (name == s.name) return s.run({args.begin() + 1, args.end()});
+  }
+  std::cerr << "afeis: unknown subcommand '" << name << "'\nsee 'afeis --help'\n";
+  return afeis::app::kExitUsage;
+}

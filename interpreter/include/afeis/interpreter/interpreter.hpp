@@ -1,0 +1,125 @@
+// The interpreter: accepted signals in, statements out. It keeps what the
+// diver has defined (functions, variables, the active keymap) across
+// statements; a statement that breaks a rule is dropped whole and the
+// interpreter waits for a new one, keeping everything defined before.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "afeis/interpreter/evaluator.hpp"
+#include "afeis/interpreter/keymap.hpp"
+#include "afeis/interpreter/parser.hpp"
+#include "afeis/interpreter/program.hpp"
+
+namespace afeis::interpreter {
+
+// Something a statement (or a safety signal) produced.
+struct Event {
+  enum class Kind {
+    kProgram,  // a top-level <exp> completed: `program` is ready to send
+    kDefine,   // function `slot` defined
+    kSet,      // variable `slot` set to `value`
+    kKeymap,   // keymap `slot` loaded by a top-level <change-keymap>
+    kAbort,    // ABORT: the statement was dropped; stop the vehicle
+    kError,    // a rule was broken or time ran out; the statement was dropped
+  };
+  Kind kind = Kind::kProgram;
+  Program program;
+  int slot = 0;
+  double value = 0.0;
+  // kError: where and why.
+  std::int64_t index = 0;
+  std::string gesture;
+  std::string rule;
+  std::string message;
+};
+
+// What became of one signal.
+enum class Disposition {
+  kAccepted,  // part of the statement in progress (it may have completed it)
+  kIgnored,   // no meaning in the active keymap: the paper's empty definition
+  kUndone,    // UNDO: the last accepted signal was removed
+  kAborted,   // ABORT
+  kRejected,  // broke a rule: an kError event says why
+};
+
+struct FeedResult {
+  Disposition disposition = Disposition::kAccepted;
+  std::vector<Event> events;
+};
+
+struct InterpreterOptions {
+  Limits limits;
+  // A half-finished statement is dropped after this long without a signal;
+  // 0 disables. [ms]
+  std::int64_t timeout_ms = 30000;
+};
+
+class Interpreter {
+ public:
+  // `keymaps` must hold slot 0.
+  explicit Interpreter(KeymapSet keymaps, InterpreterOptions options = {});
+
+  // Feeds the next accepted signal, seen at `t_ms` [ms] (used for the
+  // timeout only; pass 0 when time does not matter). A gesture that the
+  // keymap set does not know is an error.
+  FeedResult feed(const std::string& gesture, std::int64_t t_ms = 0);
+
+  // Time has moved on to `t_ms` without a signal: drops a statement older
+  // than the timeout (an kError event), else returns nothing.
+  std::vector<Event> tick(std::int64_t t_ms);
+
+  // What the diver has entered so far in the statement in progress.
+  const std::vector<Signal>& pending() const { return pending_; }
+  bool in_statement() const { return !pending_.empty(); }
+  // Kinds the next signal may be read as (ABORT and UNDO, where the keymap
+  // has them, may always come and are not listed).
+  const std::set<SymbolKind>& expected() const { return expected_; }
+  // The gestures of the active keymap that may come next, sorted.
+  std::vector<std::string> expected_gestures() const;
+  // The slot the next signal will be read in.
+  int active_keymap() const { return keymap_; }
+  const FunctionTable& functions() const { return functions_; }
+  const Variables& variables() const { return variables_; }
+  const KeymapSet& keymaps() const { return keymaps_; }
+  // The last error, if any statement failed since start.
+  const std::optional<Event>& last_error() const { return last_error_; }
+
+ private:
+  FeedResult reject(Event error);
+  void drop_statement();
+  // Re-parses pending_; returns the outcome and updates keymap_/expected_.
+  ParseOutcome reparse();
+  std::vector<Event> complete(Complete done);
+
+  KeymapSet keymaps_;
+  InterpreterOptions options_;
+  FunctionTable functions_;
+  Variables variables_;
+  std::vector<Signal> pending_;
+  int statement_keymap_ = 0;  // slot active when the statement began
+  int keymap_ = 0;            // slot the next signal is read in
+  std::set<SymbolKind> expected_;
+  std::optional<Event> last_error_;
+  std::int64_t next_index_ = 0;
+  std::int64_t last_signal_ms_ = 0;
+};
+
+// Gesture names from a program text: whitespace-separated; `#` or `//`
+// starts a comment to the end of the line, so a program can be written as
+// the paper's figure writes it (`A 1 D  // DEF 1`).
+std::vector<std::string> split_signals(const std::string& text);
+
+// One event as a JSON object on one line, as `afeis dryrun` prints it:
+// {"kind":"program","commands":[{"name":"DOWN","args":[1]}]} ...
+std::string to_json(const Event& event);
+// A number as JSON prints it: shortest form that reads back the same.
+std::string json_number(double v);
+// A string as a JSON string literal, quotes and escapes included.
+std::string json_string(const std::string& s);
+
+}  // namespace afeis::interpreter

@@ -1,0 +1,270 @@
+// The streaming interpreter: signals in, statements out, definitions kept.
+#include "afeis/interpreter/interpreter.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <set>
+#include <utility>
+
+namespace afeis::interpreter {
+
+Interpreter::Interpreter(KeymapSet keymaps, InterpreterOptions options)
+    : keymaps_(std::move(keymaps)), options_(options) {
+  reparse();  // what may start a statement
+}
+
+ParseOutcome Interpreter::reparse() {
+  ParseContext context{&keymaps_, &functions_, options_.limits};
+  ParseOutcome outcome = parse_statement(pending_, statement_keymap_, context);
+  if (const auto* more = std::get_if<NeedMore>(&outcome)) {
+    keymap_ = more->keymap;
+    expected_ = more->expected;
+  }
+  return outcome;
+}
+
+void Interpreter::drop_statement() {
+  pending_.clear();
+  keymap_ = statement_keymap_;
+  reparse();
+}
+
+FeedResult Interpreter::reject(Event error) {
+  drop_statement();
+  last_error_ = error;
+  FeedResult r;
+  r.disposition = Disposition::kRejected;
+  r.events.push_back(std::move(error));
+  return r;
+}
+
+static Event error_event(std::int64_t index, std::string gesture, std::string rule,
+                         std::string message) {
+  Event e;
+  e.kind = Event::Kind::kError;
+  e.index = index;
+  e.gesture = std::move(gesture);
+  e.rule = std::move(rule);
+  e.message = std::move(message);
+  return e;
+}
+
+FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
+  std::vector<Event> before = tick(t_ms);
+  auto with_before = [&before](FeedResult r) {
+    r.events.insert(r.events.begin(), before.begin(), before.end());
+    return r;
+  };
+  const std::int64_t index = next_index_++;
+
+  if (!keymaps_.knows(gesture)) {
+    return with_before(reject(error_event(index, gesture, "signal",
+                                          "unknown gesture '" + gesture +
+                                              "': no keymap or vocabulary has it")));
+  }
+  const Keymap* km = keymaps_.slot(keymap_);
+  const GestureMeaning* m = km == nullptr ? nullptr : km->find(gesture);
+  FeedResult r;
+  if (m == nullptr || m->empty()) {  // the paper's empty definition: noise
+    r.disposition = Disposition::kIgnored;
+    return with_before(r);
+  }
+  last_signal_ms_ = t_ms;
+  if (m->has(SystemSymbol::kAbort)) {
+    drop_statement();
+    r.disposition = Disposition::kAborted;
+    Event e;
+    e.kind = Event::Kind::kAbort;
+    e.index = index;
+    e.gesture = gesture;
+    r.events.push_back(e);
+    return with_before(r);
+  }
+  if (m->has(SystemSymbol::kUndo)) {
+    if (!pending_.empty()) {
+      pending_.pop_back();
+      reparse();
+    }
+    r.disposition = Disposition::kUndone;
+    return with_before(r);
+  }
+  if (static_cast<std::int64_t>(pending_.size()) >= options_.limits.max_statement_signals) {
+    return with_before(reject(error_event(
+        index, gesture, "explist",
+        "the statement is longer than " +
+            std::to_string(options_.limits.max_statement_signals) + " signals (the limit)")));
+  }
+
+  pending_.push_back(Signal{gesture, index});
+  ParseOutcome outcome = reparse();
+  if (auto* error = std::get_if<ParseError>(&outcome)) {
+    return with_before(
+        reject(error_event(error->index, error->gesture, error->rule, error->message)));
+  }
+  if (auto* done = std::get_if<Complete>(&outcome)) {
+    r.events = complete(std::move(*done));
+    if (!r.events.empty() && r.events.back().kind == Event::Kind::kError) {
+      r.disposition = Disposition::kRejected;
+    }
+  }
+  return with_before(r);
+}
+
+std::vector<Event> Interpreter::complete(Complete done) {
+  Event e;
+  Statement& st = done.statement;
+  switch (st.kind) {
+    case Statement::Kind::kProgram: {
+      auto result = evaluate(st.loop, functions_, &variables_, options_.limits);
+      if (auto* error = std::get_if<EvalError>(&result)) {
+        Event err = error_event(error->index, error->gesture, error->rule, error->message);
+        drop_statement();
+        last_error_ = err;
+        return {err};
+      }
+      e.kind = Event::Kind::kProgram;
+      e.program = std::move(std::get<Program>(result));
+      break;
+    }
+    case Statement::Kind::kDefine: {
+      Function f;
+      f.body = std::move(st.body);
+      for (const Signal& s : pending_) f.source.push_back(s.gesture);
+      f.source_keymap = statement_keymap_;
+      functions_[st.slot] = std::move(f);
+      e.kind = Event::Kind::kDefine;
+      e.slot = st.slot;
+      break;
+    }
+    case Statement::Kind::kSetVar:
+      variables_[st.slot] = st.value;
+      e.kind = Event::Kind::kSet;
+      e.slot = st.slot;
+      e.value = st.value;
+      break;
+    case Statement::Kind::kChangeKeymap:
+      e.kind = Event::Kind::kKeymap;
+      e.slot = st.slot;
+      break;
+  }
+  pending_.clear();
+  statement_keymap_ = done.keymap;
+  keymap_ = done.keymap;
+  reparse();
+  return {e};
+}
+
+std::vector<Event> Interpreter::tick(std::int64_t t_ms) {
+  if (options_.timeout_ms <= 0 || pending_.empty() ||
+      t_ms - last_signal_ms_ < options_.timeout_ms) {
+    return {};
+  }
+  const Signal last = pending_.back();
+  Event e = error_event(last.index, last.gesture, "timeout",
+                        "no signal for " + json_number(static_cast<double>(options_.timeout_ms) / 1000.0) +
+                            " s: the statement in progress was dropped");
+  drop_statement();
+  last_error_ = e;
+  return {e};
+}
+
+std::vector<std::string> Interpreter::expected_gestures() const {
+  const Keymap* km = keymaps_.slot(keymap_);
+  if (km == nullptr) return {};
+  std::set<std::string> out;
+  for (SymbolKind k : expected_) {
+    for (std::string& g : gestures_for(*km, k)) out.insert(std::move(g));
+  }
+  return {out.begin(), out.end()};
+}
+
+std::vector<std::string> split_signals(const std::string& text) {
+  std::vector<std::string> out;
+  std::string word;
+  bool comment = false;
+  auto flush = [&]() {
+    if (!word.empty()) out.push_back(std::move(word));
+    word.clear();
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      comment = false;
+      flush();
+    } else if (comment) {
+      continue;
+    } else if (c == '#' || (c == '/' && i + 1 < text.size() && text[i + 1] == '/')) {
+      comment = true;
+      flush();
+    } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+      flush();
+    } else {
+      word += c;
+    }
+  }
+  flush();
+  return out;
+}
+
+std::string json_number(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  if (ec != std::errc()) return "null";
+  return std::string(buf, end);
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char esc[8];
+          std::snprintf(esc, sizeof esc, "\\u%04x", c);
+          out += esc;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string to_json(const Event& e) {
+  switch (e.kind) {
+    case Event::Kind::kProgram: {
+      std::string out = "{\"kind\":\"program\",\"commands\":[";
+      for (std::size_t i = 0; i < e.program.size(); ++i) {
+        const Command& c = e.program[i];
+        out += (i ? "," : "") + std::string("{\"name\":") + json_string(c.name) + ",\"args\":[";
+        for (std::size_t j = 0; j < c.args.size(); ++j) {
+          const Value& v = c.args[j];
+          out += (j ? "," : "") + (v.is_number ? json_number(v.number) : json_string(v.name));
+        }
+        out += "]}";
+      }
+      return out + "]}";
+    }
+    case Event::Kind::kDefine:
+      return "{\"kind\":\"define\",\"function\":" + std::to_string(e.slot) + "}";
+    case Event::Kind::kSet:
+      return "{\"kind\":\"set\",\"variable\":" + std::to_string(e.slot) +
+             ",\"value\":" + json_number(e.value) + "}";
+    case Event::Kind::kKeymap:
+      return "{\"kind\":\"keymap\",\"slot\":" + std::to_string(e.slot) + "}";
+    case Event::Kind::kAbort:
+      return "{\"kind\":\"abort\"}";
+    case Event::Kind::kError:
+      return "{\"kind\":\"error\",\"index\":" + std::to_string(e.index) +
+             ",\"signal\":" + json_string(e.gesture) + ",\"rule\":" + json_string(e.rule) +
+             ",\"message\":" + json_string(e.message) + "}";
+  }
+  return "{}";
+}
+
+}  // namespace afeis::interpreter

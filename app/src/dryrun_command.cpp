@@ -114,7 +114,7 @@ int run_dryrun(const std::vector<std::string>& args) {
       .value("min-confidence", "X", "frames below this confidence count as no hand", "0.5")
       .value("edge-window-ms", "MS", "edge mode: sliding window [ms]", "400")
       .value("accept-support", "X", "edge mode: support that accepts a gesture", "0.7")
-      .value("release-support", "X", "edge mode: support at or below which it re-arms", "0.3")
+      .value("release-support", "X", "edge mode: support at or below which it re-arms", "0.4")
       .value("min-frames", "N", "edge mode: frames needed in the window", "3")
       .toggle("weighted", "edge mode: weight votes by confidence");
   switch (flags.parse(args)) {

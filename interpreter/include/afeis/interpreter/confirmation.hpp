@@ -48,7 +48,7 @@ struct ConfirmationConfig {
   // so a held gesture is one signal. A dropout (no frames) is no release.
   std::int64_t edge_window_ms = 400;  // [ms]
   double accept_support = 0.7;        // (0, 1]
-  double release_support = 0.3;       // [0, accept_support)
+  double release_support = 0.4;       // [0, accept_support)
   int min_frames = 3;
   bool weight_by_confidence = false;  // votes weighted by confidence
 };

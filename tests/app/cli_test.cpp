@@ -1,0 +1,159 @@
+// The afeis program run as a user runs it: a real process, real files, its
+// exit code and what it prints.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const std::string kRoot = AFEIS_SOURCE_DIR;
+const std::string kAfeis = AFEIS_BINARY;
+
+struct Outcome {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+// Runs `afeis ARGS` from the source root with standard input from `input`.
+Outcome afeis(const std::string& args, const std::string& input = "") {
+  const auto in = std::filesystem::temp_directory_path() / ("afeis_cli_in_" + std::to_string(::getpid()));
+  std::ofstream(in) << input;
+  const std::string cmd = "cd '" + kRoot + "' && '" + kAfeis + "' " + args + " < '" + in.string() + "' 2>&1";
+  Outcome r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::filesystem::remove(in);
+  return r;
+}
+
+const char* kWorkedExample = "A 1 D A 1 D 1 1 D 2 D A 0 B A 3 A C 1 B";
+const char* kWorkedProgram =
+    R"({"kind":"program","commands":[{"name":"DOWN","args":[1]},{"name":"SNAPSHOT","args":[]},)"
+    R"({"name":"DOWN","args":[1]},{"name":"SNAPSHOT","args":[]},{"name":"DOWN","args":[1]},)"
+    R"({"name":"SNAPSHOT","args":[]}]})";
+
+TEST(CliTest, DryrunPrintsThePapersExpansion) {
+  Outcome r = afeis(std::string("dryrun --keymaps keymaps/paper --signals '") + kWorkedExample + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, std::string(R"({"kind":"define","function":1})") + "\n" + kWorkedProgram + "\n");
+}
+
+TEST(CliTest, DryrunReadsStandardInputWithComments) {
+  Outcome r = afeis("dryrun --keymaps keymaps/paper",
+                "A 1 D  // DEF 1\nA 1 D 1 1 D 2 D A 0 B\n# call it\nA 3 A C 1 B\n");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(kWorkedProgram), std::string::npos) << r.out;
+}
+
+TEST(CliTest, DryrunExitsOneMidStatementAndOnError) {
+  Outcome mid = afeis("dryrun --keymaps keymaps/paper --signals 'A 1 A 0'");
+  EXPECT_EQ(mid.code, 1);
+  EXPECT_NE(mid.out.find("in the middle of a statement: A 1 A 0"), std::string::npos) << mid.out;
+  Outcome bad = afeis("dryrun --keymaps keymaps/paper --signals 'A 1 A E B'");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find(R"("kind":"error","index":3,"signal":"E")"), std::string::npos) << bad.out;
+}
+
+TEST(CliTest, UnknownFlagAndMissingValueAreUsageErrors) {
+  Outcome unknown = afeis("dryrun --keymaps keymaps/paper --colour red");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.out.find("unknown flag '--colour'"), std::string::npos) << unknown.out;
+  Outcome missing = afeis("dryrun --keymaps");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("'--keymaps' needs a value"), std::string::npos) << missing.out;
+  Outcome no_keymaps = afeis("dryrun --signals 'A'");
+  EXPECT_EQ(no_keymaps.code, 2);
+  Outcome bad_number = afeis("dryrun --keymaps keymaps/paper --max-commands ten --signals A");
+  EXPECT_EQ(bad_number.code, 2);
+  EXPECT_NE(bad_number.out.find("--max-commands must be a whole number"), std::string::npos);
+  EXPECT_EQ(afeis("frobnicate").code, 2);
+  EXPECT_EQ(afeis("keymap frobnicate").code, 2);
+  EXPECT_EQ(afeis("keymap check").code, 2);
+}
+
+TEST(CliTest, EverySubcommandHasHelp) {
+  for (const char* cmd : {"--help", "dryrun --help", "keymap --help", "keymap check --help"}) {
+    Outcome r = afeis(cmd);
+    EXPECT_EQ(r.code, 0) << cmd;
+    EXPECT_NE(r.out.find("usage: afeis"), std::string::npos) << cmd << ": " << r.out;
+  }
+}
+
+TEST(CliTest, KeymapCheckAcceptsTheShippedSets) {
+  for (const char* dir : {"keymaps/paper", "keymaps/field"}) {
+    Outcome r = afeis(std::string("keymap check ") + dir + " --vocabulary keymaps/vocabulary.txt");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find(": ok"), std::string::npos) << r.out;
+  }
+}
+
+TEST(CliTest, KeymapCheckReportsEveryProblemWithFileAndLine) {
+  Outcome r = afeis("keymap check tests/app/bad_keymaps");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("tests/app/bad_keymaps/0.ini:8:"), std::string::npos) << r.out;   // UNDO=B
+  EXPECT_NE(r.out.find("tests/app/bad_keymaps/0.ini:12:"), std::string::npos) << r.out;  // 0 twice
+  EXPECT_NE(r.out.find("tests/app/bad_keymaps/0.ini:14:"), std::string::npos) << r.out;  // [colours]
+  Outcome dryrun = afeis("dryrun --keymaps tests/app/bad_keymaps --signals A");
+  EXPECT_EQ(dryrun.code, 2) << dryrun.out;
+  EXPECT_NE(dryrun.out.find("0.ini:12:"), std::string::npos) << dryrun.out;
+}
+
+TEST(CliTest, KeymapCheckNamesGesturesOutsideTheVocabulary) {
+  Outcome r = afeis("keymap check keymaps/paper --vocabulary tests/app/small_vocabulary.txt");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("unknown gesture"), std::string::npos) << r.out;
+}
+
+// A diver signing the worked example at 30 frames/s: each gesture held
+// 0.8 s, 0.3 s of transient frames between gestures (other classes, no hand,
+// low confidence), as the paper's palm-to-fist figure shows.
+std::string worked_example_frames() {
+  std::string out = "# t_ms gesture confidence\n";
+  long t = 0;
+  int k = 0;
+  const char* transient[] = {"C", "-", "3", "E"};
+  for (const char* g : {"A", "1", "D", "A", "1", "D", "1", "1", "D", "2", "D", "A", "0", "B",
+                               "A", "3", "A", "C", "1", "B"}) {
+    for (int i = 0; i < 24; ++i, t += 33) out += std::to_string(t) + " " + std::string(g) + " 0.93\n";
+    for (int i = 0; i < 9; ++i, t += 33, ++k) {
+      const std::string noise = transient[k % 4];
+      out += std::to_string(t) + " " + noise + (noise == "-" ? " 0\n" : " 0.4\n");
+    }
+  }
+  return out;
+}
+
+TEST(CliTest, DryrunFramesGoThroughTheConfirmationFilter) {
+  const auto path = std::filesystem::temp_directory_path() / "afeis_cli_worked.frames";
+  std::ofstream(path) << worked_example_frames();
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(kWorkedProgram), std::string::npos) << r.out;
+  std::size_t signals = 0;
+  for (std::size_t at = 0; (at = r.out.find("\"kind\":\"signal\"", at)) != std::string::npos; ++at) {
+    ++signals;
+  }
+  EXPECT_EQ(signals, 20u) << r.out;  // one per held gesture, none for the transients
+  std::filesystem::remove(path);
+}
+
+TEST(CliTest, DryrunFramesRejectsABadLineNamingIt) {
+  const auto path = std::filesystem::temp_directory_path() / "afeis_cli_bad.frames";
+  std::ofstream(path) << "0 A 0.9\n33 A\n";
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find(path.string() + ":2:"), std::string::npos) << r.out;
+  std::filesystem::remove(path);
+}
+
+}  // namespace

@@ -34,6 +34,9 @@ endif()
 enable_testing()
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
+find_package(benchmark REQUIRED)
 
 # afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label]): one
 # GoogleTest binary, its tests discovered by ctest, run from the source tree so
@@ -55,5 +58,7 @@ include(GoogleTest)
 
 add_subdirectory(common)
 add_subdirectory(interpreter)
+add_subdirectory(recognition)
 add_subdirectory(app)
+add_subdirectory(bench)
 add_subdirectory(tests)

@@ -128,19 +128,20 @@ int run_dryrun(const std::vector<std::string>& args) {
   }
 
   ki::InterpreterOptions options;
-  auto max_commands = flags.get_int("max-commands", 1, 100000000);
-  auto max_steps = flags.get_int("max-steps", 1, 1000000000);
-  auto max_signals = flags.get_int("max-signals", 1, 1000000);
-  auto timeout = flags.get_double("timeout", 0.0, 86400.0);
-  for (const Status& s : {Status(max_commands.ok() ? Status() : max_commands.error()),
-                          Status(max_steps.ok() ? Status() : max_steps.error()),
-                          Status(max_signals.ok() ? Status() : max_signals.error()),
-                          Status(timeout.ok() ? Status() : timeout.error())}) {
-    if (!s.ok()) return flags.usage_error(s.message());
+  struct Limit {
+    const char* flag;
+    std::int64_t* field;
+    std::int64_t hi;
+  };
+  for (const Limit& l : {Limit{"max-commands", &options.limits.max_commands, 100000000},
+                         Limit{"max-steps", &options.limits.max_steps, 1000000000},
+                         Limit{"max-signals", &options.limits.max_statement_signals, 1000000}}) {
+    auto v = flags.get_int(l.flag, 1, l.hi);
+    if (!v.ok()) return flags.usage_error(v.error().message);
+    *l.field = *v;
   }
-  options.limits.max_commands = *max_commands;
-  options.limits.max_steps = *max_steps;
-  options.limits.max_statement_signals = *max_signals;
+  auto timeout = flags.get_double("timeout", 0.0, 86400.0);
+  if (!timeout.ok()) return flags.usage_error(timeout.error().message);
   options.timeout_ms = static_cast<std::int64_t>(*timeout * 1000.0);
 
   std::vector<std::string> vocabulary;

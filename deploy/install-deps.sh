@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages needed to build and test AFEIS. Idempotent:
+# asks apt only for what is missing, and does nothing when all is installed.
+# Usage (as root): bash deploy/install-deps.sh
+set -euo pipefail
+
+# One list; add a group with a comment rather than a second install step.
+PACKAGES=(
+  # Toolchain and build tools.
+  build-essential cmake ninja-build git pkg-config
+  # Tests and benchmarks.
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # clang with libFuzzer and the sanitizer runtimes (fuzz build).
+  clang libclang-rt-14-dev
+  # Recognition: images, video, linear algebra; configuration files.
+  libopencv-dev libeigen3-dev libyaml-cpp-dev
+  # TLS roots for git and apt over https.
+  ca-certificates
+)
+
+if [[ ${EUID:-$(id -u)} -ne 0 ]]; then
+  echo "install-deps: must run as root (try: sudo bash $0)" >&2
+  exit 1
+fi
+
+# True when package $1 is fully installed.
+is_installed() {
+  [[ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null || true)" == "install ok installed" ]]
+}
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  is_installed "$pkg" || missing+=("$pkg")
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: missing: ${missing[*]}"
+echo "install-deps: apt-get update"
+apt-get update
+echo "install-deps: apt-get install ${missing[*]}"
+DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

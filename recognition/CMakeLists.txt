@@ -1,3 +1,5 @@
-# Recognition: the synthetic diver (synth/) and the CNN (cnn/). OpenCV, Eigen.
+# Recognition: segmentation (segment/), the synthetic diver (synth/), the CNN
+# (cnn/). OpenCV, Eigen.
+add_subdirectory(segment)
 add_subdirectory(synth)
 add_subdirectory(cnn)

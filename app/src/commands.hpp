@@ -11,5 +11,7 @@ namespace afeis::app {
 int run_dryrun(const std::vector<std::string>& args);
 // afeis keymap check: validate a keymap set.
 int run_keymap(const std::vector<std::string>& args);
+// afeis calibrate: the glove's colour range from a sample image.
+int run_calibrate(const std::vector<std::string>& args);
 
 }  // namespace afeis::app

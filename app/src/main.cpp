@@ -19,6 +19,7 @@ const Subcommand kSubcommands[] = {
      afeis::app::run_dryrun},
     {"keymap", "keymap tools: 'afeis keymap check DIR' validates a keymap set",
      afeis::app::run_keymap},
+    {"calibrate", "the glove's colour range from a sample image", afeis::app::run_calibrate},
 };
 
 void print_help() {

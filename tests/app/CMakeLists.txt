@@ -1,4 +1,4 @@
 # The afeis program as a user runs it: exit codes, messages, output.
-afeis_add_test(cli_test SOURCES cli_test.cpp)
+afeis_add_test(cli_test SOURCES cli_test.cpp LINKS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(cli_test afeis)

@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 namespace {
 
 const std::string kRoot = AFEIS_SOURCE_DIR;
@@ -82,7 +85,8 @@ TEST(CliTest, UnknownFlagAndMissingValueAreUsageErrors) {
 }
 
 TEST(CliTest, EverySubcommandHasHelp) {
-  for (const char* cmd : {"--help", "dryrun --help", "keymap --help", "keymap check --help"}) {
+  for (const char* cmd : {"--help", "dryrun --help", "keymap --help", "keymap check --help",
+                          "calibrate --help"}) {
     Outcome r = afeis(cmd);
     EXPECT_EQ(r.code, 0) << cmd;
     EXPECT_NE(r.out.find("usage: afeis"), std::string::npos) << cmd << ": " << r.out;
@@ -154,6 +158,28 @@ TEST(CliTest, DryrunFramesRejectsABadLineNamingIt) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find(path.string() + ":2:"), std::string::npos) << r.out;
   std::filesystem::remove(path);
+}
+
+TEST(CliTest, CalibrateWritesAConfigurationThatFindsTheGlove) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string img = (dir / "afeis_cli_glove.png").string();
+  const std::string out = (dir / "afeis_cli_glove.yaml").string();
+  const std::string preview = (dir / "afeis_cli_glove_preview.png").string();
+  cv::Mat3b f(240, 320, cv::Vec3b(120, 90, 30));
+  cv::ellipse(f, {160, 140}, {40, 60}, 0, 0, 360, cv::Scalar(30, 200, 40), cv::FILLED);  // green
+  cv::imwrite(img, f);
+  Outcome r = afeis("calibrate --image " + img + " --roi 110,70,100,140 --out " + out + " --preview " + preview);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("hand found at 120,80"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  EXPECT_EQ(cv::imread(preview).size(), cv::Size(640, 240));
+  Outcome bad_roi = afeis("calibrate --image " + img + " --roi 1,2,3 --out " + out);
+  EXPECT_EQ(bad_roi.code, 2);
+  EXPECT_NE(bad_roi.out.find("--roi must be x,y,w,h"), std::string::npos) << bad_roi.out;
+  Outcome no_image = afeis("calibrate --image /no/such.png --out " + out);
+  EXPECT_EQ(no_image.code, 2);
+  EXPECT_NE(no_image.out.find("/no/such.png: cannot read"), std::string::npos) << no_image.out;
+  for (const std::string& p : {img, out, preview}) std::filesystem::remove(p);
 }
 
 }  // namespace

@@ -1,0 +1,89 @@
+// Segmentation, the paper's pipeline: glove colour range → mask → blur →
+// opening and closing → largest contour → crop → resize to the network's
+// input keeping the aspect ratio → binary image. Two implementations with
+// the same result contract: `segment_reference` writes the paper's steps the
+// obvious way at full resolution (the benchmark's baseline), `Segmenter` is
+// the fast one used on the per-frame path.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "afeis/common/result.hpp"
+
+namespace afeis::segment {
+
+// The glove's colour as an HSV box in OpenCV's units: H in [0, 180), S and V
+// in [0, 255]. When h_low > h_high the hue range wraps through 0 (a red
+// glove: h in [h_low, 180) or [0, h_high]).
+struct ColorRange {
+  int h_low = 5, h_high = 22;
+  int s_low = 120, s_high = 255;
+  int v_low = 70, v_high = 255;
+
+  bool contains(int h, int s, int v) const;
+};
+
+struct SegmentConfig {
+  ColorRange color;
+  int blur_kernel = 5;     // Gaussian blur of the mask, odd [px at 640 wide]; 0 or 1: none
+  int open_kernel = 3;     // morphological opening, [px at 640 wide]; 0: none
+  int close_kernel = 5;    // morphological closing, [px at 640 wide]; 0: none
+  double min_area = 0.002;  // smallest hand, share of the frame's area
+  double max_area = 0.6;    // largest hand, share of the frame's area
+  int output_size = 64;     // the network's input [px], square
+  // Fast path only: the hand is searched at 1/detect_scale of the frame's
+  // width (at least 160 px wide), then cropped from full resolution.
+  int detect_scale = 4;
+};
+
+// Reads a SegmentConfig from YAML (OpenCV FileStorage: keys as in the struct,
+// `color: {h_low: .., h_high: .., ...}`); missing keys keep their defaults.
+// Fails naming the file and the bad key.
+Result<SegmentConfig> read_segment_config(const std::string& path);
+// Writes it back, as calibrate does.
+Status write_segment_config(const SegmentConfig& config, const std::string& path);
+
+// A found hand.
+struct Segmentation {
+  cv::Rect box;        // the hand's bounding box in the frame [px]
+  cv::Mat1b input;     // output_size × output_size, 0 or 255: the network's input
+  double area = 0.0;   // the contour's share of the frame's area
+};
+
+// The paper's steps, plainly, at full resolution. nullopt: no hand, or a
+// contour too small or too large to be a hand. `frame` is BGR.
+std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& config);
+
+// Crops `mask` (0/255) to `box` and resizes it into an n×n binary image,
+// keeping the aspect ratio, centred: what the network sees. Also for
+// silhouettes read from an image folder.
+cv::Mat1b to_network_input(const cv::Mat1b& mask, const cv::Rect& box, int n);
+
+// The fast segmenter: a colour lookup table instead of an HSV conversion,
+// the hand found at reduced resolution and cropped from full resolution.
+// Keeps scratch buffers: one per camera thread.
+class Segmenter {
+ public:
+  explicit Segmenter(const SegmentConfig& config);
+  // As segment_reference (same rules for "no hand").
+  std::optional<Segmentation> run(const cv::Mat3b& frame);
+  const SegmentConfig& config() const { return config_; }
+
+ private:
+  SegmentConfig config_;
+  std::vector<std::uint8_t> lut_;  // 32×32×32 BGR cells → in range
+  cv::Mat1b small_, crop_mask_, scratch_;
+};
+
+// Calibration: the colour range of the glove from a sample image, robust
+// percentiles of the pixels inside `roi` (the whole image when empty) that
+// are saturated enough to be a dyed glove. Hue wrap-around is handled (a red
+// glove straddling 0). Fails when the region holds too few coloured pixels.
+Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi);
+
+}  // namespace afeis::segment

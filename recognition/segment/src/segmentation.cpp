@@ -1,0 +1,312 @@
+// The paper's segmentation pipeline, plain and fast, and glove calibration.
+#include "afeis/segment/segmentation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace afeis::segment {
+namespace {
+
+// A kernel given at 640 px width, for a frame `width` px wide; odd, >= 1.
+int scaled_kernel(int k640, int width) {
+  if (k640 <= 1) return k640;
+  int k = static_cast<int>(std::lround(k640 * width / 640.0));
+  k = std::max(k, 1);
+  return k % 2 == 0 ? k + 1 : k;
+}
+
+// Blur, opening and closing of a 0/255 mask, in place, kernels at `width`.
+void clean_mask(cv::Mat1b& mask, const SegmentConfig& c, int width, cv::Mat1b& scratch) {
+  const int blur = scaled_kernel(c.blur_kernel, width);
+  if (blur > 1) {
+    cv::GaussianBlur(mask, scratch, cv::Size(blur, blur), 0);
+    cv::threshold(scratch, mask, 127, 255, cv::THRESH_BINARY);
+  }
+  for (auto [k640, op] : {std::pair{c.open_kernel, cv::MORPH_OPEN}, std::pair{c.close_kernel, cv::MORPH_CLOSE}}) {
+    const int k = scaled_kernel(k640, width);
+    if (k <= 1) continue;
+    const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+    cv::morphologyEx(mask, mask, op, se);
+  }
+}
+
+// The largest 8-connected component of `mask`: its pixels only (holes kept,
+// as the paper's "largest contour region"), its box and its pixel count.
+struct Component {
+  cv::Rect box;
+  int area = 0;
+};
+std::optional<Component> largest_component(const cv::Mat1b& mask, cv::Mat1i& labels,
+                                           cv::Mat1b* only) {
+  cv::Mat stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0, best_area = 0;
+  for (int i = 1; i < n; ++i) {
+    const int a = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (a > best_area) {
+      best_area = a;
+      best = i;
+    }
+  }
+  if (best == 0) return std::nullopt;
+  Component c;
+  c.area = best_area;
+  c.box = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+                   stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  if (only != nullptr) {
+    only->create(mask.size());
+    for (int y = 0; y < mask.rows; ++y) {
+      const int* l = labels[y];
+      std::uint8_t* o = (*only)[y];
+      for (int x = 0; x < mask.cols; ++x) o[x] = l[x] == best ? 255 : 0;
+    }
+  }
+  return c;
+}
+
+bool area_is_hand(double share, const SegmentConfig& c) {
+  return share >= c.min_area && share <= c.max_area;
+}
+
+}  // namespace
+
+bool ColorRange::contains(int h, int s, int v) const {
+  const bool hue = h_low <= h_high ? (h >= h_low && h <= h_high) : (h >= h_low || h <= h_high);
+  return hue && s >= s_low && s <= s_high && v >= v_low && v <= v_high;
+}
+
+cv::Mat1b to_network_input(const cv::Mat1b& mask, const cv::Rect& box, int n) {
+  cv::Mat1b out(n, n, std::uint8_t{0});
+  const cv::Rect b = box & cv::Rect(0, 0, mask.cols, mask.rows);
+  if (b.empty()) return out;
+  const double scale = static_cast<double>(n) / std::max(b.width, b.height);
+  const int w = std::clamp(static_cast<int>(std::lround(b.width * scale)), 1, n);
+  const int h = std::clamp(static_cast<int>(std::lround(b.height * scale)), 1, n);
+  cv::Mat1b resized;
+  cv::resize(mask(b), resized, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::threshold(resized, resized, 127, 255, cv::THRESH_BINARY);
+  resized.copyTo(out(cv::Rect((n - w) / 2, (n - h) / 2, w, h)));
+  return out;
+}
+
+std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& c) {
+  cv::Mat hsv;
+  cv::cvtColor(frame, hsv, cv::COLOR_BGR2HSV);
+  const ColorRange& r = c.color;
+  cv::Mat1b mask;
+  if (r.h_low <= r.h_high) {
+    cv::inRange(hsv, cv::Scalar(r.h_low, r.s_low, r.v_low), cv::Scalar(r.h_high, r.s_high, r.v_high), mask);
+  } else {  // the hue wraps through 0
+    cv::Mat1b upper;
+    cv::inRange(hsv, cv::Scalar(r.h_low, r.s_low, r.v_low), cv::Scalar(179, r.s_high, r.v_high), mask);
+    cv::inRange(hsv, cv::Scalar(0, r.s_low, r.v_low), cv::Scalar(r.h_high, r.s_high, r.v_high), upper);
+    mask |= upper;
+  }
+  cv::Mat1b scratch, only;
+  clean_mask(mask, c, frame.cols, scratch);
+  cv::Mat1i labels;
+  auto comp = largest_component(mask, labels, &only);
+  if (!comp) return std::nullopt;
+  const double share = static_cast<double>(comp->area) / (frame.rows * frame.cols);
+  if (!area_is_hand(share, c)) return std::nullopt;
+  return Segmentation{comp->box, to_network_input(only, comp->box, c.output_size), share};
+}
+
+Segmenter::Segmenter(const SegmentConfig& config) : config_(config), lut_(32 * 32 * 32) {
+  // Each 5-bit BGR cell is in range when its centre colour is.
+  cv::Mat3b bgr(1, 32 * 32 * 32);
+  for (int b = 0; b < 32; ++b) {
+    for (int g = 0; g < 32; ++g) {
+      for (int r = 0; r < 32; ++r) {
+        bgr(0, (b << 10) | (g << 5) | r) =
+            cv::Vec3b(static_cast<std::uint8_t>(b * 8 + 4), static_cast<std::uint8_t>(g * 8 + 4),
+                      static_cast<std::uint8_t>(r * 8 + 4));
+      }
+    }
+  }
+  cv::Mat3b hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  for (int i = 0; i < 32 * 32 * 32; ++i) {
+    const cv::Vec3b p = hsv(0, i);
+    lut_[i] = config_.color.contains(p[0], p[1], p[2]) ? 255 : 0;
+  }
+}
+
+namespace {
+
+// Mask of `frame` within `roi`, every `step`-th pixel, into `out` (sized
+// roi / step), through the colour lookup table.
+void lut_mask(const cv::Mat3b& frame, const cv::Rect& roi, int step,
+              const std::vector<std::uint8_t>& lut, cv::Mat1b& out) {
+  out.create(roi.height / step, roi.width / step);
+  for (int y = 0; y < out.rows; ++y) {
+    const cv::Vec3b* in = frame[roi.y + y * step] + roi.x;
+    std::uint8_t* o = out[y];
+    for (int x = 0; x < out.cols; ++x) {
+      const cv::Vec3b p = in[x * step];
+      o[x] = lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)];
+    }
+  }
+}
+
+}  // namespace
+
+std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
+  const int W = frame.cols, H = frame.rows;
+  const cv::Rect whole(0, 0, W, H);
+  cv::Mat1i labels;
+  // 1. Find the hand at reduced resolution.
+  const int step = std::max(1, std::min(config_.detect_scale, W / 160));
+  lut_mask(frame, whole, step, lut_, small_);
+  clean_mask(small_, config_, small_.cols, scratch_);
+  auto coarse = largest_component(small_, labels, nullptr);
+  if (!coarse) return std::nullopt;
+  // 2. Crop it from full resolution, with a margin of one coarse cell and
+  //    the kernels' reach, and segment there.
+  const int margin = 2 * step + scaled_kernel(std::max(config_.close_kernel, config_.blur_kernel), W);
+  cv::Rect roi(coarse->box.x * step - margin, coarse->box.y * step - margin,
+               coarse->box.width * step + 2 * margin, coarse->box.height * step + 2 * margin);
+  roi &= whole;
+  lut_mask(frame, roi, 1, lut_, crop_mask_);
+  clean_mask(crop_mask_, config_, W, scratch_);
+  cv::Mat1b only;
+  auto fine = largest_component(crop_mask_, labels, &only);
+  if (!fine) return std::nullopt;
+  const double share = static_cast<double>(fine->area) / (W * H);
+  if (!area_is_hand(share, config_)) return std::nullopt;
+  const cv::Rect box = fine->box + roi.tl();
+  return Segmentation{box, to_network_input(only, fine->box, config_.output_size), share};
+}
+
+Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi_in) {
+  const cv::Rect roi = roi_in.empty() ? cv::Rect(0, 0, image.cols, image.rows)
+                                      : roi_in & cv::Rect(0, 0, image.cols, image.rows);
+  if (roi.empty()) return Error{"calibrate: the region lies outside the image"};
+  cv::Mat hsv;
+  cv::cvtColor(image(roi), hsv, cv::COLOR_BGR2HSV);
+  // Coloured pixels only: a dyed glove is saturated and not dark.
+  constexpr int kMinS = 80, kMinV = 50;
+  std::array<double, 180> hist{};
+  std::vector<cv::Vec3b> px;
+  for (int y = 0; y < hsv.rows; ++y) {
+    for (int x = 0; x < hsv.cols; ++x) {
+      const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+      if (p[1] < kMinS || p[2] < kMinV) continue;
+      px.push_back(p);
+      hist[p[0]] += static_cast<double>(p[1]) * p[1];  // the most saturated hue wins
+    }
+  }
+  if (px.size() < 50) {
+    return Error{"calibrate: only " + std::to_string(px.size()) +
+                 " saturated pixels in the region; is the glove in it?"};
+  }
+  // The dominant hue, smoothed over ±3 bins on the circle.
+  auto smooth = [&hist](int h) {
+    double s = 0;
+    for (int d = -3; d <= 3; ++d) s += hist[(h + d + 180) % 180];
+    return s;
+  };
+  int peak = 0;
+  for (int h = 1; h < 180; ++h) {
+    if (smooth(h) > smooth(peak)) peak = h;
+  }
+  // The glove's pixels: hue within ±20 of the peak on the circle.
+  auto offset = [peak](int h) { return ((h - peak + 270) % 180) - 90; };  // in [-90, 90)
+  std::vector<int> hues, sats, vals;
+  for (const cv::Vec3b& p : px) {
+    const int d = offset(p[0]);
+    if (std::abs(d) > 20) continue;
+    hues.push_back(d);
+    sats.push_back(p[1]);
+    vals.push_back(p[2]);
+  }
+  auto pct = [](std::vector<int>& v, double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<std::size_t>(k)];
+  };
+  ColorRange r;
+  const int lo = pct(hues, 0.01) - 4, hi = pct(hues, 0.99) + 4;
+  r.h_low = (peak + lo + 180) % 180;
+  r.h_high = (peak + hi + 180) % 180;
+  r.s_low = std::max(kMinS / 2, pct(sats, 0.02) - 25);
+  r.v_low = std::max(kMinV / 2, pct(vals, 0.02) - 30);
+  r.s_high = 255;
+  r.v_high = 255;
+  return r;
+}
+
+Result<SegmentConfig> read_segment_config(const std::string& path) {
+  SegmentConfig c;
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) return Error{path + ": cannot read the segmentation configuration"};
+    auto read_int = [&](const cv::FileNode& parent, const char* key, int* field) -> Status {
+      const cv::FileNode n = parent[key];
+      if (n.empty()) return Status();
+      if (!n.isInt()) return Error{path + ": '" + key + "' must be a whole number"};
+      *field = static_cast<int>(n);
+      return Status();
+    };
+    auto read_real = [&](const char* key, double* field) -> Status {
+      const cv::FileNode n = fs[key];
+      if (n.empty()) return Status();
+      if (!n.isReal() && !n.isInt()) return Error{path + ": '" + std::string(key) + "' must be a number"};
+      *field = static_cast<double>(n);
+      return Status();
+    };
+    const cv::FileNode color = fs["color"];
+    std::vector<Status> results;
+    if (!color.empty()) {
+      for (auto [key, field] : {std::pair{"h_low", &c.color.h_low}, std::pair{"h_high", &c.color.h_high},
+                                std::pair{"s_low", &c.color.s_low}, std::pair{"s_high", &c.color.s_high},
+                                std::pair{"v_low", &c.color.v_low}, std::pair{"v_high", &c.color.v_high}}) {
+        results.push_back(read_int(color, key, field));
+      }
+    }
+    const cv::FileNode root = fs.root();
+    for (auto [key, field] : {std::pair{"blur_kernel", &c.blur_kernel}, std::pair{"open_kernel", &c.open_kernel},
+                              std::pair{"close_kernel", &c.close_kernel}, std::pair{"output_size", &c.output_size},
+                              std::pair{"detect_scale", &c.detect_scale}}) {
+      results.push_back(read_int(root, key, field));
+    }
+    results.push_back(read_real("min_area", &c.min_area));
+    results.push_back(read_real("max_area", &c.max_area));
+    for (const Status& s : results) {
+      if (!s.ok()) return Error{s.message()};
+    }
+  } catch (const cv::Exception& e) {
+    return Error{path + ": not a YAML segmentation configuration (" + e.msg + ")"};
+  }
+  const ColorRange& r = c.color;
+  if (r.h_low < 0 || r.h_low > 179 || r.h_high < 0 || r.h_high > 179) {
+    return Error{path + ": color h_low and h_high must be in [0, 179]"};
+  }
+  if (r.s_low > r.s_high || r.v_low > r.v_high) return Error{path + ": color low above high"};
+  if (c.output_size < 8 || c.detect_scale < 1 || c.min_area < 0 || c.max_area <= c.min_area) {
+    return Error{path + ": output_size >= 8, detect_scale >= 1 and 0 <= min_area < max_area"};
+  }
+  return c;
+}
+
+Status write_segment_config(const SegmentConfig& c, const std::string& path) {
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) return Error{path + ": cannot write"};
+    fs << "color" << "{"
+       << "h_low" << c.color.h_low << "h_high" << c.color.h_high << "s_low" << c.color.s_low
+       << "s_high" << c.color.s_high << "v_low" << c.color.v_low << "v_high" << c.color.v_high << "}";
+    fs << "blur_kernel" << c.blur_kernel << "open_kernel" << c.open_kernel << "close_kernel"
+       << c.close_kernel << "min_area" << c.min_area << "max_area" << c.max_area << "output_size"
+       << c.output_size << "detect_scale" << c.detect_scale;
+  } catch (const cv::Exception& e) {
+    return Error{path + ": cannot write (" + e.msg + ")"};
+  }
+  return Status();
+}
+
+}  // namespace afeis::segment

@@ -1,0 +1,157 @@
+// Segmentation: plain and fast paths agree, "no hand" is empty, calibration
+// finds the glove's colour (red gloves wrap through hue 0).
+#include "afeis/segment/segmentation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <opencv2/imgproc.hpp>
+
+namespace afeis::segment {
+namespace {
+
+// A blue-green water frame with an orange "hand" (palm and three fingers,
+// one ring with a hole) and a dull orange-hued distractor of low saturation.
+cv::Mat3b scene(int w, int h, cv::Scalar glove = cv::Scalar(20, 110, 240)) {
+  cv::Mat3b f(h, w, cv::Vec3b(120, 90, 30));
+  const double s = w / 640.0;
+  auto P = [s](int x, int y) { return cv::Point(static_cast<int>(x * s), static_cast<int>(y * s)); };
+  cv::rectangle(f, P(40, 40), P(120, 400), cv::Scalar(60, 80, 110), cv::FILLED);  // dull, low S
+  cv::ellipse(f, P(320, 300), cv::Size(static_cast<int>(60 * s), static_cast<int>(75 * s)), 0, 0, 360,
+              glove, cv::FILLED);
+  for (int i = 0; i < 3; ++i) {
+    cv::rectangle(f, P(275 + i * 35, 160), P(295 + i * 35, 250), glove, cv::FILLED);
+  }
+  cv::circle(f, P(420, 260), static_cast<int>(28 * s), glove, static_cast<int>(12 * s));  // a ring
+  cv::line(f, P(380, 270), P(400, 262), glove, static_cast<int>(12 * s));
+  return f;
+}
+
+double iou(const cv::Mat1b& a, const cv::Mat1b& b) {
+  const int inter = cv::countNonZero(a & b), uni = cv::countNonZero(a | b);
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
+}
+
+TEST(SegmentationTest, ReferenceFindsTheGloveAndKeepsItsHoles) {
+  SegmentConfig c;
+  auto s = segment_reference(scene(640, 480), c);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->input.size(), cv::Size(64, 64));
+  EXPECT_NEAR(s->box.x, 260, 6);
+  EXPECT_NEAR(s->box.y, 160, 6);
+  EXPECT_GT(s->box.width, 180);
+  // The ring's hole stays open: its centre (420, 260) maps into the input.
+  const double k = 64.0 / std::max(s->box.width, s->box.height);
+  const int ox = static_cast<int>((64 - s->box.width * k) / 2), oy = static_cast<int>((64 - s->box.height * k) / 2);
+  const int hx = ox + static_cast<int>((420 - s->box.x) * k), hy = oy + static_cast<int>((260 - s->box.y) * k);
+  EXPECT_EQ(s->input(hy, hx), 0);
+  EXPECT_EQ(s->input(oy + static_cast<int>((300 - s->box.y) * k), ox + static_cast<int>((320 - s->box.x) * k)), 255);
+}
+
+TEST(SegmentationTest, FastPathAgreesWithReferenceAtEveryResolution) {
+  SegmentConfig c;
+  for (cv::Size size : {cv::Size(320, 240), cv::Size(640, 480), cv::Size(1280, 720)}) {
+    const cv::Mat3b f = scene(size.width, size.height);
+    auto ref = segment_reference(f, c);
+    Segmenter fast(c);
+    auto got = fast.run(f);
+    ASSERT_TRUE(ref && got) << size;
+    EXPECT_GT(iou(ref->input, got->input), 0.9) << size;
+    EXPECT_LE(std::abs(ref->box.x - got->box.x), 2) << size;
+    EXPECT_LE(std::abs(ref->box.width - got->box.width), 3) << size;
+  }
+}
+
+TEST(SegmentationTest, NoHandIsEmptyNotAnError) {
+  SegmentConfig c;
+  cv::Mat3b water(480, 640, cv::Vec3b(120, 90, 30));
+  EXPECT_FALSE(segment_reference(water, c).has_value());
+  EXPECT_FALSE(Segmenter(c).run(water).has_value());
+  cv::Mat3b speck = water.clone();
+  cv::circle(speck, {100, 100}, 6, cv::Scalar(20, 110, 240), cv::FILLED);  // too small a hand
+  EXPECT_FALSE(segment_reference(speck, c).has_value());
+  EXPECT_FALSE(Segmenter(c).run(speck).has_value());
+  cv::Mat3b all(480, 640, cv::Vec3b(20, 110, 240));  // too large
+  EXPECT_FALSE(segment_reference(all, c).has_value());
+}
+
+TEST(SegmentationTest, NetworkInputKeepsTheAspectRatio) {
+  cv::Mat1b mask(100, 100, std::uint8_t{0});
+  mask(cv::Rect(10, 20, 50, 25)).setTo(255);
+  cv::Mat1b in = to_network_input(mask, cv::Rect(10, 20, 50, 25), 64);
+  EXPECT_EQ(cv::boundingRect(in), cv::Rect(0, 16, 64, 32));
+}
+
+TEST(CalibrateTest, FindsAnOrangeGlove) {
+  const cv::Mat3b f = scene(640, 480);
+  auto r = calibrate(f, cv::Rect(250, 150, 200, 250));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  cv::Mat hsv;
+  cv::cvtColor(cv::Mat3b(1, 1, cv::Vec3b(20, 110, 240)), hsv, cv::COLOR_BGR2HSV);
+  const cv::Vec3b g = hsv.at<cv::Vec3b>(0, 0);
+  EXPECT_TRUE(r->contains(g[0], g[1], g[2]));
+  EXPECT_FALSE(r->contains((g[0] + 40) % 180, g[1], g[2]));
+  SegmentConfig c;
+  c.color = r.value();
+  EXPECT_TRUE(segment_reference(f, c).has_value());
+}
+
+TEST(CalibrateTest, HandlesARedGloveAcrossHueZero) {
+  // Two reds, one just below hue 180 and one just above 0.
+  cv::Mat3b f(300, 300, cv::Vec3b(120, 90, 30));
+  f(cv::Rect(20, 20, 80, 160)).setTo(cv::Vec3b(40, 20, 230));   // hue ~ 175
+  f(cv::Rect(100, 20, 80, 160)).setTo(cv::Vec3b(10, 40, 230));  // hue ~ 4
+  auto r = calibrate(f, cv::Rect(10, 10, 180, 180));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_GT(r->h_low, r->h_high) << "a red range wraps";
+  cv::Mat hsv;
+  cv::cvtColor(f, hsv, cv::COLOR_BGR2HSV);
+  for (cv::Point p : {cv::Point(50, 50), cv::Point(150, 50)}) {
+    const cv::Vec3b v = hsv.at<cv::Vec3b>(p);
+    EXPECT_TRUE(r->contains(v[0], v[1], v[2])) << p;
+  }
+  SegmentConfig c;
+  c.color = r.value();
+  auto s = segment_reference(f, c);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->box, cv::Rect(20, 20, 160, 160));
+}
+
+TEST(CalibrateTest, FailsWithoutAGlove) {
+  cv::Mat3b grey(100, 100, cv::Vec3b(128, 128, 128));
+  auto r = calibrate(grey, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("saturated pixels"), std::string::npos);
+}
+
+TEST(SegmentConfigTest, RoundTripsAndNamesBadKeys) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string path = (dir / "afeis_segment_test.yaml").string();
+  SegmentConfig c;
+  c.color.h_low = 170;
+  c.color.h_high = 8;
+  c.close_kernel = 7;
+  c.min_area = 0.01;
+  ASSERT_TRUE(write_segment_config(c, path).ok());
+  auto back = read_segment_config(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->color.h_low, 170);
+  EXPECT_EQ(back->color.h_high, 8);
+  EXPECT_EQ(back->close_kernel, 7);
+  EXPECT_DOUBLE_EQ(back->min_area, 0.01);
+
+  const std::string bad = (dir / "afeis_segment_bad.yaml").string();
+  cv::FileStorage fs(bad, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  fs << "blur_kernel" << "five";
+  fs.release();
+  auto err = read_segment_config(bad);
+  ASSERT_FALSE(err.ok());
+  EXPECT_NE(err.error().message.find("blur_kernel"), std::string::npos) << err.error().message;
+  EXPECT_FALSE(read_segment_config((dir / "no_such.yaml").string()).ok());
+  std::filesystem::remove(path);
+  std::filesystem::remove(bad);
+}
+
+}  // namespace
+}  // namespace afeis::segment

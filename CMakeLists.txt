@@ -57,6 +57,7 @@ endfunction()
 include(GoogleTest)
 
 add_subdirectory(common)
+add_subdirectory(idl)
 add_subdirectory(interpreter)
 add_subdirectory(recognition)
 add_subdirectory(app)

@@ -1,4 +1,4 @@
-# Benchmarks (Google Benchmark): not tests; run by hand, see README "Where the
+# Benchmarks (Google Benchmark, or a tool that prints a table): not tests; run by hand, see README "Where the
 # numbers come from". One binary per *_bench.cpp.
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 foreach(_src ${_benches})
@@ -7,3 +7,6 @@ foreach(_src ${_benches})
   target_link_libraries(${_name} PRIVATE afeis_synth afeis_cnn afeis_interpreter benchmark::benchmark)
   target_compile_definitions(${_name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# These run the same weights through OpenCV's cv::dnn.
+target_link_libraries(cnn_bench PRIVATE opencv_dnn)
+target_link_libraries(frame_path_bench PRIVATE opencv_dnn afeis_recognition)

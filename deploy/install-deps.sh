@@ -14,6 +14,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # Recognition: images, video, linear algebra; configuration files.
   libopencv-dev libeigen3-dev libyaml-cpp-dev
+  # Camera streams through GStreamer: RTP/UDP, H.264 (BlueROV2), test sources.
+  gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad gstreamer1.0-libav
   # DDS: Fast DDS 2.9, its IDL generator and tools (discovery server).
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # TLS roots for git and apt over https.

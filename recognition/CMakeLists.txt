@@ -3,3 +3,5 @@
 add_subdirectory(segment)
 add_subdirectory(synth)
 add_subdirectory(cnn)
+add_subdirectory(camera)
+add_subdirectory(pipeline)

@@ -7,7 +7,7 @@
 
 #include "afeis/segment/segmentation.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "afeis/common/flags.hpp"
 
 namespace afeis::app {
 

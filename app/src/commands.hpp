@@ -11,7 +11,13 @@ namespace afeis::app {
 int run_dryrun(const std::vector<std::string>& args);
 // afeis keymap check: validate a keymap set.
 int run_keymap(const std::vector<std::string>& args);
+// afeis synth dataset|video|sheet: the synthetic diver's training frames,
+// videos of gesture scripts, and the gesture sheet.
+int run_synth(const std::vector<std::string>& args);
 // afeis calibrate: the glove's colour range from a sample image.
 int run_calibrate(const std::vector<std::string>& args);
+// afeis train / afeis eval: the gesture CNN.
+int run_train(const std::vector<std::string>& args);
+int run_eval(const std::vector<std::string>& args);
 
 }  // namespace afeis::app

@@ -9,7 +9,7 @@
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/interpreter.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "afeis/common/flags.hpp"
 
 namespace afeis::app {
 namespace {

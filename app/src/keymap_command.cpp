@@ -3,7 +3,7 @@
 
 #include "afeis/interpreter/keymap.hpp"
 #include "commands.hpp"
-#include "flags.hpp"
+#include "afeis/common/flags.hpp"
 
 namespace afeis::app {
 
@@ -45,20 +45,8 @@ static int run_keymap_check(const std::vector<std::string>& args) {
 }
 
 int run_keymap(const std::vector<std::string>& args) {
-  const char* help =
-      "usage: afeis keymap check DIR [--vocabulary FILE]\n\n"
-      "  check    validate a keymap set; 'afeis keymap check --help' tells more\n";
-  if (args.empty()) {
-    std::cerr << "afeis keymap: missing the tool name\n" << help;
-    return kExitUsage;
-  }
-  if (args[0] == "--help" || args[0] == "-h") {
-    std::cout << help;
-    return kExitOk;
-  }
-  if (args[0] == "check") return run_keymap_check({args.begin() + 1, args.end()});
-  std::cerr << "afeis keymap: unknown tool '" << args[0] << "'\n" << help;
-  return kExitUsage;
+  return run_tool("afeis keymap", "Keymap tools.",
+                  {{"check", "validate a keymap set: DIR [--vocabulary FILE]", run_keymap_check}}, args);
 }
 
 }  // namespace afeis::app

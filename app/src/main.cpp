@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "flags.hpp"
+#include "afeis/common/flags.hpp"
 
 namespace {
 
@@ -19,7 +19,10 @@ const Subcommand kSubcommands[] = {
      afeis::app::run_dryrun},
     {"keymap", "keymap tools: 'afeis keymap check DIR' validates a keymap set",
      afeis::app::run_keymap},
+    {"synth", "the synthetic diver: 'afeis synth dataset|video|sheet'", afeis::app::run_synth},
     {"calibrate", "the glove's colour range from a sample image", afeis::app::run_calibrate},
+    {"train", "train the gesture CNN on synthetic frames or an image folder", afeis::app::run_train},
+    {"eval", "accuracy of a model on synthetic frames or an image folder", afeis::app::run_eval},
 };
 
 void print_help() {
@@ -39,20 +42,20 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     print_help();
-    return afeis::app::kExitUsage;
+    return afeis::kExitUsage;
   }
   const std::string& name = args[0];
   if (name == "--help" || name == "-h" || name == "help") {
     print_help();
-    return afeis::app::kExitOk;
+    return afeis::kExitOk;
   }
   if (name == "--version") {
     std::cout << "afeis 0.1.0\n";
-    return afeis::app::kExitOk;
+    return afeis::kExitOk;
   }
   for (const Subcommand& s : kSubcommands) {
     if (name == s.name) return s.run({args.begin() + 1, args.end()});
   }
   std::cerr << "afeis: unknown subcommand '" << name << "'\nsee 'afeis --help'\n";
-  return afeis::app::kExitUsage;
+  return afeis::kExitUsage;
 }

@@ -1,8 +1,6 @@
 // The afeis program run as a user runs it: a real process, real files, its
 // exit code and what it prints.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -13,30 +11,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "run_afeis.hpp"
+
 namespace {
 
-const std::string kRoot = AFEIS_SOURCE_DIR;
-const std::string kAfeis = AFEIS_BINARY;
-
-struct Outcome {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-// Runs `afeis ARGS` from the source root with standard input from `input`.
+using afeis::testing::Outcome;
 Outcome afeis(const std::string& args, const std::string& input = "") {
-  const auto in = std::filesystem::temp_directory_path() / ("afeis_cli_in_" + std::to_string(::getpid()));
-  std::ofstream(in) << input;
-  const std::string cmd = "cd '" + kRoot + "' && '" + kAfeis + "' " + args + " < '" + in.string() + "' 2>&1";
-  Outcome r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::filesystem::remove(in);
-  return r;
+  return afeis::testing::run_afeis(args, input);
 }
 
 const char* kWorkedExample = "A 1 D A 1 D 1 1 D 2 D A 0 B A 3 A C 1 B";

@@ -39,6 +39,9 @@ function(_afeis_instrument_for_fuzzing lib)
   set_target_properties(${lib} PROPERTIES AFEIS_FUZZ_INSTRUMENTED ON)
 endfunction()
 
+# `cmake --build DIR --target fuzzers` builds just the libFuzzer binaries.
+add_custom_target(fuzzers)
+
 function(afeis_add_fuzzer name)
   cmake_parse_arguments(F "" "SOURCE" "LINKS" ${ARGN})
   if(NOT F_SOURCE)
@@ -55,6 +58,7 @@ function(afeis_add_fuzzer name)
     target_link_libraries(${name} PRIVATE ${F_LINKS})
     target_compile_options(${name} PRIVATE ${_afeis_fuzz_san})
     target_link_options(${name} PRIVATE ${_afeis_fuzz_san})
+    add_dependencies(fuzzers ${name})
   endif()
 
   add_executable(${name}_replay ${F_SOURCE} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/replay_main.cpp)

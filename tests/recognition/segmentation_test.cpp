@@ -17,7 +17,7 @@ cv::Mat3b scene(int w, int h, cv::Scalar glove = cv::Scalar(20, 110, 240)) {
   cv::Mat3b f(h, w, cv::Vec3b(120, 90, 30));
   const double s = w / 640.0;
   auto P = [s](int x, int y) { return cv::Point(static_cast<int>(x * s), static_cast<int>(y * s)); };
-  cv::rectangle(f, P(40, 40), P(120, 400), cv::Scalar(60, 80, 110), cv::FILLED);  // dull, low S
+  cv::rectangle(f, P(40, 40), P(120, 400), cv::Scalar(80, 90, 110), cv::FILLED);  // dull, low S
   cv::ellipse(f, P(320, 300), cv::Size(static_cast<int>(60 * s), static_cast<int>(75 * s)), 0, 0, 360,
               glove, cv::FILLED);
   for (int i = 0; i < 3; ++i) {

@@ -165,20 +165,25 @@ std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
   clean_mask(small_, config_, small_.cols, scratch_);
   auto coarse = largest_component(small_, labels, nullptr);
   if (!coarse) return std::nullopt;
-  // 2. Crop it from full resolution, with a margin of one coarse cell and
-  //    the kernels' reach, and segment there.
+  // 2. Crop it from the frame at the resolution the network input needs
+  //    (about twice its size over the hand's longer side), with a margin of
+  //    one coarse cell and the kernels' reach, and segment there.
   const int margin = 2 * step + scaled_kernel(std::max(config_.close_kernel, config_.blur_kernel), W);
   cv::Rect roi(coarse->box.x * step - margin, coarse->box.y * step - margin,
                coarse->box.width * step + 2 * margin, coarse->box.height * step + 2 * margin);
   roi &= whole;
-  lut_mask(frame, roi, 1, lut_, crop_mask_);
-  clean_mask(crop_mask_, config_, W, scratch_);
+  const int fine_step =
+      std::clamp(std::max(roi.width, roi.height) / (2 * config_.output_size), 1, step);
+  lut_mask(frame, roi, fine_step, lut_, crop_mask_);
+  clean_mask(crop_mask_, config_, W / fine_step, scratch_);
   cv::Mat1b only;
   auto fine = largest_component(crop_mask_, labels, &only);
   if (!fine) return std::nullopt;
-  const double share = static_cast<double>(fine->area) / (W * H);
+  const double cell = static_cast<double>(fine_step) * fine_step;
+  const double share = fine->area * cell / (static_cast<double>(W) * H);
   if (!area_is_hand(share, config_)) return std::nullopt;
-  const cv::Rect box = fine->box + roi.tl();
+  const cv::Rect box(roi.x + fine->box.x * fine_step, roi.y + fine->box.y * fine_step,
+                     fine->box.width * fine_step, fine->box.height * fine_step);
   return Segmentation{box, to_network_input(only, fine->box, config_.output_size), share};
 }
 

@@ -21,9 +21,9 @@ namespace afeis::segment {
 // in [0, 255]. When h_low > h_high the hue range wraps through 0 (a red
 // glove: h in [h_low, 180) or [0, h_high]).
 struct ColorRange {
-  int h_low = 5, h_high = 22;
-  int s_low = 120, s_high = 255;
-  int v_low = 70, v_high = 255;
+  int h_low = 4, h_high = 25;
+  int s_low = 100, s_high = 255;
+  int v_low = 64, v_high = 255;
 
   bool contains(int h, int s, int v) const;
 };

@@ -11,7 +11,7 @@
 
 #include "afeis/common/result.hpp"
 
-namespace afeis::app {
+namespace afeis {
 
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
@@ -63,4 +63,17 @@ class Flags {
   std::vector<std::string> positional_;
 };
 
-}  // namespace afeis::app
+// One tool of a command with tools ("afeis synth dataset").
+struct Tool {
+  const char* name;
+  const char* summary;  // one line for the command's --help
+  int (*run)(const std::vector<std::string>& args);
+};
+
+// Runs the tool that args[0] names with the rest of args. `command` as typed
+// ("afeis synth"), `about` a line for --help. --help lists the tools; a
+// missing or unknown tool is a usage error (exit 2).
+int run_tool(const std::string& command, const std::string& about, const std::vector<Tool>& tools,
+             const std::vector<std::string>& args);
+
+}  // namespace afeis

@@ -1,5 +1,5 @@
 // Command-line flag parsing for the afeis subcommands.
-#include "flags.hpp"
+#include "afeis/common/flags.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <iostream>
 #include <utility>
 
-namespace afeis::app {
+namespace afeis {
 
 Flags::Flags(std::string command, std::string usage, std::string about)
     : command_(std::move(command)), usage_(std::move(usage)), about_(std::move(about)) {}
@@ -140,4 +140,32 @@ void Flags::print_help() const {
   std::cout << "  --help                    this text\n";
 }
 
-}  // namespace afeis::app
+int run_tool(const std::string& command, const std::string& about, const std::vector<Tool>& tools,
+             const std::vector<std::string>& args) {
+  auto help = [&](std::ostream& out) {
+    out << "usage: " << command << " TOOL [FLAGS]\n\n" << about << "\n\n";
+    for (const Tool& t : tools) {
+      std::string name = t.name;
+      name.resize(9, ' ');
+      out << "  " << name << t.summary << "\n";
+    }
+    out << "\n'" << command << " TOOL --help' tells more.\n";
+  };
+  if (args.empty()) {
+    std::cerr << command << ": missing the tool name\n";
+    help(std::cerr);
+    return kExitUsage;
+  }
+  if (args[0] == "--help" || args[0] == "-h") {
+    help(std::cout);
+    return kExitOk;
+  }
+  for (const Tool& t : tools) {
+    if (args[0] == t.name) return t.run({args.begin() + 1, args.end()});
+  }
+  std::cerr << command << ": unknown tool '" << args[0] << "'\n";
+  help(std::cerr);
+  return kExitUsage;
+}
+
+}  // namespace afeis

@@ -1,0 +1,401 @@
+// afeis train and afeis eval: the gesture CNN on synthetic frames or on a
+// folder of images, with curves, a confusion matrix and the unknown-input
+// threshold.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/model_file.hpp"
+#include "afeis/cnn/shapes.hpp"
+#include "afeis/cnn/train.hpp"
+#include "afeis/recognition/recognizer.hpp"
+#include "commands.hpp"
+#include "afeis/common/flags.hpp"
+
+namespace afeis::app {
+namespace {
+
+namespace cnn = afeis::cnn;
+namespace rec = afeis::recognition;
+
+// Training and evaluation seeds differ by default, so that `afeis eval`
+// without --seed measures data never used in training.
+constexpr const char* kTrainSeed = "1";
+constexpr const char* kEvalSeed = "1000003";
+
+std::string duration(double s) {
+  const long t = std::lround(std::max(0.0, s));
+  std::ostringstream o;
+  if (t >= 3600) o << t / 3600 << "h";
+  if (t >= 60) o << (t / 60) % 60 << "m";
+  o << t % 60 << "s";
+  return o.str();
+}
+
+// A progress bar on stderr: redrawn in place on a terminal, a line every
+// `every` calls otherwise (logs stay readable).
+class Progress {
+ public:
+  explicit Progress(std::string what) : what_(std::move(what)), tty_(::isatty(2) != 0) {}
+  void show(double fraction, const std::string& text, bool final_line = false) {
+    const int width = 30, full = static_cast<int>(std::lround(fraction * width));
+    std::string bar = "[" + std::string(static_cast<std::size_t>(full), '#') +
+                      std::string(static_cast<std::size_t>(width - full), '-') + "]";
+    std::ostringstream line;
+    line << what_ << " " << bar << " " << std::setw(3) << std::lround(fraction * 100) << "% " << text;
+    if (tty_) {
+      std::cerr << "\r" << line.str() << "\x1b[K" << (final_line ? "\n" : "") << std::flush;
+    } else if (final_line) {
+      std::cerr << line.str() << "\n";
+    }
+  }
+
+ private:
+  std::string what_;
+  bool tty_;
+};
+
+struct DataFlags {
+  std::string data;
+  int per_class = 0;
+  std::uint64_t seed = 0;
+  segment::SegmentConfig segmentation;
+};
+
+// Reads --data/--per-class/--seed/--segmentation.
+Result<DataFlags> data_flags(const Flags& flags) {
+  DataFlags d;
+  if (!flags.has("data")) return Error{"missing --data DIR|synthetic"};
+  d.data = *flags.get("data");
+  auto per_class = flags.get_int("per-class", 1, 100000);
+  if (!per_class.ok()) return per_class.error();
+  d.per_class = static_cast<int>(*per_class);
+  auto seed = flags.get_int("seed", 0, INT64_MAX);
+  if (!seed.ok()) return seed.error();
+  d.seed = static_cast<std::uint64_t>(*seed);
+  if (flags.has("segmentation")) {
+    auto c = segment::read_segment_config(*flags.get("segmentation"));
+    if (!c.ok()) return c.error();
+    d.segmentation = c.value();
+  }
+  return d;
+}
+
+// The dataset the flags name, held in memory (rendered or read once).
+Result<cnn::InMemoryDataset> load_data(const DataFlags& d, const std::vector<std::string>* class_names,
+                                       int threads) {
+  std::unique_ptr<cnn::Dataset> source;
+  if (d.data == "synthetic") {
+    source = std::make_unique<rec::SyntheticDataset>(synth::SynthConfig{}, d.segmentation, d.per_class, d.seed);
+    std::cerr << "rendering " << source->size() << " synthetic frames (" << d.per_class
+              << " per gesture, seed " << d.seed << ") through the segmentation...\n";
+  } else {
+    auto folder = rec::FolderDataset::open(d.data, d.segmentation, class_names);
+    if (!folder.ok()) return folder.error();
+    source = std::move(folder.value());
+    std::cerr << "reading " << source->size() << " images of " << d.data << "...\n";
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto copy = cnn::InMemoryDataset::copy_of(*source, threads);
+  if (copy.ok()) {
+    std::cerr << "  " << copy->size() << " samples in "
+              << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
+  }
+  return copy;
+}
+
+// Loss and accuracy per epoch (train and validation) as a PNG: the paper's
+// figure of loss and accuracy during training.
+cv::Mat3b draw_curves(const cnn::TrainHistory& h) {
+  const int W = 900, H = 420, pad = 50;
+  cv::Mat3b img(H, W, cv::Vec3b(255, 255, 255));
+  const int n = static_cast<int>(h.epochs.size());
+  if (n == 0) return img;
+  double max_loss = 1e-9;
+  for (const auto& e : h.epochs) max_loss = std::max({max_loss, e.train_loss, e.val_loss});
+  auto px = [&](int i, double v, double vmax, int x0, int w) {
+    const double fx = n == 1 ? 0.5 : static_cast<double>(i) / (n - 1);
+    return cv::Point(x0 + static_cast<int>(fx * w), H - pad - static_cast<int>(v / vmax * (H - 2 * pad)));
+  };
+  const int w = (W - 3 * pad) / 2;
+  for (int panel = 0; panel < 2; ++panel) {
+    const int x0 = pad + panel * (w + pad);
+    cv::rectangle(img, cv::Rect(x0, pad, w, H - 2 * pad), cv::Scalar(180, 180, 180));
+    cv::putText(img, panel == 0 ? "loss" : "accuracy", {x0, pad - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    for (int i = 1; i < n; ++i) {
+      const auto& a = h.epochs[static_cast<std::size_t>(i - 1)];
+      const auto& b = h.epochs[static_cast<std::size_t>(i)];
+      const double vmax = panel == 0 ? max_loss : 1.0;
+      cv::line(img, px(i - 1, panel == 0 ? a.train_loss : a.train_accuracy, vmax, x0, w),
+               px(i, panel == 0 ? b.train_loss : b.train_accuracy, vmax, x0, w), cv::Scalar(200, 90, 20), 2,
+               cv::LINE_AA);
+      cv::line(img, px(i - 1, panel == 0 ? a.val_loss : a.val_accuracy, vmax, x0, w),
+               px(i, panel == 0 ? b.val_loss : b.val_accuracy, vmax, x0, w), cv::Scalar(20, 120, 230), 2,
+               cv::LINE_AA);
+    }
+    cv::putText(img, "epoch 1.." + std::to_string(n), {x0 + w - 110, H - pad + 20}, cv::FONT_HERSHEY_SIMPLEX,
+                0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "blue: training (augmented)   orange: validation", {pad, H - 12}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  return img;
+}
+
+// The confusion matrix as a heat map, true class down, predicted across.
+cv::Mat3b draw_confusion(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+  const int k = e.classes, cell = 14, left = 110, top = 110;
+  cv::Mat3b img(top + k * cell + 10, left + k * cell + 10, cv::Vec3b(255, 255, 255));
+  for (int t = 0; t < k; ++t) {
+    std::int64_t row = 0;
+    for (int p = 0; p < k; ++p) row += e.confusion[static_cast<std::size_t>(t * k + p)];
+    for (int p = 0; p < k; ++p) {
+      const double share = row ? static_cast<double>(e.confusion[static_cast<std::size_t>(t * k + p)]) / static_cast<double>(row) : 0;
+      // Right: white to dark blue; wrong: any share shows in red.
+      const cv::Scalar c = t == p ? cv::Scalar(255 - 155 * share, 255 - 200 * share, 255 - 230 * share)
+                                  : (share > 0 ? cv::Scalar(60, 60, 255 - 80 * share) : cv::Scalar(255, 255, 255));
+      cv::rectangle(img, cv::Rect(left + p * cell, top + t * cell, cell - 1, cell - 1), c, cv::FILLED);
+    }
+    cv::putText(img, names[static_cast<std::size_t>(t)], {4, top + t * cell + cell - 3}, cv::FONT_HERSHEY_PLAIN,
+                0.8, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "true class (rows) vs predicted (columns); red: errors", {left, 30}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return img;
+}
+
+// Accuracy, per-class error and the worst confusions; the last line JSON.
+void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+  std::cout << "accuracy " << std::fixed << std::setprecision(4) << e.accuracy << " on " << e.samples
+            << " samples, " << e.classes << " classes (mean loss " << e.loss << ")\n";
+  const std::vector<double> err = e.class_error();
+  std::vector<int> order(err.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&err](int a, int b) { return err[a] > err[b]; });
+  std::cout << "per-class error (worst first):";
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (i % 6 == 0) std::cout << "\n ";
+    std::cout << " " << std::setw(12) << names[static_cast<std::size_t>(order[i])] << " "
+              << std::setprecision(3) << err[static_cast<std::size_t>(order[i])];
+  }
+  std::cout << "\nworst confusions (true -> predicted: count):\n";
+  std::vector<std::pair<std::int64_t, int>> off;
+  for (int t = 0; t < e.classes; ++t) {
+    for (int p = 0; p < e.classes; ++p) {
+      const std::int64_t c = e.confusion[static_cast<std::size_t>(t * e.classes + p)];
+      if (t != p && c > 0) off.emplace_back(c, t * e.classes + p);
+    }
+  }
+  std::sort(off.rbegin(), off.rend());
+  if (off.empty()) std::cout << "  none\n";
+  for (std::size_t i = 0; i < std::min<std::size_t>(10, off.size()); ++i) {
+    std::cout << "  " << names[static_cast<std::size_t>(off[i].second / e.classes)] << " -> "
+              << names[static_cast<std::size_t>(off[i].second % e.classes)] << ": " << off[i].first << "\n";
+  }
+  std::cout << "{\"accuracy\":" << std::setprecision(4) << e.accuracy << ",\"classes\":" << e.classes
+            << ",\"samples\":" << e.samples << "}\n";
+}
+
+Flags data_flag_set(Flags flags, const char* default_seed, const char* default_per_class) {
+  flags.value("data", "DIR|synthetic", "DIR/<class>/*.png images, or the synthetic diver (required)")
+      .value("per-class", "N", "synthetic frames per gesture", default_per_class)
+      .value("seed", "S", "synthetic draws", default_seed)
+      .value("segmentation", "YAML", "the segmentation configuration (afeis calibrate writes one)")
+      .value("threads", "N", "threads; 0: every core", "0");
+  return flags;
+}
+
+}  // namespace
+
+int run_train(const std::vector<std::string>& args) {
+  Flags flags = data_flag_set(
+      Flags("afeis train", "--data DIR|synthetic --out MODEL [--epochs N] [--seed S] [--per-class N]",
+            "Trains the gesture CNN (docs/recognition.md) on the synthetic diver or on a folder\n"
+            "of camera frames or silhouettes, holding out a validation share; chooses the\n"
+            "unknown-input threshold on held-out and non-gesture silhouettes; writes the model,\n"
+            "the loss and accuracy curves and the confusion matrix."),
+      kTrainSeed, "1200");
+  flags.value("out", "MODEL", "the model file to write (required)")
+      .value("epochs", "N", "passes over the training set", "30")
+      .value("batch", "N", "mini-batch size", "64")
+      .value("lr", "X", "peak learning rate (AdamW, cosine schedule)", "0.003")
+      .value("validation", "X", "held-out share of the data", "0.1")
+      .value("max-false-reject", "X", "the unknown threshold rejects at most this share of held-out gestures", "0.01")
+      .value("channels", "C1,C2,D", "widths of the two convolutions and the hidden dense layer (default: the architecture of docs/recognition.md)")
+      .value("curves", "PNG", "loss and accuracy curves (default: MODEL.curves.png)")
+      .value("confusion", "PNG", "validation confusion matrix (default: MODEL.confusion.png)");
+  switch (flags.parse(args)) {
+    case Flags::Outcome::kHelp: return kExitOk;
+    case Flags::Outcome::kError: return kExitUsage;
+    case Flags::Outcome::kRun: break;
+  }
+  auto d = data_flags(flags);
+  if (!d.ok()) return flags.usage_error(d.error().message);
+  if (!flags.has("out")) return flags.usage_error("missing --out MODEL");
+  const std::string out = *flags.get("out");
+  cnn::TrainOptions opt;
+  for (auto [name, field, lo, hi] : {std::tuple{"epochs", &opt.epochs, 1, 100000}, std::tuple{"batch", &opt.batch_size, 1, 4096},
+                                     std::tuple{"threads", &opt.threads, 0, 256}}) {
+    auto v = flags.get_int(name, lo, hi);
+    if (!v.ok()) return flags.usage_error(v.error().message);
+    *field = static_cast<int>(*v);
+  }
+  auto lr = flags.get_double("lr", 1e-6, 1.0);
+  auto val = flags.get_double("validation", 0.0, 0.9);
+  auto fr = flags.get_double("max-false-reject", 0.0, 1.0);
+  for (const auto* r : {&lr, &val, &fr}) {
+    if (!r->ok()) return flags.usage_error(r->error().message);
+  }
+  opt.learning_rate = static_cast<float>(*lr);
+  opt.validation_fraction = static_cast<float>(*val);
+  opt.seed = d->seed;
+
+  auto data = load_data(d.value(), nullptr, opt.threads);
+  if (!data.ok()) {
+    std::cerr << "afeis train: " << data.error().message << "\n";
+    return kExitFailed;
+  }
+  cnn::Architecture arch = cnn::default_architecture(static_cast<int>(data->class_names().size()));
+  if (flags.has("channels")) {
+    int c1 = 0, c2 = 0, dense = 0;
+    char comma1 = 0, comma2 = 0;
+    std::istringstream in(*flags.get("channels"));
+    if (!(in >> c1 >> comma1 >> c2 >> comma2 >> dense) || comma1 != ',' || comma2 != ',' || c1 < 1 || c2 < 1 ||
+        dense < 1) {
+      return flags.usage_error("--channels must be C1,C2,D (whole numbers > 0), got '" + *flags.get("channels") + "'");
+    }
+    // The same layers as the default, other widths.
+    int seen = 0;
+    for (cnn::LayerSpec& l : arch.layers) {
+      if (l.kind == cnn::LayerKind::kConv) l.outputs = seen++ == 0 ? c1 : c2;
+    }
+    for (std::size_t i = 0; i + 2 < arch.layers.size(); ++i) {
+      if (arch.layers[i].kind == cnn::LayerKind::kDense) {
+        arch.layers[i].outputs = dense;
+        break;
+      }
+    }
+  }
+  auto net = cnn::Network::create(arch);
+  if (!net.ok()) {
+    std::cerr << "afeis train: " << net.error().message << "\n";
+    return kExitFailed;
+  }
+  net->init(d->seed);
+  std::cerr << cnn::describe(net->architecture());
+  Progress bar("train");
+  opt.on_progress = [&bar](const cnn::TrainProgress& p) {
+    std::ostringstream t;
+    t << "epoch " << p.epoch + 1 << "/" << p.epochs << "  loss " << std::fixed << std::setprecision(3) << p.loss
+      << "  acc " << std::setprecision(1) << 100.0 * p.accuracy << "%  left " << duration(p.remaining_s);
+    bar.show(static_cast<double>(p.batch + 1) / p.batches, t.str());
+  };
+  opt.on_epoch = [&bar](const cnn::EpochStats& e) {
+    std::ostringstream t;
+    t << "epoch " << e.epoch + 1 << "  loss " << std::fixed << std::setprecision(4) << e.train_loss << "  acc "
+      << std::setprecision(2) << 100.0 * e.train_accuracy << "%  val loss " << std::setprecision(4) << e.val_loss
+      << "  val acc " << std::setprecision(2) << 100.0 * e.val_accuracy << "%  " << duration(e.seconds);
+    bar.show(1.0, t.str(), true);
+  };
+  auto history = cnn::train(&net.value(), data.value(), opt);
+  if (!history.ok()) {
+    std::cerr << "afeis train: " << history.error().message << "\n";
+    return kExitFailed;
+  }
+  std::cerr << "trained " << history->train_samples << " samples in " << duration(history->seconds) << "\n";
+
+  // The unknown answer: the highest threshold that rejects at most the
+  // allowed share of held-out gestures; the false-accept rate of
+  // non-gesture silhouettes at that threshold is reported.
+  cnn::Model model{net.value(), data->class_names(), 0.0f};
+  const cnn::Evaluation& v = history->validation;
+  if (v.samples > 0) {
+    cnn::NonGestureDataset others(net->input_shape(), 2000, d->seed + 77, data->class_names(), 0);
+    auto oe = cnn::evaluate(net.value(), others, opt.threads);
+    if (oe.ok()) {
+      std::vector<bool> correct(v.samples);
+      for (std::size_t i = 0; i < v.samples; ++i) correct[i] = v.predicted[i] == v.labels[i];
+      std::vector<float> thresholds;
+      for (int i = 0; i <= 100; ++i) thresholds.push_back(static_cast<float>(i) / 100.0f);
+      auto sweep = cnn::reject_sweep(v.confidence, correct, oe->confidence, thresholds);
+      std::cerr << "unknown-input trade-off on " << v.samples << " held-out gestures and " << oe->samples
+                << " non-gesture silhouettes:\n  threshold  false-reject  false-accept  error\n";
+      for (const cnn::RejectPoint& p : sweep) {
+        if (p.false_reject <= *fr) model.reject_threshold = p.threshold;  // thresholds ascend
+        if (static_cast<int>(std::lround(p.threshold * 100)) % 10 == 0) {
+          std::cerr << "  " << std::setw(9) << p.threshold << "  " << std::setw(12) << p.false_reject << "  "
+                    << std::setw(12) << p.false_accept << "  " << std::setw(5) << p.error << "\n";
+        }
+      }
+      std::cerr << "unknown threshold " << model.reject_threshold << " (at most " << *fr
+                << " of held-out gestures rejected)\n";
+    }
+  }
+  Status saved = cnn::save_model(model, out);
+  if (!saved.ok()) {
+    std::cerr << "afeis train: " << saved.message() << "\n";
+    return kExitFailed;
+  }
+  const std::string curves = flags.get("curves").value_or(out + ".curves.png");
+  const std::string confusion = flags.get("confusion").value_or(out + ".confusion.png");
+  if (!cv::imwrite(curves, draw_curves(history.value()))) std::cerr << "afeis train: cannot write " << curves << "\n";
+  if (v.samples > 0 && !cv::imwrite(confusion, draw_confusion(v, data->class_names()))) {
+    std::cerr << "afeis train: cannot write " << confusion << "\n";
+  }
+  std::cout << "wrote " << out << ", " << curves << (v.samples > 0 ? ", " + confusion : "") << "\n";
+  if (v.samples > 0) print_evaluation(v, data->class_names());
+  return kExitOk;
+}
+
+int run_eval(const std::vector<std::string>& args) {
+  Flags flags = data_flag_set(
+      Flags("afeis eval", "[--model MODEL] --data DIR|synthetic [--seed S] [--per-class N]",
+            "Evaluates a model on synthetic frames (by default from a seed that training does\n"
+            "not use) or on a folder of images. Prints accuracy, per-class error and the worst\n"
+            "confusions; the last line is one JSON object {\"accuracy\":..,\"classes\":..,\"samples\":..}."),
+      kEvalSeed, "100");
+  flags.value("model", "MODEL", "the model file (default: the shipped model)");
+  switch (flags.parse(args)) {
+    case Flags::Outcome::kHelp: return kExitOk;
+    case Flags::Outcome::kError: return kExitUsage;
+    case Flags::Outcome::kRun: break;
+  }
+  auto d = data_flags(flags);
+  if (!d.ok()) return flags.usage_error(d.error().message);
+  auto threads = flags.get_int("threads", 0, 256);
+  if (!threads.ok()) return flags.usage_error(threads.error().message);
+  const std::string model_path = flags.get("model").value_or(rec::default_model_path());
+  auto model = cnn::load_model(model_path);
+  if (!model.ok()) {
+    std::cerr << "afeis eval: " << model.error().message << "\n";
+    return kExitFailed;
+  }
+  auto data = load_data(d.value(), &model->class_names, static_cast<int>(*threads));
+  if (!data.ok()) {
+    std::cerr << "afeis eval: " << data.error().message << "\n";
+    return kExitFailed;
+  }
+  if (data->class_names() != model->class_names) {
+    std::cerr << "afeis eval: the data's classes are not the model's (" << model_path << ")\n";
+    return kExitFailed;
+  }
+  auto e = cnn::evaluate(model->network, data.value(), static_cast<int>(*threads));
+  if (!e.ok()) {
+    std::cerr << "afeis eval: " << e.error().message << "\n";
+    return kExitFailed;
+  }
+  std::cout << "model " << model_path << "\n";
+  print_evaluation(e.value(), model->class_names);
+  return kExitOk;
+}
+
+}  // namespace afeis::app

@@ -1,0 +1,113 @@
+// The per-frame path, camera frame → gesture: segmentation, then the CNN,
+// then the unknown answer. And the datasets the trainer and `afeis eval`
+// read: the synthetic diver rendered on the fly through the same
+// segmentation, and folders of camera frames or silhouettes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/dataset.hpp"
+#include "afeis/cnn/model_file.hpp"
+#include "afeis/common/result.hpp"
+#include "afeis/segment/segmentation.hpp"
+#include "afeis/synth/scene.hpp"
+
+namespace afeis::recognition {
+
+// What one frame shows.
+struct FrameResult {
+  bool hand = false;            // segmentation found a hand
+  int class_index = -1;         // -1: no hand, or no gesture it knows (below the threshold)
+  int best = -1;                // the most probable class, even when rejected; -1 no hand
+  float confidence = 0.0f;      // probability of `best`
+  std::vector<std::pair<int, float>> top;  // most probable classes, highest first
+  cv::Rect box;                 // the hand [px]
+  double segment_ms = 0.0;      // [ms]
+  double classify_ms = 0.0;     // [ms]
+};
+
+class Recognizer {
+ public:
+  // `model` gives the network, class names and reject threshold; `top_k`
+  // classes are reported per frame.
+  Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k = 5);
+
+  // Recognises one BGR frame. Not thread-safe: one Recognizer per camera.
+  FrameResult recognize(const cv::Mat3b& frame);
+  const std::vector<std::string>& class_names() const { return names_; }
+
+ private:
+  segment::Segmenter segmenter_;
+  cnn::Classifier classifier_;
+  std::vector<std::string> names_;
+  float threshold_;
+  int top_k_;
+};
+
+// The model `afeis eval` and the services use when none is given: $AFEIS_MODEL,
+// else models/gestures.afm of the source tree this binary was built from.
+std::string default_model_path();
+
+// The synthetic diver as a training set: sample i is gesture i / per_class,
+// rendered from (seed, i) and segmented as a camera frame would be. When the
+// segmentation finds no hand (a hand mostly out of frame), the sample is
+// drawn again from (seed, i + k * size()) so that every index has one.
+class SyntheticDataset : public cnn::Dataset {
+ public:
+  SyntheticDataset(const synth::SynthConfig& config, const segment::SegmentConfig& segmentation,
+                   int per_class, std::uint64_t seed);
+  ~SyntheticDataset() override;
+
+  cnn::Shape shape() const override;
+  std::size_t size() const override { return static_cast<std::size_t>(per_class_) * names_.size(); }
+  const std::vector<std::string>& class_names() const override { return names_; }
+  Status get(std::size_t index, std::uint8_t* pixels, int* label) const override;
+
+ private:
+  std::unique_ptr<synth::SceneRenderer> renderer_;
+  segment::SegmentConfig segmentation_;
+  int per_class_;
+  std::uint64_t seed_;
+  std::vector<std::string> names_;
+};
+
+// DIR/<class name>/*.{png,jpg,jpeg,bmp}: camera frames (segmented with
+// `segmentation`) or binary silhouettes of any size (grey images: cropped to
+// their foreground and resized keeping the aspect ratio). Classes are the
+// sub-folders in name order, or, when `class_names` is given, those names in
+// that order (a folder of another name is an error). An image with no hand
+// fails naming the file.
+class FolderDataset : public cnn::Dataset {
+ public:
+  static Result<std::unique_ptr<FolderDataset>> open(const std::string& dir,
+                                                     const segment::SegmentConfig& segmentation,
+                                                     const std::vector<std::string>* class_names = nullptr,
+                                                     int size = 64);
+
+  cnn::Shape shape() const override { return cnn::Shape{1, size_, size_}; }
+  std::size_t size() const override { return files_.size(); }
+  const std::vector<std::string>& class_names() const override { return names_; }
+  Status get(std::size_t index, std::uint8_t* pixels, int* label) const override;
+
+ private:
+  FolderDataset() = default;
+  segment::SegmentConfig segmentation_;
+  int size_ = 64;
+  std::vector<std::string> names_;
+  std::vector<std::string> files_;
+  std::vector<int> labels_;
+};
+
+// The network input of one image file: a camera frame is segmented, a grey
+// silhouette cropped and resized. nullopt: no hand found.
+Result<std::optional<cv::Mat1b>> image_to_input(const cv::Mat& image,
+                                                const segment::SegmentConfig& segmentation, int size);
+
+}  // namespace afeis::recognition

@@ -1,0 +1,190 @@
+// The per-frame path and the training datasets.
+#include "afeis/recognition/recognizer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "afeis/synth/hand.hpp"
+
+namespace afeis::recognition {
+namespace {
+
+double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+void copy_input(const cv::Mat1b& in, std::uint8_t* pixels) {
+  for (int y = 0; y < in.rows; ++y) std::copy(in[y], in[y] + in.cols, pixels + y * in.cols);
+}
+
+// One rendering thread's reusable state, for SyntheticDataset::get().
+struct SynthScratch {
+  synth::FrameScratch frame_scratch;
+  cv::Mat3b frame;
+  std::unique_ptr<segment::Segmenter> segmenter;
+};
+
+}  // namespace
+
+Recognizer::Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k)
+    : segmenter_(segmentation), classifier_(model.network), names_(model.class_names),
+      threshold_(model.reject_threshold), top_k_(top_k) {}
+
+FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
+  FrameResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto hand = segmenter_.run(frame);
+  const auto t1 = std::chrono::steady_clock::now();
+  r.segment_ms = ms_between(t0, t1);
+  if (!hand) return r;
+  r.hand = true;
+  r.box = hand->box;
+  const float* p =
+      classifier_.classify(hand->input.ptr<std::uint8_t>(), static_cast<int>(hand->input.step));
+  const cnn::Prediction d = cnn::decide(p, classifier_.classes(), threshold_);
+  r.classify_ms = ms_between(t1, std::chrono::steady_clock::now());
+  r.class_index = d.label;
+  r.best = d.best;
+  r.confidence = d.confidence;
+  std::vector<int> order(static_cast<std::size_t>(classifier_.classes()));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  const auto k = std::min<std::size_t>(static_cast<std::size_t>(top_k_), order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end(),
+                    [p](int a, int b) { return p[a] > p[b]; });
+  for (std::size_t i = 0; i < k; ++i) r.top.emplace_back(order[i], p[order[i]]);
+  return r;
+}
+
+std::string default_model_path() {
+  if (const char* env = std::getenv("AFEIS_MODEL"); env != nullptr && *env != '\0') return env;
+  return std::string(AFEIS_MODELS_DIR) + "/gestures.afm";
+}
+
+SyntheticDataset::SyntheticDataset(const synth::SynthConfig& config,
+                                   const segment::SegmentConfig& segmentation, int per_class,
+                                   std::uint64_t seed)
+    : renderer_(std::make_unique<synth::SceneRenderer>(config)), segmentation_(segmentation),
+      per_class_(per_class), seed_(seed) {
+  for (const synth::GestureDef& g : synth::gesture_table()) names_.push_back(g.name);
+}
+
+SyntheticDataset::~SyntheticDataset() = default;
+
+cnn::Shape SyntheticDataset::shape() const {
+  return cnn::Shape{1, segmentation_.output_size, segmentation_.output_size};
+}
+
+Status SyntheticDataset::get(std::size_t index, std::uint8_t* pixels, int* label) const {
+  // One scratch per thread and dataset: get() runs on the trainer's threads.
+  thread_local std::unique_ptr<SynthScratch> scratch;
+  thread_local const SyntheticDataset* owner = nullptr;
+  if (scratch == nullptr || owner != this) {
+    scratch = std::make_unique<SynthScratch>();
+    scratch->segmenter = std::make_unique<segment::Segmenter>(segmentation_);
+    owner = this;
+  }
+  const int gesture = static_cast<int>(index / static_cast<std::size_t>(per_class_));
+  *label = gesture;
+  for (std::uint64_t attempt = 0; attempt < 16; ++attempt) {
+    const std::uint64_t draw = index + attempt * size();
+    synth::FrameParams params = synth::draw_frame_params(renderer_->config(), gesture, seed_, draw);
+    params.visible = true;
+    Status s = renderer_->render(params, &scratch->frame_scratch, &scratch->frame);
+    if (!s.ok()) return Error{"synthetic sample " + std::to_string(index) + ": " + s.message()};
+    auto hand = scratch->segmenter->run(scratch->frame);
+    if (hand) {
+      copy_input(hand->input, pixels);
+      return Status();
+    }
+  }
+  return Error{"synthetic sample " + std::to_string(index) + " (" +
+               names_[static_cast<std::size_t>(gesture)] +
+               "): no hand found in 16 draws; is the segmentation's colour range the glove's?"};
+}
+
+Result<std::optional<cv::Mat1b>> image_to_input(const cv::Mat& image,
+                                                const segment::SegmentConfig& segmentation, int size) {
+  cv::Mat1b grey;
+  cv::Mat3b bgr;
+  bool is_grey = image.channels() == 1;
+  if (is_grey) {
+    grey = image;
+  } else {
+    bgr = image;
+    std::vector<cv::Mat1b> ch;
+    cv::split(bgr, ch);
+    is_grey = cv::countNonZero(ch[0] != ch[1]) == 0 && cv::countNonZero(ch[1] != ch[2]) == 0;
+    if (is_grey) grey = ch[0];
+  }
+  if (!is_grey) {  // a camera frame
+    segment::SegmentConfig c = segmentation;
+    c.output_size = size;
+    auto hand = segment::segment_reference(bgr, c);
+    if (!hand) return std::optional<cv::Mat1b>();
+    return std::optional<cv::Mat1b>(hand->input);
+  }
+  cv::Mat1b mask;  // a silhouette
+  cv::threshold(grey, mask, 127, 255, cv::THRESH_BINARY);
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.empty()) return std::optional<cv::Mat1b>();
+  return std::optional<cv::Mat1b>(segment::to_network_input(mask, box, size));
+}
+
+Result<std::unique_ptr<FolderDataset>> FolderDataset::open(const std::string& dir,
+                                                           const segment::SegmentConfig& segmentation,
+                                                           const std::vector<std::string>* class_names,
+                                                           int size) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return Error{dir + ": not a directory of class folders"};
+  std::vector<std::string> folders;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->is_directory()) folders.push_back(it->path().filename().string());
+  }
+  if (ec) return Error{dir + ": " + ec.message()};
+  std::sort(folders.begin(), folders.end());
+  if (folders.empty()) return Error{dir + ": no class folder (DIR/<class name>/*.png)"};
+  std::unique_ptr<FolderDataset> d(new FolderDataset());
+  d->segmentation_ = segmentation;
+  d->size_ = size;
+  d->names_ = class_names != nullptr ? *class_names : folders;
+  for (const std::string& folder : folders) {
+    const auto it = std::find(d->names_.begin(), d->names_.end(), folder);
+    if (it == d->names_.end()) return Error{dir + "/" + folder + ": no class of the model has this name"};
+    const int label = static_cast<int>(it - d->names_.begin());
+    std::vector<std::string> files;
+    for (fs::directory_iterator f(fs::path(dir) / folder, ec), end; !ec && f != end; f.increment(ec)) {
+      std::string ext = f->path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") files.push_back(f->path().string());
+    }
+    std::sort(files.begin(), files.end());
+    for (std::string& f : files) {
+      d->files_.push_back(std::move(f));
+      d->labels_.push_back(label);
+    }
+  }
+  if (d->files_.empty()) return Error{dir + ": no image in its class folders"};
+  return d;
+}
+
+Status FolderDataset::get(std::size_t index, std::uint8_t* pixels, int* label) const {
+  const std::string& file = files_[index];
+  cv::Mat image = cv::imread(file, cv::IMREAD_UNCHANGED);
+  if (image.empty()) return Error{file + ": cannot read the image"};
+  if (image.depth() != CV_8U) image.convertTo(image, CV_8U, image.depth() == CV_16U ? 1.0 / 257 : 1.0);
+  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+  auto input = image_to_input(image, segmentation_, size_);
+  if (!input.ok()) return Error{file + ": " + input.error().message};
+  if (!input.value()) return Error{file + ": no hand found (check the glove colour range)"};
+  copy_input(**input, pixels);
+  *label = labels_[index];
+  return Status();
+}
+
+}  // namespace afeis::recognition

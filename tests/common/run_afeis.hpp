@@ -1,0 +1,38 @@
+// Runs the afeis program as a user would, for the CLI tests: a real process
+// started from the source root, its exit code and what it printed.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace afeis::testing {
+
+struct Outcome {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+// `afeis ARGS` (AFEIS_BINARY, from AFEIS_SOURCE_DIR) with standard input from `input`.
+inline Outcome run_afeis(const std::string& args, const std::string& input = "") {
+  const auto in = std::filesystem::temp_directory_path() / ("afeis_cli_in_" + std::to_string(::getpid()));
+  std::ofstream(in) << input;
+  const std::string cmd = std::string("cd '") + AFEIS_SOURCE_DIR + "' && '" + AFEIS_BINARY + "' " + args +
+                          " < '" + in.string() + "' 2>&1";
+  Outcome r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p != nullptr) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+    const int status = ::pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::filesystem::remove(in);
+  return r;
+}
+
+}  // namespace afeis::testing

@@ -1,0 +1,79 @@
+// The per-frame path and its datasets, end to end on the synthetic diver.
+#include "afeis/recognition/recognizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "afeis/synth/hand.hpp"
+#include "afeis/synth/hand_render.hpp"
+
+namespace afeis::recognition {
+namespace {
+
+TEST(SyntheticDatasetTest, EveryGestureSegmentsIntoAHandSilhouette) {
+  synth::SynthConfig config;
+  SyntheticDataset data(config, segment::SegmentConfig{}, 4, 11);
+  ASSERT_EQ(data.size(), 200u);
+  ASSERT_EQ(data.class_names().size(), 50u);
+  std::vector<std::uint8_t> px(64 * 64);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    int label = -1;
+    Status s = data.get(i, px.data(), &label);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(label, static_cast<int>(i / 4));
+    const auto on = std::count(px.begin(), px.end(), 255);
+    EXPECT_GT(on, 64 * 64 / 20) << "sample " << i << " is nearly empty";
+    EXPECT_LT(on, 64 * 64 * 19 / 20) << "sample " << i << " is nearly full";
+  }
+}
+
+TEST(SyntheticDatasetTest, SameIndexSamePixels) {
+  synth::SynthConfig config;
+  SyntheticDataset a(config, segment::SegmentConfig{}, 2, 5), b(config, segment::SegmentConfig{}, 2, 5);
+  std::vector<std::uint8_t> pa(64 * 64), pb(64 * 64), pc(64 * 64);
+  int la, lb, lc;
+  ASSERT_TRUE(a.get(33, pa.data(), &la).ok());
+  ASSERT_TRUE(b.get(33, pb.data(), &lb).ok());
+  ASSERT_TRUE(b.get(32, pc.data(), &lc).ok());
+  EXPECT_EQ(pa, pb);
+  EXPECT_NE(pa, pc);
+}
+
+TEST(FolderDatasetTest, ReadsSilhouettesOfAnySizeAndCameraFrames) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("afeis_folder_ds_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "palm");
+  fs::create_directories(d / "fist");
+  cv::Mat1b sil(50, 50, std::uint8_t{0});
+  cv::rectangle(sil, cv::Rect(10, 5, 20, 40), cv::Scalar(255), cv::FILLED);
+  cv::imwrite((d / "palm" / "a.png").string(), sil);
+  cv::Mat3b frame(240, 320, cv::Vec3b(120, 90, 30));
+  cv::circle(frame, {160, 120}, 40, cv::Scalar(20, 110, 240), cv::FILLED);
+  cv::imwrite((d / "fist" / "b.png").string(), frame);
+  const std::vector<std::string> names = {"A", "fist", "palm"};
+  auto ds = FolderDataset::open(d.string(), segment::SegmentConfig{}, &names);
+  ASSERT_TRUE(ds.ok()) << ds.error().message;
+  ASSERT_EQ((*ds)->size(), 2u);
+  std::vector<std::uint8_t> px(64 * 64);
+  int label = -1;
+  ASSERT_TRUE((*ds)->get(0, px.data(), &label).ok());
+  EXPECT_EQ(label, 1);  // fist
+  ASSERT_TRUE((*ds)->get(1, px.data(), &label).ok());
+  EXPECT_EQ(label, 2);  // palm
+  // A 20x40 bar fills the input's height and half its width, centred.
+  EXPECT_EQ(px[32 * 64 + 32], 255);
+  EXPECT_EQ(px[32 * 64 + 5], 0);
+  fs::create_directories(d / "wave");
+  auto bad = FolderDataset::open(d.string(), segment::SegmentConfig{}, &names);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("wave: no class of the model"), std::string::npos);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace afeis::recognition

@@ -3,4 +3,5 @@ file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_executable(afeis ${_sources})
 target_include_directories(afeis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(afeis PRIVATE afeis_interpreter afeis_segment afeis_synth afeis_cnn afeis_recognition
-                      opencv_imgcodecs)
+                      afeis_recognizer_service afeis_interpreter_service afeis_vehicle_service
+                      afeis_console_service afeis_demo afeis_launch opencv_imgcodecs)

@@ -18,6 +18,8 @@ PACKAGES=(
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad gstreamer1.0-libav
   # DDS: Fast DDS 2.9, its IDL generator and tools (discovery server).
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # Cyclone DDS 0.10 and its idlc: the C vehicle of the interop test (tests/peers/).
+  cyclonedds-dev cyclonedds-tools
   # TLS roots for git and apt over https.
   ca-certificates
 )

@@ -1,4 +1,7 @@
 add_subdirectory(interpreter)
 add_subdirectory(recognition)
+add_subdirectory(vehicle)
+add_subdirectory(services)
+add_subdirectory(peers)
 add_subdirectory(app)
 add_subdirectory(fuzz)

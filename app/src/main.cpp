@@ -5,6 +5,8 @@
 
 #include "commands.hpp"
 #include "afeis/common/flags.hpp"
+#include "afeis/services/launch.hpp"
+#include "afeis/services/services.hpp"
 
 namespace {
 
@@ -23,6 +25,12 @@ const Subcommand kSubcommands[] = {
     {"calibrate", "the glove's colour range from a sample image", afeis::app::run_calibrate},
     {"train", "train the gesture CNN on synthetic frames or an image folder", afeis::app::run_train},
     {"eval", "accuracy of a model on synthetic frames or an image folder", afeis::app::run_eval},
+    {"demo", "the main job: a simulated diver programs a simulated vehicle over DDS", afeis::services::run_demo},
+    {"recognizer", "service: camera -> gestures on gesture/frames", afeis::services::run_recognizer},
+    {"interpreter", "service: gestures -> AFEIS programs on vehicle/programs", afeis::services::run_interpreter},
+    {"vehicle", "service: hosts a robot adapter, runs programs, acknowledges them", afeis::services::run_vehicle},
+    {"console", "the topside view in text: gestures, state, vehicles, programs, acks", afeis::services::run_console},
+    {"launch", "start a set of services from deploy/FILE.yaml; Ctrl-C stops them all", afeis::services::run_launch},
 };
 
 void print_help() {

@@ -1,0 +1,42 @@
+// An append-only journal of lines, each written and fsync'd before the
+// caller acts on it, so that a process killed at any moment restarts from
+// exactly what it had done. A last line without its newline was cut off by
+// the kill mid-write: it is ignored (and removed on the next write).
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "afeis/common/result.hpp"
+
+namespace afeis {
+
+class LineJournal {
+ public:
+  // Opens (creating the file and its directory) and reads every line.
+  static Result<LineJournal> open(const std::string& path);
+  LineJournal(LineJournal&& o) noexcept;
+  LineJournal& operator=(LineJournal&& o) noexcept;
+  LineJournal(const LineJournal&) = delete;
+  LineJournal& operator=(const LineJournal&) = delete;
+  ~LineJournal();
+
+  // The complete lines read at open().
+  const std::vector<std::string>& lines() const { return lines_; }
+  // Appends one line (no newline inside) and syncs it to disk.
+  Status append(const std::string& line);
+  const std::string& path() const { return path_; }
+
+ private:
+  LineJournal() = default;
+  std::string path_;
+  int fd_ = -1;
+  std::vector<std::string> lines_;
+};
+
+// The default directory for service state: $AFEIS_STATE_DIR, else
+// $XDG_STATE_HOME/afeis, else $HOME/.local/state/afeis, else ./afeis-state.
+std::string default_state_dir();
+
+}  // namespace afeis

@@ -1,0 +1,10 @@
+# afeis recognizer --config deploy/config/recognizer-camera.yaml
+# The vehicle computer's camera. BlueROV2 sends H.264 over RTP to UDP 5600;
+# a USB camera is v4l2:/dev/video0. A camera that drops is reopened with
+# backoff (0.5 s doubling to 8 s).
+id: camera-1
+camera: bluerov:5600
+# segmentation: deploy/config/glove.yaml   # afeis calibrate --image IMG --out ...
+width: 640
+height: 480
+fps: 30

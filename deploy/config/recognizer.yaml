@@ -1,0 +1,20 @@
+# afeis recognizer --config deploy/config/recognizer.yaml
+# The all-in-one set's camera: the synthetic diver performing the paper's
+# worked example. Paths are relative to the project root (where afeis launch
+# and afeis demo run). Every key is optional; flags on the command line win.
+id: camera-1                 # source_id on gesture/frames
+camera: synthetic:recognition/synth/scripts/paper_worked_example.script
+                             # v4l2:/dev/video0, file:PATH, rtsp://..., gst:PIPELINE,
+                             # bluerov:5600, folder:DIR, synthetic:SCRIPT
+# model: models/gestures.afm # default: the shipped model ($AFEIS_MODEL overrides)
+# segmentation: glove.yaml   # afeis calibrate writes one for your glove
+width: 640                   # [px]
+height: 480                  # [px]
+fps: 30                      # frames per second
+realtime: true               # frames at fps in wall-clock time, as a camera
+loop: false                  # start a script or file over at its end
+seed: 1                      # the synthetic scene
+top_k: 5                     # classes reported per frame
+wait_for_readers: 1          # a script starts once someone listens to gesture/frames
+lead_in_s: 1.0               # and after this lead-in [s]
+exit_at_end: false           # stay up (idle) when the script or file ends

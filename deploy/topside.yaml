@@ -1,0 +1,22 @@
+# deploy/topside.yaml — on the tether computer: the console, and the Fast DDS
+# discovery server the vehicle's services use to find the console across the
+# tether (deploy/vehicle.yaml, ROS_DISCOVERY_SERVER).
+#
+#   afeis launch deploy/topside.yaml
+#
+# Paths are relative to the working directory.
+
+domain: 0                  # must match the vehicle's
+
+services:
+  # Server id 0, on every interface, UDP port 11811. `fastdds` comes with
+  # Fast DDS (deploy/install-deps.sh); it is looked up on PATH.
+  - name: discovery
+    exec: [fastdds, discovery, -i, "0", -l, 0.0.0.0, -p, "11811"]
+    restart: always         # the link depends on it; it is never meant to exit
+
+  - name: console
+    run: [console]
+    after: [discovery]
+    env:
+      ROS_DISCOVERY_SERVER: "127.0.0.1:11811"   # the server above

@@ -1,0 +1,9 @@
+# Services: one folder per process (docs/dds.md). Only here does Fast DDS
+# meet the libraries.
+add_subdirectory(common)
+add_subdirectory(launch)
+add_subdirectory(recognizer)
+add_subdirectory(interpreter)
+add_subdirectory(vehicle)
+add_subdirectory(console)
+add_subdirectory(demo)

@@ -1,0 +1,23 @@
+// Between the IDL types (afeis::msg, generated) and the libraries' plain
+// C++ types: the one place where the two meet.
+#pragma once
+
+#include <string>
+
+#include "afeis/interpreter/program.hpp"
+#include "afeis/msg/afeis.h"
+#include "afeis/vehicle/adapter.hpp"
+
+namespace afeis::services {
+
+void to_msg(const interpreter::Program& program, std::vector<msg::Command>* out);
+interpreter::Program from_msg(const std::vector<msg::Command>& commands);
+
+void to_msg(const vehicle::Capabilities& capabilities, msg::VehicleCapabilities* out);
+vehicle::Capabilities from_msg(const msg::VehicleCapabilities& capabilities);
+
+// "DOWN 1; SNAPSHOT" — a program as a person reads it.
+std::string describe(const interpreter::Program& program);
+std::string describe(const interpreter::Command& command);
+
+}  // namespace afeis::services

@@ -1,0 +1,13 @@
+# Third-party DDS peers speaking our IDL, and the tests that make AFEIS talk
+# to them over real DDS (docs/cyclone-peer.md).
+add_subdirectory(cyclone)
+
+# The Fast DDS side (our generated types, our profile file) against the
+# Cyclone DDS vehicle, a real process on a private domain.
+afeis_add_test(cyclone_interop_test
+  SOURCES cyclone_interop_test.cpp
+  LINKS afeis_idl
+  LABELS integration)
+target_compile_definitions(cyclone_interop_test PRIVATE
+  AFEIS_CYCLONE_PEER="$<TARGET_FILE:afeis-cyclone-vehicle>")
+add_dependencies(cyclone_interop_test afeis-cyclone-vehicle)

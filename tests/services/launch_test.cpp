@@ -1,0 +1,706 @@
+// The launcher against real processes: /bin/sh scripts in a temp directory as
+// `exec:` services, /bin/echo standing in for the afeis program. Every wait
+// is bounded.
+#include <pthread.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "afeis/services/launch.hpp"
+
+namespace afeis::services {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+// A fresh directory for one test's files, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    path_ = fs::temp_directory_path() /
+            ("afeis_launch_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(file(name), std::ios::binary) << text;
+    return file(name);
+  }
+  // An executable /bin/sh script.
+  std::string script(const std::string& name, const std::string& body) const {
+    const std::string path = write(name, "#!/bin/sh\n" + body + "\n");
+    fs::permissions(path, fs::perms::owner_all);
+    return path;
+  }
+
+ private:
+  fs::path path_;
+};
+
+// What a Launcher reports, as it reports it.
+class Capture {
+ public:
+  struct Line {
+    std::string service, text;
+    bool is_stderr;
+    Clock::time_point at;
+  };
+
+  LauncherOptions options() {
+    LauncherOptions o;
+    o.output = [this](const std::string& service, const std::string& line, bool is_stderr) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      lines_.push_back(Line{service, line, is_stderr, Clock::now()});
+      changed_.notify_all();
+    };
+    o.events = [this](const std::string& message) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      events_.push_back(message);
+      changed_.notify_all();
+    };
+    o.stop_grace = 1s;
+    return o;
+  }
+
+  bool wait_line(const std::string& service, const std::string& text, std::chrono::milliseconds timeout = 3s) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return find_line(service, text) != nullptr; });
+  }
+  bool has_line(const std::string& service, const std::string& text, bool is_stderr) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Line* l = find_line(service, text);
+    return l != nullptr && l->is_stderr == is_stderr;
+  }
+  std::vector<Line> lines(const std::string& service) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<Line> out;
+    for (const Line& l : lines_) {
+      if (l.service == service) out.push_back(l);
+    }
+    return out;
+  }
+  std::vector<std::string> events() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return events_;
+  }
+  // Events that start with `prefix`, in order.
+  std::vector<std::string> events_starting(const std::string& prefix) {
+    std::vector<std::string> out;
+    for (const std::string& e : events()) {
+      if (e.rfind(prefix, 0) == 0) out.push_back(e);
+    }
+    return out;
+  }
+  bool has_event(const std::string& message) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::find(events_.begin(), events_.end(), message) != events_.end();
+  }
+
+ private:
+  const Line* find_line(const std::string& service, const std::string& text) const {
+    for (const Line& l : lines_) {
+      if (l.service == service && l.text == text) return &l;
+    }
+    return nullptr;
+  }
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<Line> lines_;
+  std::vector<std::string> events_;
+};
+
+// Polls `pred` every 5 ms until it holds or `timeout` passes.
+bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout = 3s) {
+  const Clock::time_point deadline = Clock::now() + timeout;
+  while (!pred()) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+// Whether `pid` is a live process (a zombie left for init counts as dead).
+bool alive(pid_t pid) {
+  if (::kill(pid, 0) != 0) return false;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  std::getline(in, stat);
+  const std::size_t close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
+}
+
+ServiceSpec exec_service(const std::string& name, std::vector<std::string> exec,
+                         RestartPolicy restart = RestartPolicy::kNever) {
+  ServiceSpec s;
+  s.name = name;
+  s.exec = std::move(exec);
+  s.restart = restart;
+  return s;
+}
+
+// A shell loop that runs until signalled; prints "ready" once running.
+const char* const kSleeper = "echo ready\nwhile :; do sleep 0.05; done";
+
+// ---- launch files ----
+
+std::string load_error(const TempDir& dir, const std::string& yaml) {
+  const std::string path = dir.write("f.yaml", yaml);
+  auto file = load_launch_file(path);
+  return file.ok() ? "(loaded)" : file.error().message;
+}
+
+TEST(LaunchFileTest, ReadsEveryField) {
+  TempDir dir;
+  const std::string path = dir.write("all.yaml",
+                                     "# a comment\n"
+                                     "domain: 7\n"
+                                     "profiles: deploy/afeis-profiles.xml\n"
+                                     "log_level: debug\n"
+                                     "env: {ROS_DISCOVERY_SERVER: \"192.168.2.1:11811\"}\n"
+                                     "services:\n"
+                                     "  - name: vehicle-sim-1\n"
+                                     "    run: [vehicle, --adapter, sim, --id, sim-1]\n"
+                                     "  - name: interpreter\n"
+                                     "    run: [interpreter, --config, deploy/interpreter.yaml]\n"
+                                     "    after: [vehicle-sim-1]\n"
+                                     "    restart: on-failure\n"
+                                     "  - name: peer\n"
+                                     "    exec: [fastdds, discovery, -i, \"0\", -p, 11811]\n"
+                                     "    env: {KEY: value, OTHER: 2}\n"
+                                     "    after: interpreter\n"
+                                     "    restart: always\n");
+  auto file = load_launch_file(path);
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  EXPECT_EQ(file->path, path);
+  EXPECT_EQ(file->domain, 7);
+  EXPECT_EQ(file->profiles, "deploy/afeis-profiles.xml");
+  EXPECT_EQ(file->log_level, "debug");
+  EXPECT_EQ(file->env, (std::vector<std::pair<std::string, std::string>>{{"ROS_DISCOVERY_SERVER", "192.168.2.1:11811"}}));
+  ASSERT_EQ(file->services.size(), 3u);
+  const ServiceSpec& v = file->services[0];
+  EXPECT_EQ(v.name, "vehicle-sim-1");
+  EXPECT_EQ(v.run, (std::vector<std::string>{"vehicle", "--adapter", "sim", "--id", "sim-1"}));
+  EXPECT_TRUE(v.exec.empty());
+  EXPECT_TRUE(v.after.empty());
+  EXPECT_EQ(v.restart, RestartPolicy::kNever);
+  EXPECT_EQ(file->services[1].after, std::vector<std::string>{"vehicle-sim-1"});
+  EXPECT_EQ(file->services[1].restart, RestartPolicy::kOnFailure);
+  const ServiceSpec& p = file->services[2];
+  EXPECT_EQ(p.exec, (std::vector<std::string>{"fastdds", "discovery", "-i", "0", "-p", "11811"}));
+  EXPECT_EQ(p.env, (std::vector<std::pair<std::string, std::string>>{{"KEY", "value"}, {"OTHER", "2"}}));
+  EXPECT_EQ(p.after, std::vector<std::string>{"interpreter"});
+  EXPECT_EQ(p.restart, RestartPolicy::kAlways);
+}
+
+TEST(LaunchFileTest, ErrorsNameFileLineAndField) {
+  TempDir dir;
+  const std::string f = dir.file("f.yaml");
+  struct Case {
+    const char* yaml;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"domian: 1\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: unknown key 'domian' (expected domain, profiles, log_level, env, services)"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    aftr: [b]\n",
+       f + ":4: service 'a': unknown key 'aftr' (expected name, run, exec, after, restart, env)"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n  - exec: [/bin/true]\n", f + ":4: service #2 has no 'name'"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n  - name: a\n    run: [console]\n",
+       f + ":4: service 'a': duplicate name (first at line 2)"},
+      {"services:\n  - name: a\n    run: [console]\n    exec: [/bin/true]\n",
+       f + ":4: service 'a': has both 'run' and 'exec'; give one"},
+      {"services:\n  - name: a\n    restart: always\n",
+       f + ":2: service 'a': needs 'run' (an afeis subcommand) or 'exec' (a program)"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    after:\n      - a0\n",
+       f + ":5: service 'a': 'after' names unknown service 'a0'"},
+      {"services:\n"
+       "  - name: a\n    exec: [/bin/true]\n    after: [c]\n"
+       "  - name: b\n    exec: [/bin/true]\n    after: [a]\n"
+       "  - name: c\n    exec: [/bin/true]\n    after: [b]\n",
+       f + ":4: service 'a': 'after' makes a cycle: a -> c -> b -> a"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    after: a\n",
+       f + ":4: service 'a': 'after' makes a cycle: a -> a"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart: sometimes\n",
+       f + ":4: service 'a': 'restart' must be never, on-failure or always, got 'sometimes'"},
+      {"domain: 300\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: 'domain' must be a whole number from 0 to 232, got '300'"},
+      {"services:\n  - name: a\n    run: vehicle --id x\n",
+       f + ":3: service 'a': 'run' must be a list of strings, like [vehicle, --id, sim-1]"},
+      {"services:\n  - name: a\n    run: []\n", f + ":3: service 'a': 'run' is empty"},
+      {"services:\n  - name: a b\n    run: [console]\n",
+       f + ":2: service name 'a b' must be letters, digits, '-', '_' or '.'"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    exec: [/bin/false]\n",
+       f + ":4: service 'a': duplicate key 'exec'"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    env: [A]\n",
+       f + ":4: service 'a': 'env' must be a map of NAME: value"},
+      {"env:\n  A: 1\n  A: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":3: 'env' names 'A' twice"},
+      {"services:\n  - name: a\n   exec: x\n", f + ":3: YAML: end of sequence not found"},
+      {"services: []\n", f + ":1: 'services' must be a list of one or more services"},
+      {"domain: 1\n", f + ":1: no 'services' list"},
+      {"", f + ":1: no 'services' list"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    EXPECT_EQ(load_error(dir, c.yaml), c.expected);
+  }
+  auto missing = load_launch_file(dir.file("missing.yaml"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, dir.file("missing.yaml") + ": cannot open: No such file or directory");
+}
+
+TEST(LaunchFileTest, ShippedSetsLoad) {
+  const std::pair<const char*, std::vector<std::string>> sets[] = {
+      {"deploy/all-in-one.yaml", {"console", "vehicle-sim-1", "interpreter", "recognizer"}},
+      {"deploy/vehicle.yaml", {"vehicle", "interpreter", "recognizer"}},
+      {"deploy/topside.yaml", {"discovery", "console"}},
+  };
+  for (const auto& [name, expected] : sets) {
+    auto file = load_launch_file(std::string(AFEIS_SOURCE_DIR) + "/" + name);
+    ASSERT_TRUE(file.ok()) << file.error().message;
+    auto order = start_order(file.value());
+    ASSERT_TRUE(order.ok()) << order.error().message;
+    EXPECT_EQ(order.value(), expected) << name;
+  }
+}
+
+TEST(LaunchFileTest, StartOrderFollowsAfterThenFileOrder) {
+  LaunchFile file;
+  file.services = {exec_service("c", {"/bin/true"}), exec_service("a", {"/bin/true"}),
+                   exec_service("b", {"/bin/true"})};
+  file.services[0].after = {"b"};
+  auto order = start_order(file);
+  ASSERT_TRUE(order.ok()) << order.error().message;
+  EXPECT_EQ(order.value(), (std::vector<std::string>{"a", "b", "c"}));
+
+  file.services[0].after = {"x"};
+  order = start_order(file);
+  ASSERT_FALSE(order.ok());
+  EXPECT_EQ(order.error().message, "service 'c': 'after' names unknown service 'x'");
+}
+
+TEST(LaunchFileTest, SelectsServicesAndDropsTheirOrderOnOthers) {
+  LaunchFile file;
+  file.services = {exec_service("c", {"/bin/true"}), exec_service("a", {"/bin/true"}),
+                   exec_service("b", {"/bin/true"})};
+  file.services[0].after = {"b", "a"};
+  auto only = select_services(file, {"a", "c"});
+  ASSERT_TRUE(only.ok()) << only.error().message;
+  ASSERT_EQ(only->services.size(), 2u);
+  EXPECT_EQ(only->services[0].name, "c");
+  EXPECT_EQ(only->services[0].after, std::vector<std::string>{"a"});
+  EXPECT_EQ(only->services[1].name, "a");
+
+  auto unknown = select_services(file, {"a", "z"});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message, "the launch file has no service 'z' (it has c, a, b)");
+}
+
+// ---- the launcher ----
+
+TEST(LauncherTest, HandsEachLineToTheSinkWithItsService) {
+  TempDir dir;
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  LaunchFile file;
+  file.services = {exec_service("a", {dir.script("a.sh", "echo one\necho oops >&2\necho two")}),
+                   exec_service("b", {dir.script("b.sh", "printf 'first\\r\\nno newline'")})};
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return launcher.exit_code("a") && launcher.exit_code("b"); }));
+  // An exit is reported after the output the process wrote before it.
+  EXPECT_TRUE(capture.has_line("a", "one", false));
+  EXPECT_TRUE(capture.has_line("a", "oops", true));
+  EXPECT_TRUE(capture.has_line("b", "first", false));
+  EXPECT_TRUE(capture.has_line("b", "no newline", false));
+  std::vector<std::string> a_out;
+  for (const Capture::Line& l : capture.lines("a")) {
+    if (!l.is_stderr) a_out.push_back(l.text);
+  }
+  EXPECT_EQ(a_out, (std::vector<std::string>{"one", "two"}));
+  EXPECT_EQ(launcher.exit_code("a"), 0);
+  EXPECT_TRUE(capture.has_event("a exited with code 0"));
+}
+
+TEST(LauncherTest, DefaultSinksPrefixLines) {
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  print_output("vehicle-sim-1", "ready", false);
+  print_output("interpreter", "bad keymap", true);
+  print_event("interpreter exited with code 1; restarting in 0.5 s");
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out, "[vehicle-sim-1] ready\n");
+  EXPECT_EQ(err, "[interpreter] bad keymap\n[launch] interpreter exited with code 1; restarting in 0.5 s\n");
+}
+
+TEST(LauncherTest, StartsInAfterOrder) {
+  TempDir dir;
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  const std::string sleeper = dir.script("sleeper.sh", kSleeper);
+  LaunchFile file;
+  file.services = {exec_service("console", {sleeper}), exec_service("vehicle", {sleeper}),
+                   exec_service("interpreter", {sleeper})};
+  file.services[0].after = {"interpreter"};
+  file.services[2].after = {"vehicle"};
+  ASSERT_TRUE(launcher.start(file).ok());
+  EXPECT_EQ(launcher.services(), (std::vector<std::string>{"vehicle", "interpreter", "console"}));
+  const std::vector<std::string> started = capture.events_starting("started ");
+  ASSERT_EQ(started.size(), 3u);
+  EXPECT_EQ(started[0], "started vehicle (pid " + std::to_string(*launcher.pid("vehicle")) + ")");
+  EXPECT_EQ(started[1], "started interpreter (pid " + std::to_string(*launcher.pid("interpreter")) + ")");
+  EXPECT_EQ(started[2], "started console (pid " + std::to_string(*launcher.pid("console")) + ")");
+  launcher.stop(1s);
+  // Stop signals go out in reverse start order.
+  EXPECT_TRUE(capture.has_event("stopping console, interpreter, vehicle"));
+}
+
+TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
+  Capture capture;
+  // /bin/echo stands in for the afeis program: it prints the arguments it gets.
+  Launcher launcher("/bin/echo", CommonFlags{7, std::string("p.xml"), std::nullopt}, capture.options());
+  LaunchFile file;
+  file.domain = 3;
+  file.log_level.emplace("debug");  // `= "debug"` trips a GCC 12 false -Wmaybe-uninitialized
+  ServiceSpec plain;
+  plain.name = "plain";
+  plain.run = {"vehicle", "--id", "sim-1"};
+  ServiceSpec own;
+  own.name = "own";
+  own.run = {"console", "--domain=9"};
+  ServiceSpec env = exec_service("env", {"/bin/sh", "-c", "echo \"$GREETING $FROM_FILE $HOME_IS_KEPT\""});
+  env.env = {{"GREETING", "hello"}};
+  file.env = {{"GREETING", "from the file"}, {"FROM_FILE", "yes"}};
+  file.services = {plain, own, exec_service("other", {"echo", "as", "written"}), env};
+  ::setenv("HOME_IS_KEPT", "inherited", 1);
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return !launcher.active(); }));
+  ::unsetenv("HOME_IS_KEPT");
+  EXPECT_TRUE(capture.has_line("plain", "vehicle --id sim-1 --domain 7 --profiles p.xml --log-level debug", false));
+  EXPECT_TRUE(capture.has_line("own", "console --domain=9 --profiles p.xml --log-level debug", false));
+  EXPECT_TRUE(capture.has_line("other", "as written", false));
+  EXPECT_TRUE(capture.has_line("env", "hello yes inherited", false));
+
+  // Without flags, the file's settings are passed.
+  Capture capture2;
+  Launcher launcher2("echo", {}, capture2.options());
+  file.services = {plain};
+  ASSERT_TRUE(launcher2.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return !launcher2.active(); }));
+  EXPECT_TRUE(capture2.has_line("plain", "vehicle --id sim-1 --domain 3 --log-level debug", false));
+}
+
+TEST(LauncherTest, StopSendsSigintAndKillsWhatIgnoresItAfterGrace) {
+  TempDir dir;
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  LaunchFile file;
+  file.services = {
+      exec_service("polite", {dir.script("polite.sh", "trap 'echo got INT; exit 0' INT\n" + std::string(kSleeper))}),
+      exec_service("stubborn", {dir.script("stubborn.sh", "trap '' INT\n" + std::string(kSleeper))})};
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(capture.wait_line("polite", "ready"));
+  ASSERT_TRUE(capture.wait_line("stubborn", "ready"));
+  const pid_t stubborn = *launcher.pid("stubborn");
+  const Clock::time_point t0 = Clock::now();
+  launcher.stop(300ms);
+  const auto took = Clock::now() - t0;
+  EXPECT_GE(took, 300ms);
+  EXPECT_LT(took, 2500ms);
+  EXPECT_TRUE(capture.has_line("polite", "got INT", false));
+  EXPECT_EQ(launcher.exit_code("polite"), 0);
+  EXPECT_EQ(launcher.exit_code("stubborn"), 128 + SIGKILL);
+  EXPECT_TRUE(capture.has_event("stopping stubborn, polite"));
+  EXPECT_TRUE(capture.has_event("stubborn did not stop within 0.3 s; killing it"));
+  EXPECT_TRUE(capture.has_event("stubborn was killed by signal 9 (SIGKILL)"));
+  EXPECT_FALSE(launcher.running("polite"));
+  EXPECT_FALSE(launcher.running("stubborn"));
+  EXPECT_FALSE(alive(stubborn));
+  EXPECT_FALSE(launcher.active());
+}
+
+TEST(LauncherTest, RestartsPerPolicyWithDoublingBackoff) {
+  TempDir dir;
+  Capture capture;
+  LauncherOptions options = capture.options();
+  options.backoff_initial = 100ms;
+  options.backoff_max = 400ms;
+  Launcher launcher("/bin/false", {}, options);
+  const std::string fail = dir.script("fail.sh", "echo run\nexit 3");
+  const std::string succeed = dir.script("succeed.sh", "echo run\nexit 0");
+  LaunchFile file;
+  file.services = {exec_service("flaky", {fail}, RestartPolicy::kOnFailure),
+                   exec_service("once", {fail}, RestartPolicy::kNever),
+                   exec_service("done", {succeed}, RestartPolicy::kOnFailure),
+                   exec_service("again", {succeed}, RestartPolicy::kAlways)};
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return launcher.starts("flaky") >= 5; }, 4s));
+  launcher.stop(1s);
+
+  std::vector<std::string> exits = capture.events_starting("flaky exited");
+  ASSERT_GE(exits.size(), 4u);
+  exits.resize(4);  // a fifth exit may race the stop
+  EXPECT_EQ(exits,
+            (std::vector<std::string>{"flaky exited with code 3; restarting in 0.1 s",
+                                      "flaky exited with code 3; restarting in 0.2 s",
+                                      "flaky exited with code 3; restarting in 0.4 s",
+                                      "flaky exited with code 3; restarting in 0.4 s"}));
+  const std::vector<Capture::Line> runs = capture.lines("flaky");
+  ASSERT_GE(runs.size(), 4u);
+  const std::chrono::milliseconds delays[] = {100ms, 200ms, 400ms};
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_GE(runs[k + 1].at - runs[k].at, delays[k]) << "restart " << k + 1;
+  }
+  EXPECT_EQ(launcher.starts("once"), 1u);
+  EXPECT_EQ(launcher.exit_code("once"), 3);
+  EXPECT_TRUE(capture.has_event("once exited with code 3"));
+  EXPECT_EQ(launcher.starts("done"), 1u);
+  EXPECT_GE(launcher.starts("again"), 3u);
+}
+
+TEST(LauncherTest, KillThenRestartOneService) {
+  TempDir dir;
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  const std::string sleeper = dir.script("sleeper.sh", kSleeper);
+  LaunchFile file;
+  file.services = {exec_service("a", {sleeper}), exec_service("b", {sleeper})};
+  ASSERT_TRUE(launcher.start(file).ok());
+  const pid_t a = *launcher.pid("a");
+  const pid_t b = *launcher.pid("b");
+
+  ASSERT_TRUE(launcher.kill("a", SIGKILL).ok());
+  ASSERT_TRUE(eventually([&] { return !launcher.running("a"); }));
+  EXPECT_EQ(launcher.exit_code("a"), 128 + SIGKILL);
+  EXPECT_TRUE(capture.has_event("a was killed by signal 9 (SIGKILL)"));
+  EXPECT_FALSE(alive(a));
+  EXPECT_EQ(launcher.pid("b"), b);
+
+  ASSERT_TRUE(launcher.restart("a").ok());
+  ASSERT_TRUE(launcher.running("a"));
+  EXPECT_NE(launcher.pid("a"), a);
+  EXPECT_EQ(launcher.starts("a"), 2u);
+  EXPECT_FALSE(launcher.exit_code("a").has_value());
+
+  // A running service is stopped first, then started again.
+  ASSERT_TRUE(launcher.restart("b", 1s).ok());
+  EXPECT_NE(launcher.pid("b"), b);
+  EXPECT_FALSE(alive(b));
+  EXPECT_EQ(launcher.starts("b"), 2u);
+
+  EXPECT_EQ(launcher.kill("nope", SIGTERM).message(), "no service 'nope'");
+  EXPECT_EQ(launcher.restart("nope").message(), "no service 'nope'");
+  launcher.stop(1s);
+  EXPECT_EQ(launcher.kill("a", SIGTERM).message(), "service 'a' is not running");
+}
+
+TEST(LauncherTest, StartFailsWithNothingLeftRunning) {
+  TempDir dir;
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  LaunchFile file;
+  file.services = {exec_service("first", {dir.script("sleeper.sh", kSleeper)}),
+                   exec_service("missing", {dir.file("no-such-program")})};
+  Status started = launcher.start(file);
+  ASSERT_FALSE(started.ok());
+  EXPECT_EQ(started.message(),
+            "service 'missing': cannot run '" + dir.file("no-such-program") + "': No such file or directory");
+  EXPECT_FALSE(launcher.running("first"));
+  EXPECT_FALSE(launcher.active());
+
+  file.services = {exec_service("x", {"no-such-program-afeis"})};
+  started = launcher.start(file);
+  EXPECT_EQ(started.message(), "service 'x': program 'no-such-program-afeis' is not on PATH");
+
+  file.services = {exec_service("x", {"/bin/true"}), exec_service("x", {"/bin/true"})};
+  EXPECT_EQ(launcher.start(file).message(), "service 'x': duplicate name");
+}
+
+TEST(LauncherTest, NoProcessOutlivesTheLauncher) {
+  TempDir dir;
+  Capture capture;
+  std::vector<pid_t> pids;
+  pid_t grandchild = -1;
+  {
+    LauncherOptions options = capture.options();
+    options.stop_grace = 200ms;
+    Launcher launcher("/bin/false", {}, options);
+    LaunchFile file;
+    // `parent` leaves a grandchild that ignores SIGINT (a background job of
+    // a non-interactive shell); only the SIGKILL to its group ends it.
+    file.services = {exec_service("plain", {dir.script("plain.sh", kSleeper)}),
+                     exec_service("stubborn", {dir.script("stubborn.sh", "trap '' INT\n" + std::string(kSleeper))}),
+                     exec_service("parent", {dir.script("parent.sh", "sleep 30 &\necho \"child $!\"\nwait")})};
+    ASSERT_TRUE(launcher.start(file).ok());
+    ASSERT_TRUE(capture.wait_line("plain", "ready"));
+    ASSERT_TRUE(capture.wait_line("stubborn", "ready"));
+    ASSERT_TRUE(eventually([&] { return !capture.lines("parent").empty(); }));
+    grandchild = std::stoi(capture.lines("parent").front().text.substr(6));
+    for (const std::string& name : launcher.services()) pids.push_back(*launcher.pid(name));
+    ASSERT_TRUE(alive(grandchild));
+  }
+  for (pid_t pid : pids) {
+    errno = 0;
+    EXPECT_EQ(::kill(pid, 0), -1) << "pid " << pid;
+    EXPECT_EQ(errno, ESRCH) << "pid " << pid;
+  }
+  EXPECT_TRUE(eventually([&] { return !alive(grandchild); }, 2s)) << "grandchild " << grandchild;
+}
+
+TEST(LauncherTest, ChildrenDieWhenTheLauncherProcessIsKilled) {
+  TempDir dir;
+  const std::string pid_file = dir.file("service.pid");
+  const std::string script =
+      dir.script("service.sh", "echo $$ > '" + pid_file + ".tmp'\nmv '" + pid_file + ".tmp' '" + pid_file +
+                                   "'\nexec sleep 30");
+  const pid_t host = ::fork();
+  ASSERT_GE(host, 0);
+  if (host == 0) {
+    // A host process with a Launcher, killed below before it can stop anything.
+    LauncherOptions quiet;
+    quiet.output = [](const std::string&, const std::string&, bool) {};
+    quiet.events = [](const std::string&) {};
+    Launcher launcher("/bin/false", {}, quiet);
+    LaunchFile file;
+    file.services = {exec_service("service", {script})};
+    if (!launcher.start(file).ok()) ::_exit(1);
+    for (;;) ::pause();
+  }
+  pid_t service = -1;
+  const bool wrote = eventually([&] {
+    std::ifstream in(pid_file);
+    return static_cast<bool>(in >> service);
+  });
+  ::kill(host, SIGKILL);
+  ::waitpid(host, nullptr, 0);
+  ASSERT_TRUE(wrote);
+  EXPECT_TRUE(eventually([&] { return !alive(service); }, 2s)) << "service " << service;
+}
+
+// ---- afeis launch ----
+
+// run_launch(args) with stdout and stderr captured.
+struct CommandRun {
+  int code;
+  std::string out, err;
+};
+CommandRun run_command(const std::vector<std::string>& args) {
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  const int code = run_launch(args);
+  return {code, ::testing::internal::GetCapturedStdout(), ::testing::internal::GetCapturedStderr()};
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
+  TempDir dir;
+  const std::string marker = dir.file("ready");
+  const std::string path = dir.write(
+      "set.yaml",
+      "services:\n"
+      "  - name: a\n"
+      "    exec: [" + dir.script("a.sh", "trap 'echo bye; exit 0' INT\necho hello from a\ntouch '" + marker +
+                                         "'\nwhile :; do sleep 0.05; done") + "]\n"
+      "  - name: b\n"
+      "    exec: [" + dir.script("b.sh", kSleeper) + "]\n"
+      "    after: [a]\n");
+  // Blocked here, the signal waits for run_launch's sigtimedwait instead of
+  // ending the test process; the sender thread inherits the mask.
+  sigset_t term, old;
+  sigemptyset(&term);
+  sigaddset(&term, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &term, &old);
+  std::thread sender([&] {
+    eventually([&] { return fs::exists(marker); }, 3s);
+    std::this_thread::sleep_for(50ms);  // let b start too
+    ::kill(::getpid(), SIGTERM);
+  });
+  const CommandRun run = run_command({path, "--grace", "1"});
+  sender.join();
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(contains(run.out, "[a] hello from a\n")) << run.out;
+  EXPECT_TRUE(contains(run.out, "[a] bye\n")) << run.out;
+  EXPECT_TRUE(contains(run.out, "[b] ready\n")) << run.out;
+  EXPECT_TRUE(contains(run.err, "[launch] got SIGTERM; stopping (again to kill at once)\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] stopping b, a\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] all services stopped\n")) << run.err;
+}
+
+TEST(LaunchCommandTest, EndsWhenEveryServiceHasEnded) {
+  TempDir dir;
+  const std::string ok = dir.write("ok.yaml",
+                                   "services:\n"
+                                   "  - {name: a, exec: [/bin/sh, -c, 'echo a']}\n"
+                                   "  - {name: b, exec: [/bin/true]}\n");
+  CommandRun run = run_command({ok});
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(contains(run.out, "[a] a\n")) << run.out;
+  EXPECT_TRUE(contains(run.err, "[launch] every service has ended\n")) << run.err;
+
+  const std::string failed = dir.write("failed.yaml",
+                                       "services:\n"
+                                       "  - {name: a, exec: [/bin/true]}\n"
+                                       "  - {name: b, exec: [/bin/sh, -c, 'exit 4']}\n");
+  run = run_command({failed});
+  EXPECT_EQ(run.code, 1) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] b exited with code 4\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] every service has ended; one or more failed\n")) << run.err;
+
+  // --only leaves the failing service out.
+  run = run_command({failed, "--only", "a"});
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_FALSE(contains(run.err, "started b")) << run.err;
+}
+
+TEST(LaunchCommandTest, BadFilesAndFlagsExitTwo) {
+  TempDir dir;
+  const std::string bad = dir.write("bad.yaml", "services:\n  - name: a\n    exec: [/bin/true]\n    restart: often\n");
+  CommandRun run = run_command({bad});
+  EXPECT_EQ(run.code, 2);
+  EXPECT_EQ(run.err, "afeis launch: " + bad + ":4: service 'a': 'restart' must be never, on-failure or always, got 'often'\n");
+  EXPECT_EQ(run.out, "");
+
+  run = run_command({});
+  EXPECT_EQ(run.code, 2);
+  EXPECT_TRUE(contains(run.err, "afeis launch: missing FILE\n")) << run.err;
+
+  const std::string good = dir.write("good.yaml", "services:\n  - {name: a, exec: [/bin/true]}\n");
+  run = run_command({good, "--only", "a,zz"});
+  EXPECT_EQ(run.code, 2);
+  EXPECT_TRUE(contains(run.err, "afeis launch: --only: " + good + " has no service 'zz' (it has a)\n")) << run.err;
+
+  run = run_command({good, "--domain", "999"});
+  EXPECT_EQ(run.code, 2);
+  EXPECT_TRUE(contains(run.err, "--domain must be a whole number from 0 to 232, got '999'")) << run.err;
+
+  run = run_command({"--help"});
+  EXPECT_EQ(run.code, 0);
+  EXPECT_TRUE(contains(run.out, "usage: afeis launch FILE")) << run.out;
+}
+
+}  // namespace
+}  // namespace afeis::services

@@ -1,0 +1,174 @@
+// The program journal on real files in a fresh temporary directory: records
+// survive a reopen, a torn last line counts as not written, corruption is
+// named by file and line.
+#include "afeis/vehicle/journal.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace afeis::vehicle {
+namespace {
+
+namespace fs = std::filesystem;
+
+class JournalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("afeis_journal_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name = "journal.txt") const { return (dir_ / name).string(); }
+
+  static std::string read(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  static void write(const std::string& p, const std::string& content) {
+    std::ofstream(p, std::ios::binary) << content;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(JournalTest, CreatesTheFileAndItsDirectories) {
+  const std::string p = path("vehicle/state/journal.txt");
+  auto j = ProgramJournal::open(p);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_TRUE(fs::exists(p));
+  EXPECT_EQ(read(p), "");
+  EXPECT_FALSE(j->seen("diver/1"));
+}
+
+TEST_F(JournalTest, WritesOneLinePerRecordBeforeReturning) {
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->record_accepted("diver/1").ok());
+  EXPECT_EQ(read(path()), "accepted diver/1\n") << "on disk as soon as the call returns";
+  ASSERT_TRUE(j->record_accepted("diver/2").ok());
+  ASSERT_TRUE(j->record_done("diver/1").ok());
+  EXPECT_EQ(read(path()), "accepted diver/1\naccepted diver/2\ndone diver/1\n");
+  EXPECT_TRUE(j->seen("diver/1"));
+  EXPECT_TRUE(j->done("diver/1"));
+  EXPECT_TRUE(j->seen("diver/2"));
+  EXPECT_FALSE(j->done("diver/2"));
+  EXPECT_EQ(j->unfinished(), std::vector<std::string>{"diver/2"});
+}
+
+TEST_F(JournalTest, ReopenedJournalRemembersEverything) {
+  {
+    auto j = ProgramJournal::open(path());
+    ASSERT_TRUE(j.ok()) << j.error().message;
+    ASSERT_TRUE(j->record_accepted("a/1").ok());
+    ASSERT_TRUE(j->record_done("a/1").ok());
+    ASSERT_TRUE(j->record_accepted("a/2").ok());
+    ASSERT_TRUE(j->record_accepted("a/3").ok());
+  }
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_TRUE(j->seen("a/1"));
+  EXPECT_TRUE(j->done("a/1"));
+  EXPECT_TRUE(j->seen("a/2"));
+  EXPECT_FALSE(j->seen("a/4"));
+  EXPECT_EQ(j->unfinished(), (std::vector<std::string>{"a/2", "a/3"}));
+  ASSERT_TRUE(j->record_done("a/3").ok());
+  ASSERT_TRUE(j->record_accepted("a/4").ok());
+
+  auto again = ProgramJournal::open(path());
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->unfinished(), (std::vector<std::string>{"a/2", "a/4"}));
+}
+
+TEST_F(JournalTest, ATornLastLineCountsAsNotWrittenAndIsCutOff) {
+  write(path(), "accepted a/1\ndone a/1\naccepted a/2\ndone a/");  // killed mid-write
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_TRUE(j->seen("a/2"));
+  EXPECT_FALSE(j->done("a/2")) << "the torn record never returned success";
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\naccepted a/2\n");
+  ASSERT_TRUE(j->record_accepted("a/3").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\naccepted a/2\naccepted a/3\n")
+      << "the next record starts on a line of its own";
+  auto again = ProgramJournal::open(path());
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->unfinished(), (std::vector<std::string>{"a/2", "a/3"}));
+}
+
+TEST_F(JournalTest, ATornOnlyLineLeavesAnEmptyJournal) {
+  write(path(), "accepted a/");
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_FALSE(j->seen("a/"));
+  EXPECT_EQ(read(path()), "");
+}
+
+TEST_F(JournalTest, ACorruptLineIsNamedByFileAndLine) {
+  write(path(), "accepted a/1\nacepted a/2\n");
+  auto j = ProgramJournal::open(path());
+  ASSERT_FALSE(j.ok());
+  EXPECT_EQ(j.error().message, path() + ":2: corrupt line 'acepted a/2', expected 'accepted ID' or 'done ID'");
+
+  write(path(), "accepted\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted', expected 'accepted ID' or 'done ID'");
+  write(path(), "accepted a/1\n\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":2: corrupt line '', expected 'accepted ID' or 'done ID'");
+  write(path(), "accepted a b\n");
+  EXPECT_FALSE(ProgramJournal::open(path()).ok()) << "an id has no spaces";
+}
+
+TEST_F(JournalTest, AnImpossibleOrderIsCorrupt) {
+  write(path(), "accepted a/1\ndone a/2\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":2: 'done a/2' before 'accepted a/2'");
+  write(path(), "accepted a/1\naccepted a/1\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":2: program a/1 accepted twice");
+  write(path(), "accepted a/1\ndone a/1\ndone a/1\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":3: program a/1 done twice");
+}
+
+TEST_F(JournalTest, RefusesRecordsThatWouldCorruptIt) {
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_FALSE(j->record_accepted("").ok());
+  EXPECT_FALSE(j->record_accepted("two words").ok());
+  EXPECT_FALSE(j->record_accepted("line\nbreak").ok());
+  EXPECT_FALSE(j->record_accepted(std::string(257, 'x')).ok());
+  EXPECT_EQ(j->record_done("a/1").message(), "journal " + path() + ": program a/1 was never accepted");
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  EXPECT_EQ(j->record_accepted("a/1").message(), "journal " + path() + ": program a/1 was accepted before");
+  ASSERT_TRUE(j->record_done("a/1").ok());
+  EXPECT_EQ(j->record_done("a/1").message(), "journal " + path() + ": program a/1 is already done");
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\n");
+  EXPECT_TRUE(ProgramJournal::open(path()).ok());
+}
+
+TEST_F(JournalTest, SaysWhenTheFileCannotBeOpened) {
+  fs::create_directories(path("a_directory"));
+  auto j = ProgramJournal::open(path("a_directory"));
+  ASSERT_FALSE(j.ok());
+  EXPECT_EQ(j.error().message.rfind("journal " + path("a_directory") + ": cannot open: ", 0), 0u)
+      << j.error().message;
+}
+
+TEST_F(JournalTest, MovesKeepTheOpenFile) {
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ProgramJournal moved = std::move(j.value());
+  ASSERT_TRUE(moved.record_accepted("a/1").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\n");
+}
+
+}  // namespace
+}  // namespace afeis::vehicle

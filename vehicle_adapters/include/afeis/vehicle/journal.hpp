@@ -1,0 +1,71 @@
+// The program journal: an append-only text file of the programs a vehicle
+// service accepted and finished, so that a service killed and restarted does
+// not run a program again when DDS redelivers it (vehicle/programs is
+// transient local: a restarted reader gets the last program again).
+//
+// Format, one event per line, each ended by '\n':
+//   accepted <program_id>
+//   done <program_id>
+// A program id is 1 to 256 printable characters without spaces.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "afeis/common/result.hpp"
+
+namespace afeis::vehicle {
+
+class ProgramJournal {
+ public:
+  // Opens the journal at `path`, creating it (and its parent directories)
+  // when missing, and reads what it holds. Errors: the file cannot be
+  // created, read or written; a corrupt line (unknown word, missing or bad
+  // id, "done" before "accepted", an id accepted twice), named as
+  // "PATH:LINE: ...". A last line without '\n' is what a kill during a
+  // write leaves behind: it counts as not written, and is cut off the file
+  // so that the next record starts on a line of its own.
+  static Result<ProgramJournal> open(const std::string& path);
+
+  ProgramJournal(ProgramJournal&& other) noexcept;
+  ProgramJournal& operator=(ProgramJournal&& other) noexcept;
+  ProgramJournal(const ProgramJournal&) = delete;
+  ProgramJournal& operator=(const ProgramJournal&) = delete;
+  ~ProgramJournal();
+
+  // The program was accepted before (whether or not it finished): do not run it again.
+  bool seen(const std::string& program_id) const;
+  // The program was accepted and finished (completed, failed or aborted).
+  bool done(const std::string& program_id) const;
+  // Programs accepted but not finished, in the order accepted: those a
+  // killed service was running or had queued; the service acks them as
+  // aborted after a restart and records them done.
+  std::vector<std::string> unfinished() const;
+
+  // Appends "accepted ID", flushed and fsync'd before returning. Errors: a bad
+  // id, an id already seen, a failed write or fsync (then the journal is
+  // unchanged in memory; a partial line on disk is cut off at the next open).
+  Status record_accepted(const std::string& program_id);
+  // Appends "done ID", the same way. Errors: a bad id, an id never accepted
+  // or already done, a failed write or fsync.
+  Status record_done(const std::string& program_id);
+
+  const std::string& path() const { return path_; }
+
+ private:
+  ProgramJournal(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
+  Status append(const std::string& line);
+  void take_back();
+  Status apply(const std::string& word, const std::string& id);  // in memory only
+
+  std::string path_;
+  int fd_ = -1;
+  std::size_t size_ = 0;                        // bytes of complete lines in the file
+  std::unordered_map<std::string, bool> done_;  // id -> finished
+  std::vector<std::string> accepted_;           // ids in the order accepted
+};
+
+}  // namespace afeis::vehicle

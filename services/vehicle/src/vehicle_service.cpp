@@ -2,6 +2,7 @@
 // capabilities and status, runs the programs addressed to it, acknowledges
 // each (docs/dds.md).
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include "afeis/common/flags.hpp"
@@ -164,7 +165,7 @@ class VehicleService {
       const std::string to = p.vehicle_id().to_string(), id = p.program_id().to_string();
       if (to != s_.id && to != kAllVehicles) return;
       if (journal_.seen(id)) {
-        log_debug("program " + id + " has been run already; not again");
+        if (reported_seen_.insert(id).second) log_info("program " + id + " has been run already; not again");
         return;
       }
       const double age_s = static_cast<double>(now_ns() - p.stamp_ns()) / 1e9;
@@ -270,6 +271,7 @@ class VehicleService {
   Writer<msg::ProgramAck>* acks_out_ = nullptr;
   std::uint64_t ack_seq_ = 0, status_seq_ = 0;
   bool held_ = false;
+  std::set<std::string> reported_seen_;
 };
 
 }  // namespace

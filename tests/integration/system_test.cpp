@@ -1,0 +1,473 @@
+// The system over real DDS: real `afeis` service processes on a private
+// domain, started by the launcher; the test process is a real DDS peer that
+// plays the camera (it publishes gesture/frames as a recognizer does) and
+// watches every topic through the console's Observer. Every wait is bounded.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "afeis/interpreter/keymap.hpp"
+#include "afeis/msg/afeisPubSubTypes.h"
+#include "afeis/services/convert.hpp"
+#include "afeis/services/launch.hpp"
+#include "afeis/services/node.hpp"
+#include "afeis/services/observer.hpp"
+
+namespace afeis::services {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kRoot = AFEIS_SOURCE_DIR;
+
+// One test's system: a private domain, a state directory, the services.
+class System {
+ public:
+  System() {
+    // A domain per test process and test, away from 0 and from the other
+    // suites' ranges (peers: 100-199).
+    static int counter = 0;
+    domain_ = 200 + static_cast<int>((getpid() * 7 + counter++) % 30);
+    state_dir_ = fs::temp_directory_path() / ("afeis-it-" + std::to_string(getpid()) + "-" + std::to_string(domain_));
+    fs::remove_all(state_dir_);
+    fs::create_directories(state_dir_);
+    CommonOptions common;
+    common.domain = domain_;
+    common.profiles = kRoot + "/deploy/afeis-profiles.xml";
+    auto node = Node::create(common, "system test");
+    EXPECT_TRUE(node.ok()) << node.error().message;
+    node_ = std::move(*node);
+    auto obs = Observer::create(*node_);
+    EXPECT_TRUE(obs.ok());
+    observer_ = std::move(*obs);
+    frames_ = *node_->writer<msg::GestureFramePubSubType>(topic::kFrames);
+    vocabulary_out_ = *node_->writer<msg::GestureVocabularyPubSubType>(topic::kVocabulary);
+    auto names = interpreter::read_vocabulary(kRoot + "/keymaps/vocabulary.txt");
+    EXPECT_TRUE(names.ok());
+    vocabulary_ = *names;
+    msg::GestureVocabulary v;
+    v.source_id("test-camera");
+    v.model("the test's own");
+    for (const auto& n : vocabulary_) v.classes().push_back(n);
+    vocabulary_out_->write(v);
+
+    CommonFlags flags;
+    flags.domain = domain_;
+    flags.profiles = common.profiles;
+    flags.log_level = "info";
+    LauncherOptions options;
+    options.output = [this](const std::string& service, const std::string& line, bool) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      log_ += "[" + service + "] " + line + "\n";
+    };
+    options.events = [this](const std::string& m) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      log_ += "[launch] " + m + "\n";
+    };
+    launcher_ = std::make_unique<Launcher>(AFEIS_BINARY, flags, options);
+  }
+
+  ~System() {
+    launcher_->stop(3s);
+    if (::testing::Test::HasFailure()) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      std::cerr << "---- service output (domain " << domain_ << ") ----\n" << log_ << "----\n";
+      for (const auto& line : observer_->summary()) std::cerr << "| " << line << "\n";
+    }
+    fs::remove_all(state_dir_);
+  }
+
+  // `run` arguments of one afeis service; the state directory is ours.
+  static ServiceSpec service(const std::string& name, std::vector<std::string> run) {
+    ServiceSpec s;
+    s.name = name;
+    s.run = std::move(run);
+    return s;
+  }
+  void start(std::vector<ServiceSpec> services) {
+    LaunchFile f;
+    for (auto& s : services) {
+      if (!s.run.empty() && (s.run[0] == "interpreter" || s.run[0] == "vehicle")) {
+        s.run.insert(s.run.end(), {"--state-dir", state_dir_.string()});
+      }
+      f.services.push_back(s);
+    }
+    auto st = launcher_->start(f);
+    ASSERT_TRUE(st.ok()) << st.message();
+  }
+  static ServiceSpec interpreter(const std::string& keymaps = "keymaps/field", const std::string& config = "") {
+    std::vector<std::string> run = {"interpreter", "--keymaps", kRoot + "/" + keymaps};
+    if (!config.empty()) run.insert(run.end(), {"--config", config});
+    return service("interpreter", run);
+  }
+  static ServiceSpec vehicle(const std::string& id) {
+    return service("vehicle-" + id, {"vehicle", "--adapter", "sim", "--id", id, "--time-scale", "4"});
+  }
+
+  // Polls the observer until `done` holds or `timeout` passes.
+  bool wait_until(const std::function<bool(const Observer&)>& done, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      observer_->poll();
+      if (done(*observer_)) return true;
+      node_->wait(50ms);
+    }
+    observer_->poll();
+    return done(*observer_);
+  }
+
+  // Waits until the interpreter (its `starts`-th run) has our camera's
+  // vocabulary and the vehicles are up.
+  void wait_ready(const std::vector<std::string>& vehicles, int starts = 1) {
+    ASSERT_TRUE(wait_until([&](const Observer& o) {
+      if (o.interpreters().empty() || count(log(), "recognizer test-camera: 50 gestures") < starts) return false;
+      for (const auto& id : vehicles) {
+        auto v = o.vehicles().find(id);
+        if (v == o.vehicles().end() || !v->second.alive || !v->second.capabilities) return false;
+        if (count(log(), "vehicle " + id + " is alive") < starts) return false;  // the interpreter knows it
+      }
+      return true;
+    }, 20s)) << "services did not come up";
+  }
+  static int count(const std::string& text, const std::string& what) {
+    int n = 0;
+    for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+    return n;
+  }
+
+  // Signs `gestures` (names) as a camera would: each held for 330 ms, then
+  // 300 ms of no hand, a frame every 15 ms; then waits until the interpreter
+  // has reported a signal for each.
+  void sign(const std::string& text) {
+    std::istringstream in(text);
+    std::vector<std::string> gestures;
+    for (std::string g; in >> g;) gestures.push_back(g);
+    const std::size_t before = observer_->signals().size();
+    for (const auto& g : gestures) {
+      auto it = std::find(vocabulary_.begin(), vocabulary_.end(), g);
+      ASSERT_NE(it, vocabulary_.end()) << g;
+      publish_for(static_cast<int>(it - vocabulary_.begin()), 330ms);
+      publish_for(-1, 300ms);
+    }
+    ASSERT_TRUE(wait_until([&](const Observer& o) { return o.signals().size() >= before + gestures.size(); }, 10s))
+        << "the interpreter confirmed " << observer_->signals().size() - before << " of " << gestures.size()
+        << " signals of '" << text << "'";
+  }
+
+  Launcher& launcher() { return *launcher_; }
+  Observer& observer() { return *observer_; }
+  const fs::path& state_dir() const { return state_dir_; }
+  int domain() const { return domain_; }
+  std::string log() {
+    std::lock_guard<std::mutex> lock(log_mutex_);
+    return log_;
+  }
+  const msg::InterpreterState* state() const {
+    auto it = observer_->interpreters().find("interpreter");
+    return it == observer_->interpreters().end() ? nullptr : &it->second;
+  }
+
+ private:
+  void publish_for(int class_index, std::chrono::milliseconds hold) {
+    const auto end = std::chrono::steady_clock::now() + hold;
+    while (std::chrono::steady_clock::now() < end) {
+      msg::GestureFrame f;
+      f.source_id("test-camera");
+      f.seq(++seq_);
+      f.stamp_ns(now_ns());
+      f.class_index(static_cast<int16_t>(class_index));
+      f.confidence(class_index >= 0 ? 0.99f : 0.0f);
+      frames_->write(f);
+      observer_->poll();
+      std::this_thread::sleep_for(15ms);
+    }
+  }
+
+  int domain_ = 0;
+  fs::path state_dir_;
+  std::unique_ptr<Node> node_;
+  std::unique_ptr<Observer> observer_;
+  Writer<msg::GestureFrame>* frames_ = nullptr;
+  Writer<msg::GestureVocabulary>* vocabulary_out_ = nullptr;
+  std::vector<std::string> vocabulary_;
+  std::unique_ptr<Launcher> launcher_;
+  std::mutex log_mutex_;
+  std::string log_;
+  std::uint64_t seq_ = 0;
+};
+
+std::string executed(const Observer& o, const std::string& id) { return describe(o.executed(id)); }
+
+bool has_function(const msg::InterpreterState* s, int slot) {
+  if (s == nullptr) return false;
+  for (const auto& f : s->functions()) {
+    if (f.slot() == slot) return true;
+  }
+  return false;
+}
+
+// The field keymap (keymaps/field/0.ini): A BEGIN/DEF/SET, B END, C CALL,
+// D CMD_SEP, E PARAM_SEP, palm ABORT, thumb_down DOWN, l_shape SNAPSHOT.
+
+TEST(SystemTest, ASignedProgramRunsOnTheVehicleAndEveryStageShowsIt) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 1 A thumb_down 2 D l_shape B");  // BEGIN 1 DO DOWN 2 ; SNAPSHOT END
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 2; SNAPSHOT"; }, 20s))
+      << executed(sys.observer(), "sim-1");
+  const VehicleView& v = sys.observer().vehicles().at("sim-1");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    const auto& s = o.vehicles().at("sim-1").status;
+    return s && s->snapshots() == 1 && s->mode() == msg::MODE_IDLE;
+  }, 5s));
+  EXPECT_NEAR(v.status->depth(), 2.0, 0.01);
+  // The diver's feedback: the vehicle acknowledged each accepted signal.
+  EXPECT_GE(v.feedback, 7);
+  ASSERT_NE(sys.state(), nullptr);
+  EXPECT_EQ(sys.state()->programs_sent(), 1u);
+  EXPECT_EQ(sys.state()->last_error(), "");
+  // Every program id has ACCEPTED then COMPLETED from sim-1.
+  ASSERT_EQ(sys.observer().programs().size(), 1u);
+  const auto& acks = sys.observer().programs().begin()->second.acks.at("sim-1");
+  EXPECT_EQ(acks, (std::vector<msg::AckKind>{msg::ACK_ACCEPTED, msg::ACK_COMPLETED}));
+}
+
+TEST(SystemTest, TheDemoRunsThePapersWorkedExampleFromTheSyntheticCamera) {
+  const fs::path report = fs::temp_directory_path() / ("afeis-demo-" + std::to_string(getpid()) + ".json");
+  ServiceSpec demo;
+  demo.name = "demo";
+  demo.exec = {AFEIS_BINARY, "demo", "--headless", "--report", report.string(), "--timeout", "90"};
+  LaunchFile f;
+  f.services.push_back(demo);
+  std::string out;
+  std::mutex m;
+  LauncherOptions options;
+  options.output = [&](const std::string&, const std::string& line, bool) {
+    std::lock_guard<std::mutex> lock(m);
+    out += line + "\n";
+  };
+  Launcher launcher(AFEIS_BINARY, {}, options);
+  ASSERT_TRUE(launcher.start(f).ok());
+  const auto end = std::chrono::steady_clock::now() + 100s;
+  while (launcher.running("demo") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(launcher.exit_code("demo"), 0) << out;
+  std::ifstream in(report);
+  std::stringstream json;
+  json << in.rdbuf();
+  EXPECT_EQ(json.str().rfind("{\"ok\":true,\"vehicles\":[{\"id\":\"sim-1\",\"executed\":[{\"name\":\"DOWN\",\"args\":[1]},"
+                             "{\"name\":\"SNAPSHOT\",\"args\":[]},{\"name\":\"DOWN\",\"args\":[1]},{\"name\":\"SNAPSHOT\","
+                             "\"args\":[]},{\"name\":\"DOWN\",\"args\":[1]},{\"name\":\"SNAPSHOT\",\"args\":[]}],"
+                             "\"depth\":3,\"snapshots\":3}]",
+                             0),
+            0u)
+      << json.str() << "\n" << out;
+  EXPECT_NE(out.find("OK: the vehicle did exactly what the diver signed."), std::string::npos) << out;
+  fs::remove(report);
+}
+
+TEST(SystemTest, AConsoleStartedLateGetsTheCurrentState) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 4 D A 1 A thumb_down 1 B B");  // DEF 4: BEGIN 1 DO DOWN 1 END END
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && has_function(&it->second, 4);
+  }, 5s));
+  sys.sign("A 2 E 5 B");  // SET variable 2 to 5
+  sys.sign("A 1 A");      // a statement in progress: BEGIN 1 DO
+  // The console starts now and must show all of it at once.
+  ServiceSpec console = System::service("console", {"console", "--duration", "3", "--quiet-frames"});
+  LaunchFile f;
+  f.services.push_back(console);
+  std::string out;
+  {
+    std::mutex m;
+    LauncherOptions options;
+    options.output = [&](const std::string&, const std::string& line, bool) {
+      std::lock_guard<std::mutex> lock(m);
+      out += line + "\n";
+    };
+    CommonFlags flags;
+    flags.domain = sys.domain();
+    flags.profiles = kRoot + "/deploy/afeis-profiles.xml";
+    Launcher late(AFEIS_BINARY, flags, options);
+    ASSERT_TRUE(late.start(f).ok());
+    const auto end = std::chrono::steady_clock::now() + 10s;
+    while (late.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+    EXPECT_EQ(late.exit_code("console"), 0);
+  }
+  EXPECT_NE(out.find("entered [A 1 A]"), std::string::npos) << out;
+  EXPECT_NE(out.find("functions {4: A 4 D A 1 A thumb_down 1 B B}"), std::string::npos) << out;
+  EXPECT_NE(out.find("variables {2=5}"), std::string::npos) << out;
+  EXPECT_NE(out.find("vehicle sim-1 (sim) accepts"), std::string::npos) << out;
+  EXPECT_NE(out.find("vehicle sim-1: IDLE"), std::string::npos) << out;
+}
+
+TEST(SystemTest, AnInterpreterKilledAndRestartedKeepsWhatTheDiverDefined) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 3 D A 1 A thumb_down 1 D l_shape B B");  // DEF 3: DOWN 1; SNAPSHOT
+  sys.sign("A 1 E 2 B");                               // variable 1 = 2
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && has_function(&it->second, 3) && it->second.variables().size() == 1;
+  }, 5s));
+  ASSERT_TRUE(sys.launcher().kill("interpreter", SIGKILL).ok());
+  ASSERT_TRUE(sys.wait_until([&](const Observer&) { return !sys.launcher().running("interpreter"); }, 5s));
+  ASSERT_TRUE(sys.launcher().restart("interpreter").ok());
+  ASSERT_TRUE(sys.wait_until([&](const Observer&) { return sys.log().find("restored 17 signals") != std::string::npos; },
+                             10s))
+      << sys.log();
+  sys.wait_ready({"sim-1"}, 2);  // it rediscovers the camera and the vehicle
+  // BEGIN 1 DO CALL 3 ; DOWN (variable 1) END: the function and the variable
+  // from before the kill.
+  sys.sign("A 1 A C 3 D thumb_down C 1 B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    return executed(o, "sim-1") == "DOWN 1; SNAPSHOT; DOWN 2";
+  }, 20s)) << executed(sys.observer(), "sim-1");
+  ASSERT_NE(sys.state(), nullptr);
+  EXPECT_TRUE(has_function(sys.state(), 3));
+  ASSERT_EQ(sys.state()->variables().size(), 1u);
+  EXPECT_EQ(sys.state()->variables()[0].value(), 2.0);
+  // Program ids stay unique across the restart.
+  EXPECT_EQ(sys.observer().programs().count("interpreter/1"), 1u);
+}
+
+TEST(SystemTest, AVehicleRestartedDoesNotRunAFinishedProgramAgain) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 1 A thumb_down 1 B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    const auto& v = o.vehicles().at("sim-1");
+    return v.completed.size() == 1;
+  }, 20s));
+  ASSERT_TRUE(sys.launcher().kill("vehicle-sim-1", SIGKILL).ok());
+  // The console and the interpreter notice that it is gone within about 2 s.
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return !o.vehicles().at("sim-1").alive; }, 4s));
+  EXPECT_LT(std::chrono::steady_clock::now() - killed, 3s);
+  ASSERT_TRUE(sys.launcher().restart("vehicle-sim-1").ok());
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return o.vehicles().at("sim-1").alive; }, 10s));
+  // The restarted vehicle gets the last program again (durability) and must
+  // not run it: no second ACCEPTED, depth back at 0 (a new simulation) stays 0.
+  std::this_thread::sleep_for(2500ms);
+  sys.observer().poll();
+  const auto& acks = sys.observer().programs().at("interpreter/1").acks.at("sim-1");
+  EXPECT_EQ(acks, (std::vector<msg::AckKind>{msg::ACK_ACCEPTED, msg::ACK_COMPLETED}));
+  EXPECT_NEAR(sys.observer().vehicles().at("sim-1").status->depth(), 0.0, 1e-9);
+  EXPECT_NE(sys.log().find("has been run already"), std::string::npos) << sys.log();
+}
+
+TEST(SystemTest, TwoVehiclesShareOneGestureStreamAndEachRunsOnlyItsOwn) {
+  System sys;
+  const std::string config = (sys.state_dir() / "interpreter.yaml").string();
+  {
+    std::ofstream(config) << "targets:\n  variable: 9\n  vehicles: [sim-1, sim-2]\n";
+  }
+  sys.start({System::vehicle("sim-1"), System::vehicle("sim-2"), System::interpreter("keymaps/field", config)});
+  sys.wait_ready({"sim-1", "sim-2"});
+  sys.sign("A 9 E 1 B");                   // target: vehicle 1 (sim-1)
+  sys.sign("A 1 A thumb_down 1 B");        // DOWN 1
+  sys.sign("A 9 E 2 B");                   // target: vehicle 2 (sim-2)
+  sys.sign("A 1 A thumb_down 3 B");        // DOWN 3
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    return executed(o, "sim-1") == "DOWN 1" && executed(o, "sim-2") == "DOWN 3";
+  }, 20s)) << executed(sys.observer(), "sim-1") << " / " << executed(sys.observer(), "sim-2");
+  sys.sign("A 9 E 0 B");                   // all vehicles
+  sys.sign("A 1 A l_shape B");             // SNAPSHOT on both
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    return executed(o, "sim-1") == "DOWN 1; SNAPSHOT" && executed(o, "sim-2") == "DOWN 3; SNAPSHOT";
+  }, 20s)) << executed(sys.observer(), "sim-1") << " / " << executed(sys.observer(), "sim-2");
+  // A vehicle number that does not exist: nothing is sent, the state says why.
+  sys.sign("A 9 E 7 B");
+  sys.sign("A 1 A l_shape B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && it->second.last_error().to_string().find("no such vehicle") != std::string::npos;
+  }, 5s));
+  EXPECT_EQ(sys.state()->programs_sent(), 3u);
+}
+
+TEST(SystemTest, AProgramTheVehicleCannotRunIsNotSentAndTheStateSaysWhy) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 1 A thumb_down 1 2 0 B");  // DOWN 120: beyond the sim's 100 m
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && it->second.last_error().size() > 0;
+  }, 5s));
+  const std::string error = sys.state()->last_error().to_string();
+  EXPECT_NE(error.find("program not sent (DOWN 120)"), std::string::npos) << error;
+  EXPECT_NE(error.find("sim-1 cannot run it"), std::string::npos) << error;
+  EXPECT_NE(error.find("maximum"), std::string::npos) << error;
+  EXPECT_EQ(sys.state()->programs_sent(), 0u);
+  EXPECT_TRUE(sys.observer().programs().empty());
+}
+
+TEST(SystemTest, AbortStopsTheVehicleAtOnceWhateverItIsDoing) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 1 A thumb_down 9 B");  // DOWN 9: 30 s at 0.3 m/s (7.5 s at time scale 4)
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    const auto& s = o.vehicles().at("sim-1").status;
+    return s && s->mode() == msg::MODE_EXECUTING && s->depth() > 0.5;
+  }, 15s));
+  sys.sign("palm");  // ABORT
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    const auto& v = o.vehicles().at("sim-1");
+    return v.aborted.size() == 1 && v.status && v.status->mode() == msg::MODE_HOLDING;
+  }, 5s));
+  const double held = sys.observer().vehicles().at("sim-1").status->depth();
+  std::this_thread::sleep_for(1s);
+  sys.observer().poll();
+  EXPECT_NEAR(sys.observer().vehicles().at("sim-1").status->depth(), held, 1e-6);
+  EXPECT_LT(held, 8.0);
+  EXPECT_TRUE(sys.observer().vehicles().at("sim-1").completed.empty() ||
+              sys.observer().vehicles().at("sim-1").completed.back() != "interpreter/1");
+}
+
+// A robot in another language: the Cyclone DDS vehicle (tests/peers/cyclone,
+// C, types generated by Cyclone's idlc from idl/afeis.idl) receives a
+// program from our interpreter and acknowledges it; our console shows it.
+TEST(SystemTest, ACycloneDdsVehicleInCRunsAProgramFromOurInterpreter) {
+  System sys;
+  ServiceSpec peer;
+  peer.name = "cyclone-vehicle";
+  peer.exec = {AFEIS_CYCLONE_PEER, "--id", "cyc-1", "--domain", std::to_string(sys.domain())};
+  sys.start({peer, System::interpreter(),
+             System::service("console", {"console", "--quiet-frames", "--duration", "60"})});
+  sys.wait_ready({"cyc-1"});
+  sys.sign("A 1 A thumb_down 2 D l_shape B");  // BEGIN 1 DO DOWN 2 ; SNAPSHOT END
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "cyc-1") == "DOWN 2; SNAPSHOT"; }, 15s))
+      << executed(sys.observer(), "cyc-1");
+  EXPECT_EQ(sys.observer().vehicles().at("cyc-1").capabilities->kind, "cyclone-c");
+  // Our console, a separate process, showed the peer, the program and its acks.
+  ASSERT_TRUE(sys.wait_until([&](const Observer&) {
+    return sys.log().find("[console] ack cyc-1 interpreter/1: COMPLETED") != std::string::npos;
+  }, 5s)) << sys.log();
+  const std::string log = sys.log();
+  EXPECT_NE(log.find("[console] vehicle cyc-1 (cyclone-c) accepts"), std::string::npos);
+  EXPECT_NE(log.find("[console] program interpreter/1 → all vehicles: DOWN 2; SNAPSHOT"), std::string::npos);
+  EXPECT_NE(log.find("[console] ack cyc-1 interpreter/1: ACCEPTED"), std::string::npos);
+  EXPECT_NE(log.find("[cyclone-vehicle] program interpreter/1 for *: DOWN 2; SNAPSHOT"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace afeis::services

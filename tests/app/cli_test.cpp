@@ -65,9 +65,42 @@ TEST(CliTest, UnknownFlagAndMissingValueAreUsageErrors) {
   EXPECT_EQ(afeis("keymap check").code, 2);
 }
 
+// The services check their flags and configuration before they touch DDS:
+// a mistake is a usage error naming the file, the line and the key.
+TEST(CliTest, ServicesNameABadFlagOrConfigurationAndExitTwo) {
+  const auto dir = std::filesystem::temp_directory_path() / ("afeis_cli_cfg_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "mode.yaml") << "id: x\nconfirmation:\n  mode: edgy\n";
+  std::ofstream(dir / "key.yaml") << "id: sim-1\nidd: x\n";
+  std::ofstream(dir / "range.yaml") << "sim:\n  speed: -1\n";
+  Outcome mode = afeis("interpreter --keymaps keymaps/field --config " + (dir / "mode.yaml").string());
+  EXPECT_EQ(mode.code, 2);
+  EXPECT_NE(mode.out.find("mode.yaml:3: confirmation.mode: 'edgy' is not edge or window"), std::string::npos)
+      << mode.out;
+  Outcome key = afeis("vehicle --config " + (dir / "key.yaml").string());
+  EXPECT_EQ(key.code, 2);
+  EXPECT_NE(key.out.find("key.yaml:2: unknown key 'idd'"), std::string::npos) << key.out;
+  Outcome range = afeis("vehicle --config " + (dir / "range.yaml").string());
+  EXPECT_EQ(range.code, 2);
+  EXPECT_NE(range.out.find("range.yaml:2: sim.speed: -1 is outside [0.01, 20]"), std::string::npos) << range.out;
+  Outcome camera = afeis("recognizer --camera v4l3:x");
+  EXPECT_EQ(camera.code, 2);
+  EXPECT_NE(camera.out.find("camera 'v4l3:x'"), std::string::npos) << camera.out;
+  Outcome adapter = afeis("vehicle --adapter mavlink2");
+  EXPECT_EQ(adapter.code, 2);
+  EXPECT_NE(adapter.out.find("unknown adapter 'mavlink2'"), std::string::npos) << adapter.out;
+  Outcome domain = afeis("console --domain 999");
+  EXPECT_EQ(domain.code, 2);
+  EXPECT_NE(domain.out.find("--domain"), std::string::npos) << domain.out;
+  EXPECT_EQ(afeis("interpreter --keymaps keymaps/field --bogus").code, 2);
+  EXPECT_EQ(afeis("interpreter").code, 2);  // no keymaps
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliTest, EverySubcommandHasHelp) {
   for (const char* cmd : {"--help", "dryrun --help", "keymap --help", "keymap check --help",
-                          "calibrate --help"}) {
+                          "calibrate --help", "recognizer --help", "interpreter --help", "vehicle --help",
+                          "console --help", "launch --help", "demo --help"}) {
     Outcome r = afeis(cmd);
     EXPECT_EQ(r.code, 0) << cmd;
     EXPECT_NE(r.out.find("usage: afeis"), std::string::npos) << cmd << ": " << r.out;

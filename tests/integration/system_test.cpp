@@ -34,11 +34,15 @@ const std::string kRoot = AFEIS_SOURCE_DIR;
 // One test's system: a private domain, a state directory, the services.
 class System {
  public:
-  System() {
+  // `discovery_server` ("127.0.0.1:PORT"): this process's participant is a
+  // client of that Fast DDS discovery server (ROS_DISCOVERY_SERVER) instead
+  // of discovering by multicast.
+  explicit System(const std::string& discovery_server = "") {
     // A domain per test process and test, away from 0 and from the other
     // suites' ranges (peers: 100-199).
     static int counter = 0;
     domain_ = 200 + static_cast<int>((getpid() * 7 + counter++) % 30);
+    if (!discovery_server.empty()) setenv("ROS_DISCOVERY_SERVER", discovery_server.c_str(), 1);
     state_dir_ = fs::temp_directory_path() / ("afeis-it-" + std::to_string(getpid()) + "-" + std::to_string(domain_));
     fs::remove_all(state_dir_);
     fs::create_directories(state_dir_);
@@ -46,6 +50,7 @@ class System {
     common.domain = domain_;
     common.profiles = kRoot + "/deploy/afeis-profiles.xml";
     auto node = Node::create(common, "system test");
+    unsetenv("ROS_DISCOVERY_SERVER");
     EXPECT_TRUE(node.ok()) << node.error().message;
     node_ = std::move(*node);
     auto obs = Observer::create(*node_);
@@ -418,6 +423,11 @@ TEST(SystemTest, AProgramTheVehicleCannotRunIsNotSentAndTheStateSaysWhy) {
   EXPECT_NE(error.find("maximum"), std::string::npos) << error;
   EXPECT_EQ(sys.state()->programs_sent(), 0u);
   EXPECT_TRUE(sys.observer().programs().empty());
+  // The END that completed it is a rejected signal: the vehicle signs that
+  // to the diver.
+  ASSERT_FALSE(sys.observer().signals().empty());
+  EXPECT_EQ(sys.observer().signals().back().gesture().to_string(), "B");
+  EXPECT_EQ(sys.observer().signals().back().disposition(), msg::DISPOSITION_REJECTED);
 }
 
 TEST(SystemTest, AbortStopsTheVehicleAtOnceWhateverItIsDoing) {
@@ -441,6 +451,50 @@ TEST(SystemTest, AbortStopsTheVehicleAtOnceWhateverItIsDoing) {
   EXPECT_LT(held, 8.0);
   EXPECT_TRUE(sys.observer().vehicles().at("sim-1").completed.empty() ||
               sys.observer().vehicles().at("sim-1").completed.back() != "interpreter/1");
+}
+
+// The two-host set-up (deploy/vehicle.yaml and deploy/topside.yaml) on one
+// host: a Fast DDS discovery server as the topside runs it, and every
+// participant a client of it (ROS_DISCOVERY_SERVER), as across the tether
+// where multicast does not pass. A participant that is not a client does
+// not see them: discovery really goes through the server.
+TEST(SystemTest, ServicesFindEachOtherThroughADiscoveryServer) {
+  const int port = 21000 + static_cast<int>(getpid() % 1000);
+  const std::string server = "127.0.0.1:" + std::to_string(port);
+  System sys(server);
+  ServiceSpec discovery;
+  discovery.name = "discovery";
+  discovery.exec = {"fastdds", "discovery", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)};
+  ServiceSpec vehicle = System::vehicle("sim-1");
+  ServiceSpec interp = System::interpreter();
+  vehicle.env = interp.env = {{"ROS_DISCOVERY_SERVER", server}};
+  sys.start({discovery, vehicle, interp});
+  sys.wait_ready({"sim-1"});
+  sys.sign("A 1 A thumb_down 1 B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 1"; }, 20s))
+      << executed(sys.observer(), "sim-1");
+  // An ordinary console (multicast discovery) on the same domain discovers
+  // nobody.
+  std::string out;
+  std::mutex m;
+  LauncherOptions options;
+  options.output = [&](const std::string&, const std::string& line, bool) {
+    std::lock_guard<std::mutex> lock(m);
+    out += line + "\n";
+  };
+  CommonFlags flags;
+  flags.domain = sys.domain();
+  flags.profiles = kRoot + "/deploy/afeis-profiles.xml";
+  Launcher outsider(AFEIS_BINARY, flags, options);
+  LaunchFile f;
+  f.services.push_back(System::service("console", {"console", "--duration", "3"}));
+  ASSERT_TRUE(outsider.start(f).ok());
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (outsider.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(outsider.exit_code("console"), 0) << out;
+  EXPECT_NE(out.find("summary:"), std::string::npos) << out;
+  EXPECT_EQ(out.find("sim-1"), std::string::npos) << out;
+  EXPECT_EQ(out.find("interpreter"), std::string::npos) << out;
 }
 
 // A robot in another language: the Cyclone DDS vehicle (tests/peers/cyclone,

@@ -59,6 +59,24 @@ Result<CommonOptions> common_options(const Flags& flags) {
   return o;
 }
 
+std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::string>& args, CommonOptions* common) {
+  add_common_flags(flags);
+  switch (flags.parse(args)) {
+    case Flags::Outcome::kHelp: return kExitOk;
+    case Flags::Outcome::kError: return kExitUsage;
+    case Flags::Outcome::kRun: break;
+  }
+  auto c = common_options(flags);
+  if (!c.ok()) return flags.usage_error(c.error().message);
+  *common = *c;
+  return std::nullopt;
+}
+
+int failed(const std::string& message) {
+  log_error(message);
+  return kExitFailed;
+}
+
 std::string default_profiles_path() {
   if (const char* env = std::getenv("AFEIS_PROFILES"); env != nullptr && *env != '\0') return env;
   return std::string(AFEIS_DEPLOY_DIR) + "/afeis-profiles.xml";

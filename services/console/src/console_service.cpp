@@ -18,32 +18,20 @@ int run_console(const std::vector<std::string>& args) {
   flags.value("summary-every", "S", "also print the whole picture every S seconds; 0: only at the end", "0")
       .value("duration", "S", "exit after S seconds; 0: run until stopped", "0")
       .toggle("quiet-frames", "do not print the cameras' gesture changes");
-  add_common_flags(flags);
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
-  }
-  auto common = common_options(flags);
-  if (!common.ok()) return flags.usage_error(common.error().message);
+  CommonOptions common;
+  if (auto exit = parse_service_flags(flags, args, &common)) return *exit;
   auto every = flags.get_double("summary-every", 0, 86400);
   if (!every.ok()) return flags.usage_error(every.error().message);
   auto duration = flags.get_double("duration", 0, 1e9);
   if (!duration.ok()) return flags.usage_error(duration.error().message);
   const bool quiet_frames = flags.has("quiet-frames");
-  set_log("console", common->log_level);
+  set_log("console", common.log_level);
   install_stop_handlers();
-  auto node = Node::create(*common, "afeis console");
-  if (!node.ok()) {
-    log_error(node.error().message);
-    return kExitFailed;
-  }
+  auto node = Node::create(common, "afeis console");
+  if (!node.ok()) return failed(node.error().message);
   auto observer = Observer::create(**node);
-  if (!observer.ok()) {
-    log_error(observer.error().message);
-    return kExitFailed;
-  }
-  std::cout << "console on domain " << common->domain << std::endl;
+  if (!observer.ok()) return failed(observer.error().message);
+  std::cout << "console on domain " << common.domain << std::endl;
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto next_summary = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(*every));

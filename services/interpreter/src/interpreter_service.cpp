@@ -48,9 +48,6 @@ Result<Settings> read_settings(const Flags& flags) {
     return Error{st.message()};
   }
   Settings s;
-#define AFEIS_TRY(var, expr)              \
-  auto var = (expr);                      \
-  if (!var.ok()) return var.error();
   AFEIS_TRY(id, c.text("id", "interpreter"));
   AFEIS_TRY(keymaps, c.text("keymaps", ""));
   AFEIS_TRY(vocabulary, c.text("vocabulary", ""));
@@ -115,7 +112,6 @@ Result<Settings> read_settings(const Flags& flags) {
   if (s.target_variable >= 0 && s.vehicles.empty()) {
     return Error{targets->where("vehicles") + ": a target variable needs the list of vehicles it numbers"};
   }
-#undef AFEIS_TRY
   return s;
 }
 
@@ -341,6 +337,12 @@ class InterpreterService {
     }
     const std::int64_t index = signal_index_++;
     ip::FeedResult result = interp_.feed(gesture, now);
+    // The events first: a program that is not sent makes the signal that
+    // completed it a rejected one, so the diver hears of it (the vehicle
+    // signs a rejection for it).
+    bool refused = false;
+    for (const auto& e : result.events) refused |= !handle(e);
+    if (refused) result.disposition = ip::Disposition::kRejected;
     msg::Signal sig;
     sig.interpreter_id(s_.id);
     sig.seq(++signal_seq_);
@@ -351,7 +353,6 @@ class InterpreterService {
     sig.source_id(source);
     signals_out_->write(sig);
     log_info("signal " + std::to_string(index) + ": " + gesture + " " + disposition_name(result.disposition));
-    for (const auto& e : result.events) handle(e);
     return true;
   }
 
@@ -366,9 +367,10 @@ class InterpreterService {
     return "?";
   }
 
-  void handle(const ip::Event& e) {
+  // Acts on one event; false when a finished program could not be sent.
+  bool handle(const ip::Event& e) {
     switch (e.kind) {
-      case ip::Event::Kind::kProgram: send_program(e.program); break;
+      case ip::Event::Kind::kProgram: return send_program(e.program);
       case ip::Event::Kind::kAbort: send_abort(); break;
       case ip::Event::Kind::kError:
         last_error_ = "signal " + std::to_string(e.index) + " (" + e.gesture + "): " + e.message;
@@ -382,6 +384,7 @@ class InterpreterService {
         break;
       case ip::Event::Kind::kKeymap: log_info("keymap " + std::to_string(e.slot)); break;
     }
+    return true;
   }
 
   // The vehicle the next program goes to, or an error.
@@ -432,16 +435,17 @@ class InterpreterService {
     return Status::Ok();
   }
 
-  void send_program(const ip::Program& program) {
+  bool send_program(const ip::Program& program) {
     auto t = target();
     Status ok = t.ok() ? check(*t, program) : Status(t.error());
     if (!ok.ok()) {
       last_error_ = "program not sent (" + describe(program) + "): " + ok.message();
       last_error_index_ = signal_index_ - 1;
       log_warn(last_error_);
-      return;
+      return false;
     }
     publish(*t, msg::PROGRAM_EXECUTE, program);
+    return true;
   }
 
   void send_abort() { publish(kAllVehicles, msg::PROGRAM_ABORT, {}); }
@@ -540,17 +544,11 @@ int run_interpreter(const std::vector<std::string>& args) {
       .value("vocabulary", "FILE", "gesture names the recognizer knows, checked against the keymaps")
       .value("state-dir", "DIR", "where the journal lives (default: config 'state_dir', else " + default_state_dir() + ")")
       .toggle("fresh", "forget the journal: start with nothing defined");
-  add_common_flags(flags);
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
-  }
-  auto common = common_options(flags);
-  if (!common.ok()) return flags.usage_error(common.error().message);
+  CommonOptions common;
+  if (auto exit = parse_service_flags(flags, args, &common)) return *exit;
   auto settings = read_settings(flags);
   if (!settings.ok()) return flags.usage_error(settings.error().message);
-  set_log("interpreter " + settings->id, common->log_level);
+  set_log("interpreter " + settings->id, common.log_level);
 
   std::optional<std::vector<std::string>> vocabulary;
   if (!settings->vocabulary.empty()) {
@@ -564,26 +562,14 @@ int run_interpreter(const std::vector<std::string>& args) {
   const std::string journal_path = settings->state_dir + "/" + settings->id + ".signals";
   if (settings->fresh) std::remove(journal_path.c_str());
   auto journal = LineJournal::open(journal_path);
-  if (!journal.ok()) {
-    log_error(journal.error().message);
-    return kExitFailed;
-  }
+  if (!journal.ok()) return failed(journal.error().message);
   install_stop_handlers();
-  auto node = Node::create(*common, "afeis interpreter " + settings->id);
-  if (!node.ok()) {
-    log_error(node.error().message);
-    return kExitFailed;
-  }
+  auto node = Node::create(common, "afeis interpreter " + settings->id);
+  if (!node.ok()) return failed(node.error().message);
   InterpreterService service(std::move(*settings), std::move(*keymaps), std::move(*node), std::move(*journal));
-  if (auto st = service.open(); !st.ok()) {
-    log_error(st.message());
-    return kExitFailed;
-  }
-  if (auto st = service.replay(); !st.ok()) {
-    log_error(st.message());
-    return kExitFailed;
-  }
-  log_info("listening on domain " + std::to_string(common->domain));
+  if (auto st = service.open(); !st.ok()) return failed(st.message());
+  if (auto st = service.replay(); !st.ok()) return failed(st.message());
+  log_info("listening on domain " + std::to_string(common.domain));
   return service.run();
 }
 

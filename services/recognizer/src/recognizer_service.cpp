@@ -37,9 +37,6 @@ Result<Settings> read_settings(const Flags& flags) {
       !st.ok()) {
     return Error{st.message()};
   }
-#define AFEIS_TRY(var, expr) \
-  auto var = (expr);         \
-  if (!var.ok()) return var.error();
   AFEIS_TRY(id, c.text("id", "camera"));
   AFEIS_TRY(camera, c.text("camera", ""));
   AFEIS_TRY(model, c.text("model", recognition::default_model_path()));
@@ -54,7 +51,6 @@ Result<Settings> read_settings(const Flags& flags) {
   AFEIS_TRY(readers, c.integer("wait_for_readers", 0, 1000, 0));
   AFEIS_TRY(lead_in, c.number("lead_in_s", 0, 600, 0));
   AFEIS_TRY(exit_at_end, c.flag("exit_at_end", false));
-#undef AFEIS_TRY
   Settings s;
   s.id = flags.get("id").value_or(*id);
   s.camera = flags.get("camera").value_or(*camera);
@@ -90,18 +86,12 @@ int run_recognizer(const std::vector<std::string>& args) {
       .value("segmentation", "YAML", "segmentation configuration (afeis calibrate writes one)")
       .toggle("loop", "start a scripted or file source over at its end")
       .toggle("exit-at-end", "exit when the camera ends (a file or a script)");
-  add_common_flags(flags);
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
-  }
-  auto common = common_options(flags);
-  if (!common.ok()) return flags.usage_error(common.error().message);
+  CommonOptions common;
+  if (auto exit = parse_service_flags(flags, args, &common)) return *exit;
   auto settings = read_settings(flags);
   if (!settings.ok()) return flags.usage_error(settings.error().message);
   const Settings& s = *settings;
-  set_log("recognizer " + s.id, common->log_level);
+  set_log("recognizer " + s.id, common.log_level);
 
   auto model = cnn::load_model(s.model);
   if (!model.ok()) return flags.usage_error(model.error().message);
@@ -119,11 +109,8 @@ int run_recognizer(const std::vector<std::string>& args) {
   }
 
   install_stop_handlers();
-  auto node = Node::create(*common, "afeis recognizer " + s.id);
-  if (!node.ok()) {
-    log_error(node.error().message);
-    return kExitFailed;
-  }
+  auto node = Node::create(common, "afeis recognizer " + s.id);
+  if (!node.ok()) return failed(node.error().message);
   auto frames_out = (*node)->writer<msg::GestureFramePubSubType>(topic::kFrames);
   auto vocabulary_out = (*node)->writer<msg::GestureVocabularyPubSubType>(topic::kVocabulary);
   if (!frames_out.ok() || !vocabulary_out.ok()) {
@@ -154,7 +141,7 @@ int run_recognizer(const std::vector<std::string>& args) {
       s.camera, [&] { return camera::open_camera(s.camera, s.source); }, camera::Backoff{},
       [](const std::string& fault) { log_warn(fault); });
   log_info("camera " + s.camera + ", " + std::to_string(recognizer.class_names().size()) + " gestures, publishing on domain " +
-           std::to_string(common->domain));
+           std::to_string(common.domain));
 
   const std::int64_t opened_ns = now_ns();
   std::uint64_t seq = 0;

@@ -36,9 +36,6 @@ Result<Settings> read_settings(const Flags& flags) {
   if (auto st = c.only({"id", "adapter", "state_dir", "status_period_s", "max_program_age_s", "sim"}); !st.ok()) {
     return Error{st.message()};
   }
-#define AFEIS_TRY(var, expr) \
-  auto var = (expr);         \
-  if (!var.ok()) return var.error();
   AFEIS_TRY(id, c.text("id", "sim-1"));
   AFEIS_TRY(adapter, c.text("adapter", "sim"));
   AFEIS_TRY(state_dir, c.text("state_dir", default_state_dir()));
@@ -55,7 +52,6 @@ Result<Settings> read_settings(const Flags& flags) {
   AFEIS_TRY(depth, sim->number("max_depth", 0.1, 11000, s.sim.max_depth));
   AFEIS_TRY(distance, sim->number("max_distance", 0.1, 100000, s.sim.max_distance));
   AFEIS_TRY(scale, sim->number("time_scale", 0.01, 1000, s.sim.time_scale));
-#undef AFEIS_TRY
   s.id = flags.get("id").value_or(*id);
   s.adapter = flags.get("adapter").value_or(*adapter);
   s.state_dir = flags.get("state-dir").value_or(*state_dir);
@@ -290,42 +286,27 @@ int run_vehicle(const std::vector<std::string>& args) {
                                      default_state_dir() + ")")
       .value("time-scale", "X", "sim: simulated seconds per second (default: config sim.time_scale, else 1)")
       .toggle("fresh", "forget the program journal");
-  add_common_flags(flags);
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
-  }
-  auto common = common_options(flags);
-  if (!common.ok()) return flags.usage_error(common.error().message);
+  CommonOptions common;
+  if (auto exit = parse_service_flags(flags, args, &common)) return *exit;
   if (flags.has("time-scale")) {
     auto ts = flags.get_double("time-scale", 0.01, 1000);
     if (!ts.ok()) return flags.usage_error(ts.error().message);
   }
   auto settings = read_settings(flags);
   if (!settings.ok()) return flags.usage_error(settings.error().message);
-  set_log("vehicle " + settings->id, common->log_level);
+  set_log("vehicle " + settings->id, common.log_level);
   auto adapter = make_adapter(*settings);
   if (!adapter.ok()) return flags.usage_error(adapter.error().message);
   const std::string journal_path = settings->state_dir + "/" + settings->id + ".programs";
   if (settings->fresh) std::remove(journal_path.c_str());
   auto journal = vehicle::ProgramJournal::open(journal_path);
-  if (!journal.ok()) {
-    log_error(journal.error().message);
-    return kExitFailed;
-  }
+  if (!journal.ok()) return failed(journal.error().message);
   install_stop_handlers();
-  auto node = Node::create(*common, "afeis vehicle " + settings->id);
-  if (!node.ok()) {
-    log_error(node.error().message);
-    return kExitFailed;
-  }
+  auto node = Node::create(common, "afeis vehicle " + settings->id);
+  if (!node.ok()) return failed(node.error().message);
   VehicleService service(std::move(*settings), std::move(*adapter), std::move(*journal), std::move(*node));
-  if (auto st = service.open(); !st.ok()) {
-    log_error(st.message());
-    return kExitFailed;
-  }
-  log_info("ready on domain " + std::to_string(common->domain));
+  if (auto st = service.open(); !st.ok()) return failed(st.message());
+  log_info("ready on domain " + std::to_string(common.domain));
   return service.run();
 }
 

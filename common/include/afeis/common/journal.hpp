@@ -1,10 +1,10 @@
 // An append-only journal of lines, each written and fsync'd before the
 // caller acts on it, so that a process killed at any moment restarts from
 // exactly what it had done. A last line without its newline was cut off by
-// the kill mid-write: it is ignored (and removed on the next write).
+// the kill mid-write: it is ignored and cut off when the journal opens.
 #pragma once
 
-#include <cstdio>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -24,14 +24,17 @@ class LineJournal {
 
   // The complete lines read at open().
   const std::vector<std::string>& lines() const { return lines_; }
-  // Appends one line (no newline inside) and syncs it to disk.
+  // Appends one line (no newline inside) and syncs it to disk; the line
+  // exists once this returns Ok. A failed append is taken back.
   Status append(const std::string& line);
   const std::string& path() const { return path_; }
 
  private:
   LineJournal() = default;
+  void take_back();
   std::string path_;
   int fd_ = -1;
+  std::size_t size_ = 0;  // bytes of complete lines in the file
   std::vector<std::string> lines_;
 };
 

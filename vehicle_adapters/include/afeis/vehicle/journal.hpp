@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "afeis/common/journal.hpp"
 #include "afeis/common/result.hpp"
 
 namespace afeis::vehicle {
@@ -30,13 +31,10 @@ class ProgramJournal {
   // so that the next record starts on a line of its own.
   static Result<ProgramJournal> open(const std::string& path);
 
-  ProgramJournal(ProgramJournal&& other) noexcept;
-  ProgramJournal& operator=(ProgramJournal&& other) noexcept;
-  ProgramJournal(const ProgramJournal&) = delete;
-  ProgramJournal& operator=(const ProgramJournal&) = delete;
-  ~ProgramJournal();
+  ProgramJournal(ProgramJournal&&) noexcept = default;
+  ProgramJournal& operator=(ProgramJournal&&) noexcept = default;
 
-  // The program was accepted before (whether or not it finished): do not run it again.
+  // The program was accepted (whether or not it has finished).
   bool seen(const std::string& program_id) const;
   // The program was accepted and finished (completed, failed or aborted).
   bool done(const std::string& program_id) const;
@@ -53,17 +51,13 @@ class ProgramJournal {
   // or already done, a failed write or fsync.
   Status record_done(const std::string& program_id);
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return lines_.path(); }
 
  private:
-  ProgramJournal(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
-  Status append(const std::string& line);
-  void take_back();
+  explicit ProgramJournal(LineJournal lines) : lines_(std::move(lines)) {}
   Status apply(const std::string& word, const std::string& id);  // in memory only
 
-  std::string path_;
-  int fd_ = -1;
-  std::size_t size_ = 0;                        // bytes of complete lines in the file
+  LineJournal lines_;                           // the file: one fsync'd line per record
   std::unordered_map<std::string, bool> done_;  // id -> finished
   std::vector<std::string> accepted_;           // ids in the order accepted
 };

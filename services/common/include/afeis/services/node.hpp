@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,14 @@ struct CommonOptions {
 void add_common_flags(Flags& flags);
 // Reads them back; the error names the flag.
 Result<CommonOptions> common_options(const Flags& flags);
+// Parses a service's `args`: its own flags, declared on `flags`, and the
+// common ones, which this adds. Returns the exit code when the service must
+// not run (--help: 0; a bad flag: 2, the message printed), else nullopt with
+// `common` filled in.
+std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::string>& args, CommonOptions* common);
+// Logs `message` as an error; returns kExitFailed, for `return failed(...)`.
+int failed(const std::string& message);
+
 // $AFEIS_PROFILES, else the source tree's deploy/afeis-profiles.xml.
 std::string default_profiles_path();
 

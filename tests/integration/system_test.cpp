@@ -453,6 +453,57 @@ TEST(SystemTest, AbortStopsTheVehicleAtOnceWhateverItIsDoing) {
               sys.observer().vehicles().at("sim-1").completed.back() != "interpreter/1");
 }
 
+// The QoS lives in the profile file, read at start: a console given a copy
+// whose vehicle/capabilities reader is VOLATILE instead of TRANSIENT_LOCAL
+// no longer gets the capabilities a vehicle published before it started,
+// without any rebuild.
+TEST(SystemTest, AChangeInTheProfileFileTakesEffectWithoutRebuilding) {
+  System sys;
+  sys.start({System::vehicle("sim-1")});
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto v = o.vehicles().find("sim-1");
+    return v != o.vehicles().end() && v->second.capabilities && v->second.alive;
+  }, 20s));
+  std::ifstream in(kRoot + "/deploy/afeis-profiles.xml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string xml = ss.str();
+  const std::string reader = "<data_reader profile_name=\"vehicle/capabilities\">";
+  const auto at = xml.find(reader);
+  ASSERT_NE(at, std::string::npos);
+  const auto durability = xml.find("TRANSIENT_LOCAL", at);
+  ASSERT_NE(durability, std::string::npos);
+  xml.replace(durability, std::string("TRANSIENT_LOCAL").size(), "VOLATILE");
+  const fs::path changed = sys.state_dir() / "profiles.xml";
+  std::ofstream(changed) << xml;
+  auto console_output = [&](const std::string& profiles) {
+    std::string out;
+    std::mutex m;
+    LauncherOptions options;
+    options.output = [&](const std::string&, const std::string& line, bool) {
+      std::lock_guard<std::mutex> lock(m);
+      out += line + "\n";
+    };
+    CommonFlags flags;
+    flags.domain = sys.domain();
+    flags.profiles = profiles;
+    Launcher l(AFEIS_BINARY, flags, options);
+    LaunchFile f;
+    f.services.push_back(System::service("console", {"console", "--duration", "3"}));
+    EXPECT_TRUE(l.start(f).ok());
+    const auto end = std::chrono::steady_clock::now() + 10s;
+    while (l.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+    l.stop();
+    std::lock_guard<std::mutex> lock(m);
+    return out;
+  };
+  const std::string as_shipped = console_output(kRoot + "/deploy/afeis-profiles.xml");
+  const std::string as_changed = console_output(changed.string());
+  EXPECT_NE(as_shipped.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_shipped;
+  EXPECT_EQ(as_changed.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_changed;
+  EXPECT_NE(as_changed.find("vehicle sim-1: IDLE"), std::string::npos) << as_changed;  // status still flows
+}
+
 // The two-host set-up (deploy/vehicle.yaml and deploy/topside.yaml) on one
 // host: a Fast DDS discovery server as the topside runs it, and every
 // participant a client of it (ROS_DISCOVERY_SERVER), as across the tether

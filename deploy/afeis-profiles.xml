@@ -122,7 +122,9 @@
 
     <!-- vehicle/programs: the program to run, per vehicle ("*": all). A
          vehicle that matches late still gets the last one; it runs a
-         program id at most once (docs/dds.md). -->
+         program id at most once (docs/dds.md). Readers keep the last 8 per
+         vehicle, so that programs written faster than a reader takes them
+         queue instead of replacing each other. -->
     <data_writer profile_name="vehicle/programs">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
@@ -133,7 +135,7 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="vehicle/programs">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -1,0 +1,908 @@
+// The DDS figures of issue 5 §7, in one run, printed as a table:
+//   frame -> program  a real `afeis interpreter` process; this process plays
+//                     the camera (gesture/frames, gesture/vocabulary) and a
+//                     vehicle (vehicle/capabilities, vehicle/status every
+//                     0.2 s, a reader of vehicle/programs). Latency from the
+//                     publication of the frame that confirms END to the
+//                     program's take() at the vehicle: the confirmation
+//                     window (a chosen delay) is not in it.
+//   fan-out           one vehicle/programs writer and 1, 4, 16 subscribers,
+//                     each its own participant in its own child process
+//                     (--in-process: threads of this one); time until the
+//                     last subscriber has taken the program.
+// Steady clock throughout (CLOCK_MONOTONIC, the same in every process).
+//
+//   build/bench/dds_bench [--programs N] [--samples N] [--domain N] [--in-process]
+//                         [--profiles FILE] [--state-dir DIR]
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <fastrtps/config.h>
+
+#include "afeis/common/flags.hpp"
+#include "afeis/interpreter/confirmation.hpp"
+#include "afeis/interpreter/keymap.hpp"
+#include "afeis/msg/afeisPubSubTypes.h"
+#include "afeis/services/convert.hpp"
+#include "afeis/services/launch.hpp"
+#include "afeis/services/node.hpp"
+#include "afeis/vehicle/sim.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace ip = afeis::interpreter;
+namespace msg = afeis::msg;
+namespace sv = afeis::services;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+const std::string kRoot = AFEIS_SOURCE_DIR;
+
+// The signing: BEGIN 1 DO DOWN 1 END in keymaps/field, each gesture held for
+// kHoldFrames frames, then kGapFrames frames of no hand.
+const std::vector<std::string> kGestures = {"A", "1", "A", "thumb_down", "1", "B"};
+const char* const kGestureText = "A 1 A thumb_down 1 B";
+const char* const kExpectedProgram = "DOWN 1";
+constexpr auto kFramePeriod = 10ms;
+constexpr int kHoldFrames = 30;  // 300 ms
+constexpr int kGapFrames = 30;   // 300 ms
+// The interpreter's configuration (written to the state directory). A 200 ms
+// edge window instead of the default 400 ms leaves a wide margin in a 300 ms
+// hold (accept after 14 frames, release after 12): the latency does not
+// depend on it, since it is measured from the confirming frame. timeout_s 2
+// drops a statement broken by a lost frame before the next one starts.
+constexpr std::int64_t kEdgeWindowMs = 200;
+constexpr int kStatementTimeoutS = 2;
+// How long the frame stream waits for the program after the confirming frame.
+constexpr auto kProgramWait = 2500ms;
+
+constexpr int kWarmupPrograms = 10;  // fan-out: written first, not counted
+const char* const kEndId = "dds_bench/end";
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct Stats {
+  std::size_t n = 0;
+  double p50 = 0, p99 = 0, max = 0;  // [ms]
+};
+
+// Nearest-rank percentiles: p99 of fewer than 100 samples is the maximum.
+Stats stats_of(std::vector<double> v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double p) {
+    const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    return v[std::min(v.size(), std::max<std::size_t>(k, 1)) - 1];
+  };
+  s.p50 = rank(0.50);
+  s.p99 = rank(0.99);
+  s.max = v.back();
+  return s;
+}
+
+// The DOWN 1 program, as the interpreter makes it from the signing.
+msg::Program bench_program(std::uint64_t seq, const std::string& id) {
+  msg::Program p;
+  p.vehicle_id(sv::kAllVehicles);
+  p.program_id(id);
+  p.interpreter_id("dds_bench");
+  p.seq(seq);
+  p.stamp_ns(sv::now_ns());
+  p.kind(msg::PROGRAM_EXECUTE);
+  sv::to_msg(ip::Program{ip::Command{"DOWN", {ip::Value::of(1.0)}}}, &p.commands());
+  return p;
+}
+
+// ---- fan-out subscriber ---------------------------------------------------
+
+// Takes vehicle/programs as a vehicle service does (wait, then take) and
+// stamps each sample when taken, until the end marker. `on_ready` is called
+// once the reader has matched a writer.
+std::vector<std::pair<std::uint64_t, std::int64_t>> subscribe_until_end(
+    sv::Node& node, sv::Reader<msg::Program>& reader, const std::function<void()>& on_ready,
+    const std::atomic<bool>& abandon) {
+  std::vector<std::pair<std::uint64_t, std::int64_t>> got;
+  got.reserve(4096);
+  bool ready = false, done = false;
+  const auto deadline = Clock::now() + 10min;
+  while (!done && !abandon.load() && !sv::stop_requested() && Clock::now() < deadline) {
+    node.wait(50ms);
+    reader.take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
+      const std::int64_t t = steady_ns();
+      if (p.program_id().to_string() == kEndId) {
+        done = true;
+      } else {
+        got.emplace_back(p.seq(), t);
+      }
+    });
+    if (!ready) {
+      eprosima::fastdds::dds::SubscriptionMatchedStatus m;
+      reader.raw()->get_subscription_matched_status(m);
+      if (m.current_count >= 1) {
+        ready = true;
+        on_ready();
+      }
+    }
+  }
+  return got;
+}
+
+// `dds_bench --fanout-child NAME`: one subscriber participant; prints
+// "ready" once matched, then after the end marker "recv SEQ T_NS" per sample
+// and "done".
+int run_fanout_child(const std::string& name, const sv::CommonOptions& common) {
+  sv::install_stop_handlers();
+  auto node = sv::Node::create(common, "dds_bench " + name);
+  if (!node.ok()) {
+    std::fprintf(stderr, "%s\n", node.error().message.c_str());
+    return afeis::kExitFailed;
+  }
+  auto reader = (*node)->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
+  if (!reader.ok()) {
+    std::fprintf(stderr, "%s\n", reader.error().message.c_str());
+    return afeis::kExitFailed;
+  }
+  std::atomic<bool> abandon{false};
+  auto got = subscribe_until_end(**node, **reader, [] {
+    std::printf("ready\n");
+    std::fflush(stdout);
+  }, abandon);
+  for (const auto& [seq, t] : got) std::printf("recv %llu %lld\n", static_cast<unsigned long long>(seq), static_cast<long long>(t));
+  std::printf("done\n");
+  std::fflush(stdout);
+  return afeis::kExitOk;
+}
+
+// ---- fan-out --------------------------------------------------------------
+
+struct FanoutResult {
+  int readers = 0;
+  std::vector<double> ms;   // per sample: last subscriber's take − write [ms]
+  int incomplete = 0;       // samples some subscriber did not report
+  double discovery_s = 0;   // start of the subscribers → all matched [s]
+  int extra_matched = 0;    // readers matched beyond ours (a busy domain)
+  std::string error;
+};
+
+FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::CommonOptions& common,
+                        const std::string& self) {
+  FanoutResult r;
+  r.readers = readers;
+  auto wnode = sv::Node::create(common, "dds_bench fan-out writer");
+  if (!wnode.ok()) {
+    r.error = wnode.error().message;
+    return r;
+  }
+  auto writer = (*wnode)->writer<msg::ProgramPubSubType>(sv::topic::kPrograms);
+  if (!writer.ok()) {
+    r.error = writer.error().message;
+    return r;
+  }
+
+  std::mutex m;
+  std::map<std::string, std::vector<std::pair<std::uint64_t, std::int64_t>>> recv;
+  std::set<std::string> ready, done;
+  std::vector<std::string> child_errors;
+  auto ready_count = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return ready.size();
+  };
+  auto done_count = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return done.size();
+  };
+
+  // Either child processes through the launcher, or nodes and threads here.
+  std::unique_ptr<sv::Launcher> launcher;
+  std::vector<std::unique_ptr<sv::Node>> nodes;
+  std::vector<std::thread> threads;
+  std::atomic<bool> abandon{false};
+  const auto t0 = Clock::now();
+  if (!in_process) {
+    sv::LauncherOptions lo;
+    lo.output = [&](const std::string& service, const std::string& line, bool is_stderr) {
+      std::lock_guard<std::mutex> lock(m);
+      if (is_stderr) {
+        if (child_errors.size() < 10) child_errors.push_back(service + ": " + line);
+      } else if (line == "ready") {
+        ready.insert(service);
+      } else if (line == "done") {
+        done.insert(service);
+      } else if (line.rfind("recv ", 0) == 0) {
+        unsigned long long seq = 0;
+        long long t = 0;
+        if (std::sscanf(line.c_str(), "recv %llu %lld", &seq, &t) == 2) recv[service].emplace_back(seq, t);
+      }
+    };
+    lo.events = [&](const std::string& message) {
+      std::lock_guard<std::mutex> lock(m);
+      if (child_errors.size() < 10) child_errors.push_back("launch: " + message);
+    };
+    launcher = std::make_unique<sv::Launcher>(self, sv::CommonFlags{}, lo);
+    sv::LaunchFile file;
+    for (int i = 1; i <= readers; ++i) {
+      sv::ServiceSpec s;
+      s.name = "sub-" + std::to_string(i);
+      s.exec = {self, "--fanout-child", s.name, "--domain", std::to_string(common.domain), "--profiles",
+                common.profiles};
+      file.services.push_back(s);
+    }
+    if (auto st = launcher->start(file); !st.ok()) {
+      r.error = st.message();
+      return r;
+    }
+  } else {
+    for (int i = 1; i <= readers; ++i) {
+      const std::string name = "sub-" + std::to_string(i);
+      auto node = sv::Node::create(common, "dds_bench " + name);
+      if (!node.ok()) {
+        r.error = node.error().message;
+        break;
+      }
+      auto reader = (*node)->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
+      if (!reader.ok()) {
+        r.error = reader.error().message;
+        break;
+      }
+      sv::Node* n = node->get();
+      sv::Reader<msg::Program>* rd = *reader;
+      nodes.push_back(std::move(*node));
+      threads.emplace_back([&, n, rd, name] {
+        auto got = subscribe_until_end(*n, *rd, [&] {
+          std::lock_guard<std::mutex> lock(m);
+          ready.insert(name);
+        }, abandon);
+        std::lock_guard<std::mutex> lock(m);
+        recv[name] = std::move(got);
+        done.insert(name);
+      });
+    }
+  }
+  auto finish = [&] {
+    if (launcher) launcher->stop(3s);
+    abandon = true;
+    for (auto& t : threads) t.join();
+    nodes.clear();
+  };
+  if (!r.error.empty()) {
+    finish();
+    return r;
+  }
+
+  const auto discovery_deadline = Clock::now() + 60s;
+  while (((*writer)->matched() < readers || ready_count() < static_cast<std::size_t>(readers)) &&
+         Clock::now() < discovery_deadline) {
+    std::this_thread::sleep_for(5ms);
+  }
+  r.discovery_s = seconds_since(t0);
+  if ((*writer)->matched() < readers || ready_count() < static_cast<std::size_t>(readers)) {
+    std::lock_guard<std::mutex> lock(m);
+    r.error = std::to_string(readers) + " subscribers: only " + std::to_string((*writer)->matched()) +
+              " matched and " + std::to_string(ready.size()) + " ready after 60 s";
+    for (const auto& e : child_errors) r.error += "\n  " + e;
+  }
+  if (!r.error.empty()) {
+    finish();
+    return r;
+  }
+  r.extra_matched = std::max(0, (*writer)->matched() - readers);
+  std::this_thread::sleep_for(300ms);  // let both ends settle (heartbeats, acknacks)
+
+  // Writes 40–60 ms apart, far apart compared with the latency, so one
+  // sample is taken everywhere before the next (keep last 1, at the writer
+  // and at each reader, replaces one not yet acknowledged or taken), and not
+  // in step with Fast DDS's periodic work.
+  std::minstd_rand rng(12345);
+  std::uniform_int_distribution<int> gap_us(40000, 60000);
+  std::map<std::uint64_t, std::int64_t> written;
+  const int total = kWarmupPrograms + samples;
+  for (int i = 1; i <= total; ++i) {
+    const auto seq = static_cast<std::uint64_t>(i);
+    msg::Program p = bench_program(seq, "dds_bench/" + std::to_string(i));
+    const std::int64_t t = steady_ns();
+    (*writer)->write(p);
+    if (i > kWarmupPrograms) written[seq] = t;
+    std::this_thread::sleep_for(std::chrono::microseconds(gap_us(rng)));
+  }
+  std::this_thread::sleep_for(100ms);
+  msg::Program end = bench_program(0, kEndId);
+  (*writer)->write(end);
+  const auto done_deadline = Clock::now() + 30s;
+  while (done_count() < static_cast<std::size_t>(readers) && Clock::now() < done_deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  if (launcher) {
+    // The children exit by themselves after "done"; wait for their output.
+    const auto exit_deadline = Clock::now() + 5s;
+    while (launcher->active() && Clock::now() < exit_deadline) std::this_thread::sleep_for(10ms);
+  }
+  finish();
+
+  std::lock_guard<std::mutex> lock(m);
+  std::map<std::uint64_t, std::pair<int, std::int64_t>> last;  // seq → (readers that have it, latest take)
+  for (const auto& [name, got] : recv) {
+    std::set<std::uint64_t> seen;
+    for (const auto& [seq, t] : got) {
+      if (written.count(seq) == 0 || !seen.insert(seq).second) continue;
+      auto& l = last[seq];
+      ++l.first;
+      l.second = std::max(l.second, t);
+    }
+  }
+  for (const auto& [seq, t_write] : written) {
+    auto it = last.find(seq);
+    if (it == last.end() || it->second.first < readers) {
+      ++r.incomplete;
+      continue;
+    }
+    r.ms.push_back(static_cast<double>(it->second.second - t_write) / 1e6);
+  }
+  if (done.size() < static_cast<std::size_t>(readers)) {
+    r.error = std::to_string(done.size()) + " of " + std::to_string(readers) + " subscribers reported";
+    for (const auto& e : child_errors) r.error += "\n  " + e;
+  }
+  return r;
+}
+
+// ---- frame -> program at the vehicle ---------------------------------------
+
+struct LatencyResult {
+  std::vector<double> ms;   // per program [ms]
+  // The same, split at the Program's stamp_ns (the interpreter's clock just
+  // before it writes): frame → written, written → taken [ms]. System clock,
+  // which every process on the host shares.
+  std::vector<double> interpreter_ms, delivery_ms;
+  int triggers = 0;         // END confirmations the frame stream expected
+  int missing = 0;          // ... after which no program came within kProgramWait
+  int unmatched = 0;        // programs that came when none was expected
+  int wrong = 0;            // programs that were not DOWN 1
+  double discovery_s = 0;   // interpreter start → it knows our camera and vehicle [s]
+  // When the interpreter logged: it listens, our vocabulary, capabilities,
+  // first status [s after its start]; -1 never.
+  double listening_s = -1, camera_s = -1, capabilities_s = -1, alive_s = -1;
+  std::vector<std::string> warnings;  // the interpreter's warnings and errors
+  std::string error;
+};
+
+class LatencyBench {
+ public:
+  LatencyBench(const sv::CommonOptions& common, int programs, fs::path state_dir)
+      : common_(common), programs_(programs), state_dir_(std::move(state_dir)) {}
+
+  LatencyResult run() {
+    if (auto st = open(); !st.ok()) {
+      result_.error = st.message();
+      return result_;
+    }
+    if (auto st = start_interpreter(); !st.ok()) {
+      result_.error = st.message();
+      return finish();
+    }
+    const bool up = pump_until([&] { return interpreter_ready() && programs_matched(); }, 60s);
+    result_.discovery_s = seconds_since(t0_);
+    if (!up) {
+      result_.error = "the interpreter did not hear our camera and vehicle within 60 s:\n" + output_tail();
+      return finish();
+    }
+    std::this_thread::sleep_for(200ms);
+
+    std::thread frames([this] { stream_frames(); });
+    // A bound for a run where programs keep going missing.
+    const auto program_s = static_cast<double>(kGestures.size() * (kHoldFrames + kGapFrames)) * 0.010;
+    const auto limit = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(program_s * 2.0 * programs_ + 60.0));
+    pump_until([&] {
+      std::lock_guard<std::mutex> lock(m_);
+      return stop_ || !launcher_->running("interpreter");
+    }, limit - Clock::now());
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    frames.join();
+    if (!launcher_->running("interpreter")) {
+      result_.error = "the interpreter stopped:\n" + output_tail();
+    }
+    return finish();
+  }
+
+ private:
+  afeis::Status open() {
+    auto names = ip::read_vocabulary(kRoot + "/keymaps/vocabulary.txt");
+    if (!names.ok()) return afeis::Error{names.error().message};
+    vocabulary_ = *names;
+    for (const auto& g : kGestures) {
+      auto it = std::find(vocabulary_.begin(), vocabulary_.end(), g);
+      if (it == vocabulary_.end()) return afeis::Error{"keymaps/vocabulary.txt has no gesture '" + g + "'"};
+      classes_.push_back(static_cast<int>(it - vocabulary_.begin()));
+    }
+    auto vnode = sv::Node::create(common_, "dds_bench vehicle");
+    if (!vnode.ok()) return afeis::Error{vnode.error().message};
+    vehicle_node_ = std::move(*vnode);
+    auto cnode = sv::Node::create(common_, "dds_bench camera");
+    if (!cnode.ok()) return afeis::Error{cnode.error().message};
+    camera_node_ = std::move(*cnode);
+
+    auto programs = vehicle_node_->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
+    auto caps = vehicle_node_->writer<msg::VehicleCapabilitiesPubSubType>(sv::topic::kCapabilities);
+    auto status = vehicle_node_->writer<msg::VehicleStatusPubSubType>(sv::topic::kStatus);
+    auto frames = camera_node_->writer<msg::GestureFramePubSubType>(sv::topic::kFrames);
+    auto vocab = camera_node_->writer<msg::GestureVocabularyPubSubType>(sv::topic::kVocabulary);
+    for (const afeis::Error* e : {programs.ok() ? nullptr : &programs.error(), caps.ok() ? nullptr : &caps.error(),
+                                  status.ok() ? nullptr : &status.error(), frames.ok() ? nullptr : &frames.error(),
+                                  vocab.ok() ? nullptr : &vocab.error()}) {
+      if (e != nullptr) return *e;
+    }
+    programs_in_ = *programs;
+    status_out_ = *status;
+    frames_out_ = *frames;
+
+    // Both durable (transient local): the interpreter gets them when it joins.
+    msg::VehicleCapabilities c;
+    sv::to_msg(afeis::vehicle::make_sim()->capabilities(), &c);
+    c.vehicle_id(vehicle_id_);
+    c.kind("sim");
+    c.stamp_ns(sv::now_ns());
+    (*caps)->write(c);
+    msg::GestureVocabulary v;
+    v.source_id(camera_id_);
+    v.model("dds_bench (no model: class_index by name)");
+    for (const auto& n : vocabulary_) v.classes().push_back(n);
+    (*vocab)->write(v);
+
+    ip::ConfirmationConfig cc;
+    cc.edge_window_ms = kEdgeWindowMs;
+    auto filter = ip::make_confirmation_filter(cc);
+    if (!filter.ok()) return afeis::Error{filter.error().message};
+    mirror_ = std::move(*filter);
+    return afeis::Status::Ok();
+  }
+
+  afeis::Status start_interpreter() {
+    const fs::path config = state_dir_ / "interpreter.yaml";
+    std::ofstream out(config);
+    out << "# written by dds_bench: a shorter edge window than the default, and a\n"
+           "# short statement timeout, so a lost frame costs one program only\n"
+        << "timeout_s: " << kStatementTimeoutS << "\n"
+        << "confirmation:\n  edge_window_ms: " << kEdgeWindowMs << "\n";
+    out.close();
+    if (!out) return afeis::Error{config.string() + ": cannot write"};
+
+    sv::CommonFlags flags;
+    flags.domain = common_.domain;
+    flags.profiles = common_.profiles;
+    flags.log_level = "info";
+    sv::LauncherOptions lo;
+    lo.output = [this](const std::string&, const std::string& line, bool) { on_output(line); };
+    lo.events = [this](const std::string& message) { on_output("[launch] " + message); };
+    launcher_ = std::make_unique<sv::Launcher>(AFEIS_BINARY, flags, lo);
+    sv::ServiceSpec s;
+    s.name = "interpreter";
+    s.run = {"interpreter", "--keymaps", kRoot + "/keymaps/field", "--config", config.string(), "--fresh",
+             "--state-dir", state_dir_.string()};
+    sv::LaunchFile file;
+    file.services.push_back(s);
+    t0_ = Clock::now();
+    return launcher_->start(file);
+  }
+
+  LatencyResult finish() {
+    if (launcher_) launcher_->stop(3s);
+    launcher_.reset();
+    camera_node_.reset();
+    vehicle_node_.reset();
+    return result_;
+  }
+
+  // The interpreter's log, on the launcher's thread.
+  void on_output(const std::string& line) {
+    std::lock_guard<std::mutex> lock(out_m_);
+    const bool launch_news = line.rfind("[launch]", 0) == 0 && line.find("[launch] started ") == std::string::npos;
+    if (line.find(" warn: ") != std::string::npos || line.find(" error: ") != std::string::npos || launch_news) {
+      if (result_warnings_.size() < 20) result_warnings_.push_back(line);
+    }
+    auto mark = [&](const std::string& text, bool* heard, double* at) {
+      if (*heard || line.find(text) == std::string::npos) return;
+      *heard = true;
+      *at = seconds_since(t0_);
+    };
+    bool listening = result_.listening_s >= 0;
+    mark("listening on domain", &listening, &result_.listening_s);
+    mark("recognizer " + camera_id_ + ":", &heard_camera_, &result_.camera_s);
+    mark("vehicle " + vehicle_id_ + " (", &heard_capabilities_, &result_.capabilities_s);
+    mark("vehicle " + vehicle_id_ + " is alive", &heard_alive_, &result_.alive_s);
+    tail_.push_back(line);
+    if (tail_.size() > 30) tail_.erase(tail_.begin());
+  }
+  bool interpreter_ready() {
+    std::lock_guard<std::mutex> lock(out_m_);
+    result_.warnings = result_warnings_;
+    return heard_camera_ && heard_capabilities_ && heard_alive_ && frames_out_->matched() >= 1;
+  }
+  bool programs_matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+    programs_in_->raw()->get_subscription_matched_status(s);
+    return s.current_count >= 1;
+  }
+  std::string output_tail() {
+    std::lock_guard<std::mutex> lock(out_m_);
+    std::string s;
+    for (const auto& l : tail_) s += "  " + l + "\n";
+    return s;
+  }
+
+  // The vehicle's loop, on the calling thread: takes programs (stamping
+  // each as taken) and publishes status every 0.2 s, until `done` or `timeout`.
+  bool pump_until(const std::function<bool()>& done, Clock::duration timeout) {
+    const auto end = Clock::now() + timeout;
+    while (Clock::now() < end) {
+      const auto now = Clock::now();
+      if (now >= next_status_) {
+        publish_status();
+        next_status_ = now + 200ms;
+      }
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_status_ - Clock::now());
+      vehicle_node_->wait(std::clamp(wait, 1ms, 200ms));
+      programs_in_->take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
+        on_program(p, steady_ns());
+      });
+      if (done()) {
+        std::lock_guard<std::mutex> lock(out_m_);
+        result_.warnings = result_warnings_;
+        return true;
+      }
+    }
+    std::lock_guard<std::mutex> lock(out_m_);
+    result_.warnings = result_warnings_;
+    return false;
+  }
+
+  void publish_status() {
+    msg::VehicleStatus st;
+    st.vehicle_id(vehicle_id_);
+    st.seq(++status_seq_);
+    st.stamp_ns(sv::now_ns());
+    st.mode(msg::MODE_IDLE);
+    st.command_index(-1);
+    st.battery(1.0f);
+    status_out_->write(st);
+  }
+
+  void on_program(const msg::Program& p, std::int64_t t) {
+    const std::int64_t t_sys = sv::now_ns();
+    const bool right = p.kind() == msg::PROGRAM_EXECUTE && sv::describe(sv::from_msg(p.commands())) == kExpectedProgram;
+    std::lock_guard<std::mutex> lock(m_);
+    if (!right) {
+      ++result_.wrong;
+      return;
+    }
+    if (!awaiting_ || arrived_) {
+      ++result_.unmatched;
+      return;
+    }
+    result_.ms.push_back(static_cast<double>(t - trigger_ns_) / 1e6);
+    result_.interpreter_ms.push_back(static_cast<double>(p.stamp_ns() - trigger_stamp_ns_) / 1e6);
+    result_.delivery_ms.push_back(static_cast<double>(t_sys - p.stamp_ns()) / 1e6);
+    arrived_ = true;
+    if (static_cast<int>(result_.ms.size()) >= programs_) stop_ = true;
+    cv_.notify_all();
+  }
+
+  // The camera, on its own thread: a frame every 10 ms, each also pushed
+  // through a filter configured as the interpreter's, which names the frame
+  // that confirms END. There the stream waits until the program arrives, so
+  // that frame is also the last one published before it.
+  void stream_frames() {
+    auto next = Clock::now();
+    std::uint64_t seq = 0;
+    std::int64_t last_t_ms = 0;
+    struct Sent {
+      std::int64_t t = 0;         // publication, steady clock [ns]
+      std::int64_t stamp_ns = 0;  // its stamp_ns, system clock
+      bool confirmed = false;     // the mirror filter confirmed a signal on it
+    };
+    auto frame = [&](int class_index) -> Sent {
+      std::this_thread::sleep_until(next);
+      next += kFramePeriod;
+      if (Clock::now() > next + 50ms) next = Clock::now();  // starved: no burst to catch up
+      msg::GestureFrame f;
+      f.source_id(camera_id_);
+      f.seq(++seq);
+      f.stamp_ns(sv::now_ns());
+      f.class_index(static_cast<std::int16_t>(class_index));
+      f.confidence(class_index >= 0 ? 1.0f : 0.0f);
+      f.width(640);
+      f.height(480);
+      const std::int64_t t = steady_ns();
+      frames_out_->write(f);
+      ip::Recognition r;  // as the interpreter reads it
+      r.t_ms = std::max(last_t_ms, f.stamp_ns() / 1000000);
+      last_t_ms = r.t_ms;
+      if (class_index >= 0) {
+        r.gesture = vocabulary_[static_cast<std::size_t>(class_index)];
+        r.confidence = 1.0;
+      }
+      return {t, f.stamp_ns(), !mirror_->push(r).empty()};
+    };
+    auto stopped = [&] {
+      std::lock_guard<std::mutex> lock(m_);
+      return stop_;
+    };
+    while (!stopped()) {
+      for (std::size_t g = 0; g < kGestures.size() && !stopped(); ++g) {
+        const bool last = g + 1 == kGestures.size();
+        for (int i = 0; i < kHoldFrames; ++i) {
+          const Sent sent = frame(classes_[g]);
+          if (sent.confirmed && last) {
+            std::unique_lock<std::mutex> lock(m_);
+            ++result_.triggers;
+            awaiting_ = true;
+            arrived_ = false;
+            trigger_ns_ = sent.t;
+            trigger_stamp_ns_ = sent.stamp_ns;
+            cv_.wait_for(lock, kProgramWait, [&] { return arrived_ || stop_; });
+            if (!arrived_ && !stop_) ++result_.missing;
+            awaiting_ = false;
+            next = Clock::now() + kFramePeriod;
+          }
+        }
+        for (int i = 0; i < kGapFrames; ++i) frame(-1);
+      }
+    }
+  }
+
+  sv::CommonOptions common_;
+  int programs_;
+  fs::path state_dir_;
+  const std::string camera_id_ = "dds_bench-camera";
+  const std::string vehicle_id_ = "dds_bench-vehicle";
+  std::vector<std::string> vocabulary_;
+  std::vector<int> classes_;  // of kGestures
+  std::unique_ptr<sv::Node> vehicle_node_, camera_node_;
+  sv::Reader<msg::Program>* programs_in_ = nullptr;
+  sv::Writer<msg::VehicleStatus>* status_out_ = nullptr;
+  sv::Writer<msg::GestureFrame>* frames_out_ = nullptr;
+  std::unique_ptr<ip::ConfirmationFilter> mirror_;
+  std::unique_ptr<sv::Launcher> launcher_;
+  Clock::time_point t0_ = Clock::now();  // the interpreter's start
+  Clock::time_point next_status_ = Clock::now();
+  std::uint64_t status_seq_ = 0;
+
+  // Between the frame thread and the vehicle loop.
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool awaiting_ = false, arrived_ = false, stop_ = false;
+  std::int64_t trigger_ns_ = 0, trigger_stamp_ns_ = 0;
+
+  // The interpreter's output.
+  std::mutex out_m_;
+  bool heard_camera_ = false, heard_capabilities_ = false, heard_alive_ = false;
+  std::vector<std::string> tail_, result_warnings_;
+
+  LatencyResult result_;
+};
+
+// Times `n` appends + fdatasync in `dir`, as the interpreter's journal does
+// twice on the measured path (the END signal, then the program) [ms].
+void time_fdatasync(const fs::path& dir, int n, std::vector<double>* v) {
+  const std::string path = (dir / "fdatasync-probe").string();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) return;
+  const char line[] = "signal 1700000000000 B\n";
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = Clock::now();
+    if (::write(fd, line, sizeof line - 1) < 0 || ::fdatasync(fd) != 0) break;
+    v->push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  ::close(fd);
+  ::unlink(path.c_str());
+}
+
+// The text between the first `open` and the next `close` at or after `from`.
+std::string between(const std::string& s, const std::string& open, const std::string& close, std::size_t from = 0) {
+  const std::size_t a = s.find(open, from);
+  if (a == std::string::npos) return "";
+  const std::size_t b = s.find(close, a + open.size());
+  return b == std::string::npos ? "" : s.substr(a + open.size(), b - a - open.size());
+}
+
+// The user transports the profile file gives its participant ("shared
+// memory + UDPv4"), read with string search (enough for our own file).
+std::string transports_of(const std::string& profiles) {
+  std::ifstream in(profiles);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string xml = ss.str();
+  std::map<std::string, std::string> types;  // transport_id → type
+  for (std::size_t pos = xml.find("<transport_descriptor>"); pos != std::string::npos;
+       pos = xml.find("<transport_descriptor>", pos + 1)) {
+    const std::string block = between(xml, "<transport_descriptor>", "</transport_descriptor>", pos);
+    types[between(block, "<transport_id>", "</transport_id>")] = between(block, "<type>", "</type>");
+  }
+  const std::string user = between(xml, "<userTransports>", "</userTransports>");
+  std::string s;
+  for (std::size_t pos = user.find("<transport_id>"); pos != std::string::npos; pos = user.find("<transport_id>", pos + 1)) {
+    const std::string type = types[between(user, "<transport_id>", "</transport_id>", pos)];
+    s += (s.empty() ? "" : " + ") + (type == "SHM" ? std::string("shared memory") : type);
+  }
+  if (xml.find("<useBuiltinTransports>false</useBuiltinTransports>") == std::string::npos) {
+    s += (s.empty() ? "" : " + ") + std::string("built-in transports");
+  }
+  return s;
+}
+
+std::string fmt(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+void print_row(const std::string& path, const Stats& s, const std::string& vs_p50, const std::string& vs_p99) {
+  std::printf("%-38s %-5zu %-8s %-8s %-8s %-9s %s\n", path.c_str(), s.n, fmt(s.p50, 2).c_str(), fmt(s.p99, 2).c_str(),
+              fmt(s.max, 2).c_str(), vs_p50.c_str(), vs_p99.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  afeis::Flags flags(
+      "dds_bench", "[--programs N] [--samples N] [--domain N] [--in-process] [--profiles FILE] [--state-dir DIR]",
+      "The DDS benchmark of issue 5 section 7: the latency from a gesture frame's publication to the program's "
+      "arrival at a vehicle through a real `afeis interpreter` process (confirmation window excluded), and the "
+      "cost of fanning vehicle/programs out to 1, 4 and 16 subscribers, printed as a table. Takes a few "
+      "minutes; see docs/dds.md, \"Benchmark\".");
+  flags.value("programs", "N", "programs to collect for the latency row (about 3.6 s each)", "50")
+      .value("samples", "N", "programs written per fan-out row", "200")
+      .value("domain", "N", "DDS domain id (default: 200 + pid % 30)")
+      .value("profiles", "FILE", "Fast DDS QoS profile file", kRoot + "/deploy/afeis-profiles.xml")
+      .value("state-dir", "DIR", "where the interpreter's journal goes, in a new subdirectory (e.g. /dev/shm to take "
+             "the disk out)", fs::temp_directory_path().string())
+      .toggle("in-process", "fan-out subscribers as participants in this process (default: child processes)")
+      .value("fanout-child", "NAME", "internal: run as one fan-out subscriber");
+  std::vector<std::string> args(argv + 1, argv + argc);
+  switch (flags.parse(args)) {
+    case afeis::Flags::Outcome::kHelp: return afeis::kExitOk;
+    case afeis::Flags::Outcome::kError: return afeis::kExitUsage;
+    case afeis::Flags::Outcome::kRun: break;
+  }
+  auto programs = flags.get_int("programs", 1, 100000);
+  auto samples = flags.get_int("samples", 1, 100000);
+  auto domain = flags.has("domain") ? flags.get_int("domain", 0, 232) : afeis::Result<std::int64_t>(200 + getpid() % 30);
+  for (const auto* r : {&programs, &samples, &domain}) {
+    if (!r->ok()) return flags.usage_error(r->error().message);
+  }
+  sv::CommonOptions common;
+  common.domain = static_cast<int>(*domain);
+  common.profiles = *flags.get("profiles");
+  common.log_level = sv::LogLevel::kWarn;
+  if (!fs::is_regular_file(common.profiles)) return flags.usage_error("--profiles " + common.profiles + ": no such file");
+  sv::set_log("dds_bench", sv::LogLevel::kWarn);
+
+  if (flags.has("fanout-child")) return run_fanout_child(*flags.get("fanout-child"), common);
+
+  auto self = sv::current_executable();
+  if (!self.ok()) {
+    std::fprintf(stderr, "dds_bench: %s\n", self.error().message.c_str());
+    return afeis::kExitFailed;
+  }
+  const bool in_process = flags.has("in-process");
+  const fs::path state_dir = fs::path(*flags.get("state-dir")) / ("dds_bench-" + std::to_string(getpid()));
+  std::error_code ec;
+  fs::remove_all(state_dir, ec);
+  if (!fs::create_directories(state_dir, ec)) {
+    return flags.usage_error("--state-dir: cannot create " + state_dir.string() + ": " + ec.message());
+  }
+
+  std::fprintf(stderr, "dds_bench: domain %d; frame -> program (%lld programs, about %.0f s), then fan-out...\n",
+               common.domain, static_cast<long long>(*programs), 3.6 * static_cast<double>(*programs));
+  std::vector<double> syncs;
+  time_fdatasync(state_dir, 20, &syncs);
+  LatencyBench latency(common, static_cast<int>(*programs), state_dir);
+  const LatencyResult lr = latency.run();
+  if (!lr.error.empty()) std::fprintf(stderr, "dds_bench: frame -> program: %s\n", lr.error.c_str());
+  time_fdatasync(state_dir, 20, &syncs);
+  fs::remove_all(state_dir);
+
+  std::vector<FanoutResult> fan;
+  for (int n : {1, 4, 16}) {
+    std::fprintf(stderr, "dds_bench: fan-out to %d...\n", n);
+    fan.push_back(run_fanout(n, static_cast<int>(*samples), in_process, common, *self));
+    if (!fan.back().error.empty()) std::fprintf(stderr, "dds_bench: fan-out %d: %s\n", n, fan.back().error.c_str());
+  }
+
+  std::printf("dds_bench (domain %d, Fast DDS %s, %s, this machine)\n", common.domain, FASTRTPS_VERSION_STR,
+              transports_of(common.profiles).c_str());
+  std::printf("%-38s %-5s %-8s %-8s %-8s %-9s %s\n", "path", "n", "p50 ms", "p99 ms", "max ms", "p50 vs 1",
+              "p99 vs 1");
+  print_row("frame -> program at vehicle", stats_of(lr.ms), "", "");
+  const Stats one = stats_of(fan.front().ms);
+  for (const auto& f : fan) {
+    const Stats s = stats_of(f.ms);
+    const std::string path = "fan-out vehicle/programs " + std::to_string(f.readers) +
+                             (f.readers == 1 ? " reader" : " readers");
+    const bool ratio = one.n > 0 && s.n > 0 && one.p50 > 0 && one.p99 > 0;
+    print_row(path, s, ratio ? fmt(s.p50 / one.p50, 2) : "-", ratio ? fmt(s.p99 / one.p99, 2) : "-");
+  }
+  std::printf("\n");
+  std::printf("frame -> program: a real `afeis interpreter` (keymaps/field, --fresh) configured by dds_bench with\n"
+              "  edge_window_ms %lld (default 400) and timeout_s %d; \"%s\" (BEGIN 1 DO DOWN 1 END) signed\n"
+              "  repeatedly, each gesture %d frames then %d no-hand frames, a frame every %lld ms; from the\n"
+              "  publication of the frame that confirms END (the stream waits there) to the program's take() at\n"
+              "  the fake vehicle. %zu of %d confirmations gave a program; %d missing, %d unexpected, %d wrong.\n",
+              static_cast<long long>(kEdgeWindowMs), kStatementTimeoutS, kGestureText, kHoldFrames, kGapFrames,
+              static_cast<long long>(kFramePeriod.count()), lr.ms.size(), lr.triggers, lr.missing, lr.unmatched,
+              lr.wrong);
+  if (!lr.ms.empty()) {
+    const Stats in = stats_of(lr.interpreter_ms), out = stats_of(lr.delivery_ms);
+    std::printf("  Split at the program's stamp_ns (system clock): frame -> program written by the interpreter\n"
+                "  p50 %s ms, p99 %s ms; written -> taken at the vehicle p50 %s ms, p99 %s ms.\n",
+                fmt(in.p50, 2).c_str(), fmt(in.p99, 2).c_str(), fmt(out.p50, 2).c_str(), fmt(out.p99, 2).c_str());
+  }
+  if (!syncs.empty()) {
+    const Stats sy = stats_of(syncs);
+    std::printf("  The interpreter fdatasyncs its journal twice on this path (END signal, program); one append +\n"
+                "  fdatasync in its state directory (%s) took p50 %s ms, max %s ms (%zu, before and after).\n",
+                state_dir.parent_path().string().c_str(), fmt(sy.p50, 2).c_str(), fmt(sy.max, 2).c_str(), sy.n);
+  }
+  std::printf("fan-out: subscribers are %s,\n"
+              "  one participant each, taking as a vehicle service does; %d programs written 40-60 ms apart\n"
+              "  after %d not counted; from write() to the last subscriber's take(). vs 1: ratio to the\n"
+              "  1-reader row of this run.\n",
+              in_process ? "threads of this process (Fast DDS delivers intra-process)" : "child processes",
+              static_cast<int>(*samples), kWarmupPrograms);
+  std::printf("discovery: after its start the interpreter listened at %.2f s, had our vocabulary at %.2f s,\n"
+              "  capabilities at %.2f s, status at %.2f s, and was matched with all of us at %.2f s;\n"
+              "  subscribers matched",
+              lr.listening_s, lr.camera_s, lr.capabilities_s, lr.alive_s, lr.discovery_s);
+  for (std::size_t i = 0; i < fan.size(); ++i) {
+    std::printf("%s %d: %.2f s", i == 0 ? "" : ",", fan[i].readers, fan[i].discovery_s);
+  }
+  std::printf(" after their start%s.\n", in_process ? "" : " (process start included)");
+  for (const auto& f : fan) {
+    if (f.incomplete > 0) {
+      std::printf("fan-out %d: %d samples did not reach every subscriber and are not in the row (keep last 1:\n"
+                  "  a subscriber that has not taken or acknowledged one when the next comes loses it)\n",
+                  f.readers, f.incomplete);
+    }
+    if (f.extra_matched > 0) {
+      std::printf("fan-out %d: %d readers not ours matched: domain %d is in use, try --domain\n", f.readers,
+                  f.extra_matched, common.domain);
+    }
+  }
+  if (!lr.warnings.empty()) {
+    std::printf("interpreter warnings:\n");
+    for (const auto& w : lr.warnings) std::printf("  %s\n", w.c_str());
+  }
+  std::printf("p99 of fewer than 100 samples is the maximum. The machine is shared and loaded: compare ratios.\n");
+  bool ok = lr.error.empty() && !lr.ms.empty();
+  for (const auto& f : fan) ok = ok && f.error.empty() && !f.ms.empty();
+  return ok ? afeis::kExitOk : afeis::kExitFailed;
+}

@@ -77,7 +77,9 @@ int main(int argc, char** argv) {
   cv::dnn::Net dnn = cv::dnn::readNetFromDarknet(cfg->data(), cfg->size(),
                                                  reinterpret_cast<const char*>(weights->data()), weights->size());
   dnn.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  const int k = model->network.classes();
+  // The gestures drawn: the vocabulary (the network may have one more
+  // output, the reject class).
+  const int k = static_cast<int>(afeis::synth::gesture_table().size());
   const afeis::segment::SegmentConfig seg;
   std::vector<Row> rows;
   for (cv::Size size : {cv::Size(320, 240), cv::Size(640, 480), cv::Size(1280, 720)}) {
@@ -93,7 +95,10 @@ int main(int argc, char** argv) {
       truth[static_cast<std::size_t>(i)] = i % k;
       auto p = afeis::synth::draw_frame_params(sc, i % k, 777, static_cast<std::uint64_t>(i));
       p.visible = true;
-      (void)renderer.render(p, &scratch, &images[static_cast<std::size_t>(i)]);
+      if (auto st = renderer.render(p, &scratch, &images[static_cast<std::size_t>(i)]); !st.ok()) {
+        std::fprintf(stderr, "frame_path_bench: frame %d: %s\n", i, st.message().c_str());
+        return 1;
+      }
     }
     Row r;
     r.size = size;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -174,9 +175,13 @@ cv::Mat3b draw_confusion(const cnn::Evaluation& e, const std::vector<std::string
 }
 
 // Accuracy, per-class error and the worst confusions; the last line JSON.
+// With a reject class (the last of `names`) "classes" counts the gestures.
 void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+  const bool reject = cnn::reject_class_of(names) >= 0;
+  const int classes = e.classes - (reject ? 1 : 0);
   std::cout << "accuracy " << std::fixed << std::setprecision(4) << e.accuracy << " on " << e.samples
-            << " samples, " << e.classes << " classes (mean loss " << e.loss << ")\n";
+            << " samples, " << classes << " classes" << (reject ? " + the reject class" : "") << " (mean loss "
+            << e.loss << ")\n";
   const std::vector<double> err = e.class_error();
   std::vector<int> order(err.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -201,8 +206,30 @@ void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& 
     std::cout << "  " << names[static_cast<std::size_t>(off[i].second / e.classes)] << " -> "
               << names[static_cast<std::size_t>(off[i].second % e.classes)] << ": " << off[i].first << "\n";
   }
-  std::cout << "{\"accuracy\":" << std::setprecision(4) << e.accuracy << ",\"classes\":" << e.classes
+  std::cout << "{\"accuracy\":" << std::setprecision(4) << e.accuracy << ",\"classes\":" << classes
             << ",\"samples\":" << e.samples << "}\n";
+}
+
+// The unknown-input trade-off of `e` (gestures, any with the reject class's
+// label left out) against `others` (non-gesture silhouettes) at `thresholds`:
+// false rejects, false accepts and errors of accepted gestures.
+std::vector<cnn::RejectPoint> trade_off(const cnn::Evaluation& e, const cnn::Evaluation& others, int reject_class,
+                                        const std::vector<float>& thresholds) {
+  std::vector<float> gesture_confidence;
+  std::vector<bool> correct;
+  for (std::size_t i = 0; i < e.samples; ++i) {
+    if (e.labels[i] == reject_class) continue;
+    gesture_confidence.push_back(e.predicted[i] == reject_class ? -1.0f : e.confidence[i]);
+    correct.push_back(e.predicted[i] == e.labels[i]);
+  }
+  return cnn::reject_sweep(gesture_confidence, correct,
+                           cnn::acceptance_confidence(others.confidence, others.predicted, reject_class), thresholds);
+}
+
+void print_trade_off_row(std::ostream& out, const cnn::RejectPoint& p) {
+  out << "  " << std::fixed << std::setprecision(2) << std::setw(9) << p.threshold << "  " << std::setprecision(4)
+      << std::setw(12) << p.false_reject << "  " << std::setw(12) << p.false_accept << "  " << std::setw(6)
+      << p.error << "\n";
 }
 
 Flags data_flag_set(Flags flags, const char* default_seed, const char* default_per_class) {
@@ -230,6 +257,7 @@ int run_train(const std::vector<std::string>& args) {
       .value("lr", "X", "peak learning rate (AdamW, cosine schedule)", "0.003")
       .value("validation", "X", "held-out share of the data", "0.1")
       .value("max-false-reject", "X", "the unknown threshold rejects at most this share of held-out gestures", "0.01")
+      .value("reject", "N", "non-gesture silhouettes trained as one more class, 'unknown' (0: no reject class)", "0")
       .value("channels", "C1,C2,D", "widths of the two convolutions and the hidden dense layer (default: the architecture of docs/recognition.md)")
       .value("curves", "PNG", "loss and accuracy curves (default: MODEL.curves.png)")
       .value("confusion", "PNG", "validation confusion matrix (default: MODEL.confusion.png)");
@@ -243,8 +271,10 @@ int run_train(const std::vector<std::string>& args) {
   if (!flags.has("out")) return flags.usage_error("missing --out MODEL");
   const std::string out = *flags.get("out");
   cnn::TrainOptions opt;
+  int reject_samples = 0;
   for (auto [name, field, lo, hi] : {std::tuple{"epochs", &opt.epochs, 1, 100000}, std::tuple{"batch", &opt.batch_size, 1, 4096},
-                                     std::tuple{"threads", &opt.threads, 0, 256}}) {
+                                     std::tuple{"threads", &opt.threads, 0, 256},
+                                     std::tuple{"reject", &reject_samples, 0, 10000000}}) {
     auto v = flags.get_int(name, lo, hi);
     if (!v.ok()) return flags.usage_error(v.error().message);
     *field = static_cast<int>(*v);
@@ -264,7 +294,31 @@ int run_train(const std::vector<std::string>& args) {
     std::cerr << "afeis train: " << data.error().message << "\n";
     return kExitFailed;
   }
-  cnn::Architecture arch = cnn::default_architecture(static_cast<int>(data->class_names().size()));
+  // With a reject class: the gestures under one more class name, joined to
+  // non-gesture silhouettes labelled with it (drawn from their own seed).
+  std::vector<std::string> names = data->class_names();
+  const std::size_t gestures = names.size();
+  std::optional<cnn::InMemoryDataset> joined;
+  if (reject_samples > 0) {
+    names.push_back(cnn::kRejectClassName);
+    const cnn::RenamedDataset renamed(data.value(), names);
+    const cnn::NonGestureDataset others(data->shape(), static_cast<std::size_t>(reject_samples), d->seed + 31,
+                                        names, static_cast<int>(gestures));
+    auto both = cnn::ConcatDataset::create({&renamed, &others});
+    if (!both.ok()) {
+      std::cerr << "afeis train: " << both.error().message << "\n";
+      return kExitFailed;
+    }
+    auto copy = cnn::InMemoryDataset::copy_of(both.value(), opt.threads);
+    if (!copy.ok()) {
+      std::cerr << "afeis train: " << copy.error().message << "\n";
+      return kExitFailed;
+    }
+    joined.emplace(std::move(copy.value()));
+    std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
+  }
+  const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : data.value();
+  cnn::Architecture arch = cnn::default_architecture(static_cast<int>(names.size()));
   if (flags.has("channels")) {
     int c1 = 0, c2 = 0, dense = 0;
     char comma1 = 0, comma2 = 0;
@@ -306,7 +360,7 @@ int run_train(const std::vector<std::string>& args) {
       << "  val acc " << std::setprecision(2) << 100.0 * e.val_accuracy << "%  " << duration(e.seconds);
     bar.show(1.0, t.str(), true);
   };
-  auto history = cnn::train(&net.value(), data.value(), opt);
+  auto history = cnn::train(&net.value(), train_data, opt);
   if (!history.ok()) {
     std::cerr << "afeis train: " << history.error().message << "\n";
     return kExitFailed;
@@ -316,25 +370,24 @@ int run_train(const std::vector<std::string>& args) {
   // The unknown answer: the highest threshold that rejects at most the
   // allowed share of held-out gestures; the false-accept rate of
   // non-gesture silhouettes at that threshold is reported.
-  cnn::Model model{net.value(), data->class_names(), 0.0f};
+  // With a reject class its answers count as rejected at every threshold;
+  // the held-out non-gestures of the validation split are left out of the
+  // gestures, and fresh ones (another seed than training's) measure false accepts.
+  cnn::Model model{net.value(), names, 0.0f};
+  const int reject_class = cnn::reject_class_of(names);
   const cnn::Evaluation& v = history->validation;
   if (v.samples > 0) {
-    cnn::NonGestureDataset others(net->input_shape(), 2000, d->seed + 77, data->class_names(), 0);
+    cnn::NonGestureDataset others(net->input_shape(), 2000, d->seed + 77, names, 0);
     auto oe = cnn::evaluate(net.value(), others, opt.threads);
     if (oe.ok()) {
-      std::vector<bool> correct(v.samples);
-      for (std::size_t i = 0; i < v.samples; ++i) correct[i] = v.predicted[i] == v.labels[i];
       std::vector<float> thresholds;
       for (int i = 0; i <= 100; ++i) thresholds.push_back(static_cast<float>(i) / 100.0f);
-      auto sweep = cnn::reject_sweep(v.confidence, correct, oe->confidence, thresholds);
-      std::cerr << "unknown-input trade-off on " << v.samples << " held-out gestures and " << oe->samples
-                << " non-gesture silhouettes:\n  threshold  false-reject  false-accept  error\n";
+      const auto sweep = trade_off(v, oe.value(), reject_class, thresholds);
+      std::cerr << "unknown-input trade-off on held-out gestures and " << oe->samples
+                << " non-gesture silhouettes:\n  threshold  false-reject  false-accept   error\n";
       for (const cnn::RejectPoint& p : sweep) {
         if (p.false_reject <= *fr) model.reject_threshold = p.threshold;  // thresholds ascend
-        if (static_cast<int>(std::lround(p.threshold * 100)) % 10 == 0) {
-          std::cerr << "  " << std::setw(9) << p.threshold << "  " << std::setw(12) << p.false_reject << "  "
-                    << std::setw(12) << p.false_accept << "  " << std::setw(5) << p.error << "\n";
-        }
+        if (static_cast<int>(std::lround(p.threshold * 100)) % 10 == 0) print_trade_off_row(std::cerr, p);
       }
       std::cerr << "unknown threshold " << model.reject_threshold << " (at most " << *fr
                 << " of held-out gestures rejected)\n";
@@ -348,11 +401,11 @@ int run_train(const std::vector<std::string>& args) {
   const std::string curves = flags.get("curves").value_or(out + ".curves.png");
   const std::string confusion = flags.get("confusion").value_or(out + ".confusion.png");
   if (!cv::imwrite(curves, draw_curves(history.value()))) std::cerr << "afeis train: cannot write " << curves << "\n";
-  if (v.samples > 0 && !cv::imwrite(confusion, draw_confusion(v, data->class_names()))) {
+  if (v.samples > 0 && !cv::imwrite(confusion, draw_confusion(v, names))) {
     std::cerr << "afeis train: cannot write " << confusion << "\n";
   }
   std::cout << "wrote " << out << ", " << curves << (v.samples > 0 ? ", " + confusion : "") << "\n";
-  if (v.samples > 0) print_evaluation(v, data->class_names());
+  if (v.samples > 0) print_evaluation(v, names);
   return kExitOk;
 }
 
@@ -363,7 +416,8 @@ int run_eval(const std::vector<std::string>& args) {
             "not use) or on a folder of images. Prints accuracy, per-class error and the worst\n"
             "confusions; the last line is one JSON object {\"accuracy\":..,\"classes\":..,\"samples\":..}."),
       kEvalSeed, "100");
-  flags.value("model", "MODEL", "the model file (default: the shipped model)");
+  flags.value("model", "MODEL", "the model file (default: the shipped model)")
+      .value("non-gestures", "N", "also N non-gesture silhouettes: prints the unknown-input trade-off", "0");
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -379,21 +433,46 @@ int run_eval(const std::vector<std::string>& args) {
     std::cerr << "afeis eval: " << model.error().message << "\n";
     return kExitFailed;
   }
-  auto data = load_data(d.value(), &model->class_names, static_cast<int>(*threads));
+  // A model with a reject class has one more class than the gestures: the
+  // data is read under its names; answering it counts as an error.
+  std::vector<std::string> gestures = model->class_names;
+  if (cnn::reject_class_of(gestures) >= 0) gestures.pop_back();
+  auto data = load_data(d.value(), &gestures, static_cast<int>(*threads));
   if (!data.ok()) {
     std::cerr << "afeis eval: " << data.error().message << "\n";
     return kExitFailed;
   }
-  if (data->class_names() != model->class_names) {
+  if (data->class_names() != gestures) {
     std::cerr << "afeis eval: the data's classes are not the model's (" << model_path << ")\n";
     return kExitFailed;
   }
-  auto e = cnn::evaluate(model->network, data.value(), static_cast<int>(*threads));
+  const cnn::RenamedDataset as_model(data.value(), model->class_names);
+  auto e = cnn::evaluate(model->network, as_model, static_cast<int>(*threads));
   if (!e.ok()) {
     std::cerr << "afeis eval: " << e.error().message << "\n";
     return kExitFailed;
   }
   std::cout << "model " << model_path << "\n";
+  auto non_gestures = flags.get_int("non-gestures", 0, 10000000);
+  if (!non_gestures.ok()) return flags.usage_error(non_gestures.error().message);
+  if (*non_gestures > 0) {
+    const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
+                                        d->seed + 77, model->class_names, 0);
+    auto oe = cnn::evaluate(model->network, others, static_cast<int>(*threads));
+    if (!oe.ok()) {
+      std::cerr << "afeis eval: " << oe.error().message << "\n";
+      return kExitFailed;
+    }
+    std::vector<float> thresholds{0.0f, 0.5f, 0.7f, 0.8f, 0.9f, 0.95f, 0.99f};
+    thresholds.push_back(model->reject_threshold);
+    std::sort(thresholds.begin(), thresholds.end());
+    thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
+    std::cout << "unknown-input trade-off on " << e->samples << " gestures and " << oe->samples
+              << " non-gesture silhouettes (model threshold " << model->reject_threshold
+              << "):\n  threshold  false-reject  false-accept   error\n";
+    for (const cnn::RejectPoint& p : trade_off(e.value(), oe.value(), cnn::reject_class_of(model->class_names), thresholds))
+      print_trade_off_row(std::cout, p);
+  }
   print_evaluation(e.value(), model->class_names);
   return kExitOk;
 }

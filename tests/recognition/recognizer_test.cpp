@@ -3,13 +3,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/synth/hand.hpp"
 #include "afeis/synth/hand_render.hpp"
+#include "afeis/synth/scene.hpp"
 
 namespace afeis::recognition {
 namespace {
@@ -73,6 +77,67 @@ TEST(FolderDatasetTest, ReadsSilhouettesOfAnySizeAndCameraFrames) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("wave: no class of the model"), std::string::npos);
   fs::remove_all(d);
+}
+
+// A network whose answer is fixed by the biases of its last layer: the
+// weights into it are zero, so class `winner` is the most probable for any
+// input.
+cnn::Model fixed_answer_model(std::vector<std::string> names, int winner) {
+  const int k = static_cast<int>(names.size());
+  auto net = cnn::Network::create(cnn::default_architecture(k));
+  EXPECT_TRUE(net.ok());
+  net->init(3);
+  std::vector<float>& p = net->params();
+  const std::size_t hidden = 128;  // the default architecture's dense layer
+  std::fill(p.end() - k - static_cast<std::ptrdiff_t>(hidden) * k, p.end(), 0.0f);
+  p[p.size() - static_cast<std::size_t>(k - winner)] = 5.0f;
+  return cnn::Model{net.value(), std::move(names), 0.0f};
+}
+
+// One synthetic camera frame in which segmentation finds the hand.
+cv::Mat3b frame_with_a_hand(Recognizer& recognizer) {
+  synth::SynthConfig config;
+  synth::SceneRenderer renderer(config);
+  synth::FrameScratch scratch;
+  cv::Mat3b frame;
+  for (std::uint64_t i = 0; i < 16; ++i) {
+    synth::FrameParams params = synth::draw_frame_params(config, 16, 9, i);
+    params.visible = true;
+    EXPECT_TRUE(renderer.render(params, &scratch, &frame).ok());
+    if (recognizer.recognize(frame).hand) break;
+  }
+  return frame;
+}
+
+TEST(RecognizerTest, RejectClassAnswersUnknownAndIsNoGestureName) {
+  Recognizer recognizer(fixed_answer_model({"a", "b", cnn::kRejectClassName}, 2), segment::SegmentConfig{});
+  EXPECT_EQ(recognizer.class_names(), (std::vector<std::string>{"a", "b"}));
+  const FrameResult r = recognizer.recognize(frame_with_a_hand(recognizer));
+  ASSERT_TRUE(r.hand);
+  EXPECT_EQ(r.class_index, -1);
+  // What is reported is a gesture: an index into class_names().
+  EXPECT_GE(r.best, 0);
+  EXPECT_LT(r.best, 2);
+  ASSERT_EQ(r.top.size(), 2u);
+  for (const auto& [cls, prob] : r.top) EXPECT_LT(cls, 2);
+}
+
+TEST(RecognizerTest, GestureAnswerOfAModelWithARejectClass) {
+  Recognizer recognizer(fixed_answer_model({"a", "b", cnn::kRejectClassName}, 1), segment::SegmentConfig{});
+  const FrameResult r = recognizer.recognize(frame_with_a_hand(recognizer));
+  ASSERT_TRUE(r.hand);
+  EXPECT_EQ(r.class_index, 1);
+  EXPECT_EQ(r.best, 1);
+  EXPECT_EQ(r.top.front().first, 1);
+}
+
+TEST(RecognizerTest, ClassNamedUnknownOnlyRejectsWhenLast) {
+  EXPECT_EQ(cnn::reject_class_of({"a", "b", "unknown"}), 2);
+  EXPECT_EQ(cnn::reject_class_of({"unknown", "a"}), -1);
+  EXPECT_EQ(cnn::reject_class_of({"a", "b"}), -1);
+  EXPECT_EQ(cnn::reject_class_of({}), -1);
+  Recognizer recognizer(fixed_answer_model({"a", "b", "c"}, 2), segment::SegmentConfig{});
+  EXPECT_EQ(recognizer.class_names().size(), 3u);
 }
 
 }  // namespace

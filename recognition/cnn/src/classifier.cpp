@@ -254,6 +254,10 @@ const float* Classifier::run_from(int layer, const float* x) {
 
 // ---------------------------------------------------------------------------
 
+int reject_class_of(const std::vector<std::string>& names) {
+  return !names.empty() && names.back() == kRejectClassName ? static_cast<int>(names.size()) - 1 : -1;
+}
+
 Prediction decide(const float* probs, int k, float threshold, int reject_class) {
   Prediction p;
   p.best = static_cast<int>(std::max_element(probs, probs + k) - probs);

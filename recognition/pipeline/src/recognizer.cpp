@@ -33,7 +33,12 @@ struct SynthScratch {
 
 Recognizer::Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k)
     : segmenter_(segmentation), classifier_(model.network), names_(model.class_names),
-      threshold_(model.reject_threshold), top_k_(top_k) {}
+      threshold_(model.reject_threshold), reject_class_(cnn::reject_class_of(model.class_names)),
+      top_k_(top_k) {
+  // The reject class is the network's last output: the gestures keep their
+  // indices and the vocabulary is the gestures alone.
+  if (reject_class_ >= 0) names_.pop_back();
+}
 
 FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
   FrameResult r;
@@ -46,12 +51,15 @@ FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
   r.box = hand->box;
   const float* p =
       classifier_.classify(hand->input.ptr<std::uint8_t>(), static_cast<int>(hand->input.step));
-  const cnn::Prediction d = cnn::decide(p, classifier_.classes(), threshold_);
+  const cnn::Prediction d = cnn::decide(p, classifier_.classes(), threshold_, reject_class_);
   r.classify_ms = ms_between(t1, std::chrono::steady_clock::now());
   r.class_index = d.label;
-  r.best = d.best;
-  r.confidence = d.confidence;
-  std::vector<int> order(static_cast<std::size_t>(classifier_.classes()));
+  // Only gestures are reported as best and in the top list: the reject
+  // class is no index into class_names().
+  const int gestures = static_cast<int>(names_.size());
+  r.best = d.best < gestures ? d.best : static_cast<int>(std::max_element(p, p + gestures) - p);
+  r.confidence = p[r.best];
+  std::vector<int> order(static_cast<std::size_t>(gestures));
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   const auto k = std::min<std::size_t>(static_cast<std::size_t>(top_k_), order.size());
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end(),

@@ -34,7 +34,6 @@ constexpr Thumb kThumbAlong{{0, 10, 0}, -28, 5};     // along the index's side
 constexpr Thumb kThumbRight{{0, 0, 0}, 55, 0};       // out at a right angle
 constexpr Thumb kThumbBeside{{0, 5, 5}, -5, 15};     // relaxed, beside the index
 constexpr Thumb kThumbOut{{0, 0, 0}, 25, 10};        // opened away from the index
-constexpr Thumb kThumbUp{{0, 0, 0}, -20, 30};        // straight along the hand
 constexpr Thumb kThumbC{{10, 20, 15}, 10, 60};       // the lower arc of a C
 constexpr Thumb kThumbO{{16, 17, 21}, 14, 68};       // meets index and middle (O)
 constexpr Thumb kThumbOk{{11, 20, 23}, 10, 62};      // meets the index (ok)
@@ -118,14 +117,14 @@ const Row kRows[] = {
      "index pointing left, the others curled, back of the hand to the camera"},
     {"point_right", kThumbBeside, kStraight, kCurled, kCurled, kCurled, kTogether, {180, 0, 90},
      "index pointing right, the others curled, back of the hand to the camera"},
-    {"thumb_up", kThumbUp, kCurled, kCurled, kCurled, kCurled, kTogether, kThumbSide,
-     "fist with the thumb up, seen from the thumb side"},
-    {"thumb_down", kThumbUp, kCurled, kCurled, kCurled, kCurled, kTogether, {-90, 0, 180},
-     "fist with the thumb pointing down, seen from the thumb side"},
-    {"thumb_left", kThumbUp, kCurled, kCurled, kCurled, kCurled, kTogether, {-90, 0, -90},
-     "fist with the thumb pointing left (hitchhiker), seen from the thumb side"},
-    {"thumb_right", kThumbUp, kCurled, kCurled, kCurled, kCurled, kTogether, {-90, 0, 90},
-     "fist with the thumb pointing right, seen from the thumb side"},
+    {"thumb_up", kThumbRight, kCurled, kCurled, kCurled, kCurled, kTogether, {180, 0, 90},
+     "fist with the thumb out at a right angle and up, back of the hand to the camera"},
+    {"thumb_down", kThumbRight, kCurled, kCurled, kCurled, kCurled, kTogether, {180, 0, -90},
+     "fist with the thumb out at a right angle and down, back of the hand to the camera"},
+    {"thumb_left", kThumbRight, kCurled, kCurled, kCurled, kCurled, kTogether, kBackUp,
+     "fist with the thumb out at a right angle and left (hitchhiker), back of the hand to the camera"},
+    {"thumb_right", kThumbRight, kCurled, kCurled, kCurled, kCurled, kTogether, {180, 0, 180},
+     "fist with the thumb out at a right angle and right, back of the hand to the camera"},
     {"ok", kThumbOk, kRing, kStraight, kStraight, kStraight, kApart, {-75, 0, 0},
      "thumb and index tip in a ring, the other three up, seen through the ring"},
     {"rock", kThumbTucked, kStraight, kCurled, kCurled, kStraight, kTogether, kBackUp,
@@ -136,8 +135,8 @@ const Row kRows[] = {
      "thumb up, index pointing right, the rest curled, back to the camera"},
     {"claw", kThumbC, kClawed, kClawed, kClawed, kClawed, kWide, kPalmUp,
      "all fingers bent at both joints like a claw, palm to the camera"},
-    {"pinch", kThumbPinch, {35, 50, 30}, kCurled, kCurled, kCurled, kTogether, kThumbSide,
-     "thumb and index tips a small gap apart, the rest curled, seen from the side"},
+    {"pinch", kThumbPinch, {35, 50, 30}, kCurled, kCurled, kCurled, kTogether, {-90, 0, 90},
+     "thumb and index tips a small gap apart, the rest curled, held sideways: fingers pointing right, seen from the thumb side"},
     {"vulcan", kThumbOut, kStraight, kStraight, kStraight, kStraight, {-3, 6, 14, 10}, kPalmUp,
      "fingers up in two pairs split between middle and ring finger, palm to the camera"},
     {"crossed", kThumbTucked, kStraight, kStraight, kCurled, kCurled, {-12, 16, 0, 0}, kBackUp,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "afeis/cnn/network.hpp"
@@ -74,6 +75,14 @@ struct Prediction {
   float confidence = 0.0f;  // the highest probability, whether accepted or not
   int best = 0;             // the most probable class, even when rejected
 };
+
+// The name of a reject class: a model whose last class has this name was
+// trained with non-gesture silhouettes under it, and that answer means
+// unknown (the Recognizer maps it to -1 and leaves it out of its class names).
+inline constexpr const char* kRejectClassName = "unknown";
+// The index of `names`' reject class (its last entry, named
+// kRejectClassName), or -1 when it has none.
+int reject_class_of(const std::vector<std::string>& names);
 
 // The most probable of `k` probabilities, or kUnknown when its probability is
 // below `threshold` (0: never) or it is `reject_class` (-1: none).

@@ -80,6 +80,26 @@ class DatasetView : public Dataset {
   std::vector<size_t> indices_;
 };
 
+// The samples of `base` under another list of class names (labels kept):
+// the gestures seen by a model with one more class, its reject class, so
+// that they can be joined to non-gesture shapes or evaluated by it. `names`
+// must list at least base's classes, in its order; base must outlive the view.
+class RenamedDataset : public Dataset {
+ public:
+  RenamedDataset(const Dataset& base, std::vector<std::string> names)
+      : base_(base), names_(std::move(names)) {}
+  Shape shape() const override { return base_.shape(); }
+  size_t size() const override { return base_.size(); }
+  const std::vector<std::string>& class_names() const override { return names_; }
+  Status get(size_t index, uint8_t* pixels, int* label) const override {
+    return base_.get(index, pixels, label);
+  }
+
+ private:
+  const Dataset& base_;
+  std::vector<std::string> names_;
+};
+
 // Several datasets of the same image size and class names, one after the
 // other (gestures plus non-gesture shapes labelled as a reject class, say).
 // The parts must outlive the view.

@@ -24,10 +24,11 @@ namespace afeis::recognition {
 // What one frame shows.
 struct FrameResult {
   bool hand = false;            // segmentation found a hand
-  int class_index = -1;         // -1: no hand, or no gesture it knows (below the threshold)
-  int best = -1;                // the most probable class, even when rejected; -1 no hand
+  int class_index = -1;         // -1: no hand, or no gesture it knows (below the threshold,
+                                //     or the model's reject class answered)
+  int best = -1;                // the most probable gesture, even when rejected; -1 no hand
   float confidence = 0.0f;      // probability of `best`
-  std::vector<std::pair<int, float>> top;  // most probable classes, highest first
+  std::vector<std::pair<int, float>> top;  // most probable gestures, highest first
   cv::Rect box;                 // the hand [px]
   double segment_ms = 0.0;      // [ms]
   double classify_ms = 0.0;     // [ms]
@@ -36,11 +37,14 @@ struct FrameResult {
 class Recognizer {
  public:
   // `model` gives the network, class names and reject threshold; `top_k`
-  // classes are reported per frame.
+  // classes are reported per frame. A model whose last class is
+  // cnn::kRejectClassName has a reject class: that answer is unknown (-1),
+  // and class_names() and every index reported are the gestures only.
   Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k = 5);
 
   // Recognises one BGR frame. Not thread-safe: one Recognizer per camera.
   FrameResult recognize(const cv::Mat3b& frame);
+  // The gestures, indexed by FrameResult::class_index (the reject class not among them).
   const std::vector<std::string>& class_names() const { return names_; }
 
  private:
@@ -48,6 +52,7 @@ class Recognizer {
   cnn::Classifier classifier_;
   std::vector<std::string> names_;
   float threshold_;
+  int reject_class_;  // the network output meaning unknown; -1: none
   int top_k_;
 };
 

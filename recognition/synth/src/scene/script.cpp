@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 // The shortest break between two equal signs (`1 1`) [s].
-constexpr double kReformS = 0.5;
+constexpr double kReformS = 0.6;
 
 // A number in [lo, hi]; the whole word must be the number.
 bool parse_seconds(const std::string& word, double lo, double hi, bool lo_open, double* out) {
@@ -256,6 +256,17 @@ FrameParams ScriptTimeline::frame(int i) const {
   const double hand_px = p.share * frame_height_;  // hand size [px], for blur lengths
   double blend_rate = 0.0;  // d(blend)/dt [1/s], for motion blur
   double pos_rate = 0.0;    // d(pos_y)/dt [1/s]
+  // The hand drops out of the frame and comes back over a segment of `len`
+  // seconds, at `at` in [0, 1], leaving and returning over `edge` of it
+  // each; returns d(pos_y)/dt for the motion blur.
+  auto drop_out = [&p](double at, double edge, double len) {
+    const double out = std::min(smooth(at / edge), smooth((1.0 - at) / edge));
+    const double start = p.pos_y;
+    p.pos_y = start + (2.3 - start) * out;
+    p.visible = p.visible && out < 0.999;
+    const double u = std::clamp((at < 0.5 ? at : 1.0 - at) / edge, 0.0, 1.0);
+    return (2.3 - start) * 6.0 * u * (1.0 - u) / (edge * len);
+  };
   switch (s.kind) {
     case Segment::Kind::kHold: break;
     case Segment::Kind::kMove: {
@@ -266,10 +277,14 @@ FrameParams ScriptTimeline::frame(int i) const {
       break;
     }
     case Segment::Kind::kReform: {
+      // The hand loosens and drops out of the frame for a moment, then comes
+      // back with the sign formed again: a break that shows for every sign
+      // (a loosened fist still looks like a fist).
       const double bump = std::sin(kPi * local);
-      p.relax = std::min(1.0, 1.6 * bump);  // fully relaxed through the middle
-      p.pos_y += 0.06 * bump;
-      blend_rate = (p.relax < 1.0 ? 1.6 : 0.0) * kPi * std::abs(std::cos(kPi * local)) / std::max(1e-6, s.t1 - s.t0);
+      p.relax = std::min(1.0, 1.6 * bump);
+      const double len = std::max(1e-6, s.t1 - s.t0);
+      pos_rate = drop_out(local, 0.3, len);
+      blend_rate = (p.relax < 1.0 ? 1.6 : 0.0) * kPi * std::abs(std::cos(kPi * local)) / len;
       break;
     }
     case Segment::Kind::kHidden: {
@@ -282,13 +297,7 @@ FrameParams ScriptTimeline::frame(int i) const {
         p.curtain = std::min(smooth(local / 0.2), smooth((1.0 - local) / 0.2));
         p.bubbles = std::max(p.bubbles, 6);
       } else {
-        // The hand drops out of the frame and comes back.
-        const double out = std::min(smooth(local / 0.35), smooth((1.0 - local) / 0.35));
-        const double start = p.pos_y;
-        p.pos_y = start + (2.3 - start) * out;
-        p.visible = p.visible && out < 0.999;
-        const double u = std::clamp((local < 0.5 ? local : 1.0 - local) / 0.35, 0.0, 1.0);
-        pos_rate = (2.3 - start) * 6.0 * u * (1.0 - u) / (0.35 * len);
+        pos_rate = drop_out(local, 0.35, len);
       }
       break;
     }

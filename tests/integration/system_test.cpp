@@ -214,6 +214,34 @@ class System {
 
 std::string executed(const Observer& o, const std::string& id) { return describe(o.executed(id)); }
 
+// Runs `afeis console --duration 3 ARGS` on `domain` with the profile file
+// `profiles` until it exits (at most 10 s); expects exit code 0 and returns
+// what it printed.
+std::string run_console(int domain, const std::string& profiles, std::vector<std::string> args = {}) {
+  std::string out;
+  std::mutex m;
+  LauncherOptions options;
+  options.output = [&](const std::string&, const std::string& line, bool) {
+    std::lock_guard<std::mutex> lock(m);
+    out += line + "\n";
+  };
+  CommonFlags flags;
+  flags.domain = domain;
+  flags.profiles = profiles;
+  Launcher launcher(AFEIS_BINARY, flags, options);
+  std::vector<std::string> run = {"console", "--duration", "3"};
+  run.insert(run.end(), args.begin(), args.end());
+  LaunchFile f;
+  f.services.push_back(System::service("console", run));
+  EXPECT_TRUE(launcher.start(f).ok());
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (launcher.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(launcher.exit_code("console"), 0);
+  launcher.stop();
+  std::lock_guard<std::mutex> lock(m);
+  return out;
+}
+
 bool has_function(const msg::InterpreterState* s, int slot) {
   if (s == nullptr) return false;
   for (const auto& f : s->functions()) {
@@ -294,26 +322,7 @@ TEST(SystemTest, AConsoleStartedLateGetsTheCurrentState) {
   sys.sign("A 2 E 5 B");  // SET variable 2 to 5
   sys.sign("A 1 A");      // a statement in progress: BEGIN 1 DO
   // The console starts now and must show all of it at once.
-  ServiceSpec console = System::service("console", {"console", "--duration", "3", "--quiet-frames"});
-  LaunchFile f;
-  f.services.push_back(console);
-  std::string out;
-  {
-    std::mutex m;
-    LauncherOptions options;
-    options.output = [&](const std::string&, const std::string& line, bool) {
-      std::lock_guard<std::mutex> lock(m);
-      out += line + "\n";
-    };
-    CommonFlags flags;
-    flags.domain = sys.domain();
-    flags.profiles = kRoot + "/deploy/afeis-profiles.xml";
-    Launcher late(AFEIS_BINARY, flags, options);
-    ASSERT_TRUE(late.start(f).ok());
-    const auto end = std::chrono::steady_clock::now() + 10s;
-    while (late.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
-    EXPECT_EQ(late.exit_code("console"), 0);
-  }
+  const std::string out = run_console(sys.domain(), kRoot + "/deploy/afeis-profiles.xml", {"--quiet-frames"});
   EXPECT_NE(out.find("entered [A 1 A]"), std::string::npos) << out;
   EXPECT_NE(out.find("functions {4: A 4 D A 1 A thumb_down 1 B B}"), std::string::npos) << out;
   EXPECT_NE(out.find("variables {2=5}"), std::string::npos) << out;
@@ -476,29 +485,8 @@ TEST(SystemTest, AChangeInTheProfileFileTakesEffectWithoutRebuilding) {
   xml.replace(durability, std::string("TRANSIENT_LOCAL").size(), "VOLATILE");
   const fs::path changed = sys.state_dir() / "profiles.xml";
   std::ofstream(changed) << xml;
-  auto console_output = [&](const std::string& profiles) {
-    std::string out;
-    std::mutex m;
-    LauncherOptions options;
-    options.output = [&](const std::string&, const std::string& line, bool) {
-      std::lock_guard<std::mutex> lock(m);
-      out += line + "\n";
-    };
-    CommonFlags flags;
-    flags.domain = sys.domain();
-    flags.profiles = profiles;
-    Launcher l(AFEIS_BINARY, flags, options);
-    LaunchFile f;
-    f.services.push_back(System::service("console", {"console", "--duration", "3"}));
-    EXPECT_TRUE(l.start(f).ok());
-    const auto end = std::chrono::steady_clock::now() + 10s;
-    while (l.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
-    l.stop();
-    std::lock_guard<std::mutex> lock(m);
-    return out;
-  };
-  const std::string as_shipped = console_output(kRoot + "/deploy/afeis-profiles.xml");
-  const std::string as_changed = console_output(changed.string());
+  const std::string as_shipped = run_console(sys.domain(), kRoot + "/deploy/afeis-profiles.xml");
+  const std::string as_changed = run_console(sys.domain(), changed.string());
   EXPECT_NE(as_shipped.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_shipped;
   EXPECT_EQ(as_changed.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_changed;
   EXPECT_NE(as_changed.find("vehicle sim-1: IDLE"), std::string::npos) << as_changed;  // status still flows
@@ -526,23 +514,7 @@ TEST(SystemTest, ServicesFindEachOtherThroughADiscoveryServer) {
       << executed(sys.observer(), "sim-1");
   // An ordinary console (multicast discovery) on the same domain discovers
   // nobody.
-  std::string out;
-  std::mutex m;
-  LauncherOptions options;
-  options.output = [&](const std::string&, const std::string& line, bool) {
-    std::lock_guard<std::mutex> lock(m);
-    out += line + "\n";
-  };
-  CommonFlags flags;
-  flags.domain = sys.domain();
-  flags.profiles = kRoot + "/deploy/afeis-profiles.xml";
-  Launcher outsider(AFEIS_BINARY, flags, options);
-  LaunchFile f;
-  f.services.push_back(System::service("console", {"console", "--duration", "3"}));
-  ASSERT_TRUE(outsider.start(f).ok());
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while (outsider.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(outsider.exit_code("console"), 0) << out;
+  const std::string out = run_console(sys.domain(), kRoot + "/deploy/afeis-profiles.xml");
   EXPECT_NE(out.find("summary:"), std::string::npos) << out;
   EXPECT_EQ(out.find("sim-1"), std::string::npos) << out;
   EXPECT_EQ(out.find("interpreter"), std::string::npos) << out;

@@ -1,4 +1,8 @@
-# afeis_common: error values, command-line flags and the append-only journal
-# shared by every library and program. Standard library and POSIX only.
-add_library(afeis_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/journal.cpp)
+# afeis_common: error values, command-line flags, the append-only journal and
+# the YAML configuration reader, shared by every library and program.
+# Standard library, POSIX and yaml-cpp only.
+find_package(yaml-cpp REQUIRED)
+add_library(afeis_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/journal.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp)
 target_include_directories(afeis_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(afeis_common PRIVATE yaml-cpp)

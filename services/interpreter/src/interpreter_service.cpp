@@ -13,7 +13,7 @@
 #include "afeis/interpreter/interpreter.hpp"
 #include "afeis/interpreter/lexer.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/services/config.hpp"
+#include "afeis/common/config.hpp"
 #include "afeis/services/convert.hpp"
 #include "afeis/services/node.hpp"
 #include "afeis/services/services.hpp"

@@ -9,7 +9,7 @@
 #include "afeis/common/flags.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
 #include "afeis/recognition/recognizer.hpp"
-#include "afeis/services/config.hpp"
+#include "afeis/common/config.hpp"
 #include "afeis/services/node.hpp"
 #include "afeis/services/services.hpp"
 

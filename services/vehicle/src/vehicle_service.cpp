@@ -8,7 +8,7 @@
 #include "afeis/common/flags.hpp"
 #include "afeis/common/journal.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/services/config.hpp"
+#include "afeis/common/config.hpp"
 #include "afeis/services/convert.hpp"
 #include "afeis/services/node.hpp"
 #include "afeis/services/services.hpp"

@@ -1,4 +1,4 @@
-#include "afeis/services/config.hpp"
+#include "afeis/common/config.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -7,7 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-namespace afeis::services {
+namespace afeis {
 
 namespace {
 
@@ -150,4 +150,4 @@ Status Config::only(const std::set<std::string>& known) const {
   return Status::Ok();
 }
 
-}  // namespace afeis::services
+}  // namespace afeis

@@ -22,7 +22,7 @@ namespace YAML {
 class Node;
 }
 
-namespace afeis::services {
+namespace afeis {
 
 class Config {
  public:
@@ -54,4 +54,4 @@ class Config {
   std::shared_ptr<YAML::Node> node_;
 };
 
-}  // namespace afeis::services
+}  // namespace afeis

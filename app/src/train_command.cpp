@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -91,9 +93,13 @@ Result<DataFlags> data_flags(const Flags& flags) {
   return d;
 }
 
-// The dataset the flags name, held in memory (rendered or read once).
-Result<cnn::InMemoryDataset> load_data(const DataFlags& d, const std::vector<std::string>* class_names,
-                                       int threads) {
+// The dataset the flags name, held in memory (rendered or read once), and
+// where it came from (to show a sample's frame or file).
+struct LoadedData {
+  std::unique_ptr<cnn::Dataset> source;
+  cnn::InMemoryDataset samples;
+};
+Result<LoadedData> load_data(const DataFlags& d, const std::vector<std::string>* class_names, int threads) {
   std::unique_ptr<cnn::Dataset> source;
   if (d.data == "synthetic") {
     source = std::make_unique<rec::SyntheticDataset>(synth::SynthConfig{}, d.segmentation, d.per_class, d.seed);
@@ -107,11 +113,54 @@ Result<cnn::InMemoryDataset> load_data(const DataFlags& d, const std::vector<std
   }
   const auto t0 = std::chrono::steady_clock::now();
   auto copy = cnn::InMemoryDataset::copy_of(*source, threads);
-  if (copy.ok()) {
-    std::cerr << "  " << copy->size() << " samples in "
-              << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
+  if (!copy.ok()) return copy.error();
+  std::cerr << "  " << copy->size() << " samples in "
+            << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
+  return LoadedData{std::move(source), std::move(copy.value())};
+}
+
+// Every wrongly classified sample of `e` into `dir`: the network's input as
+// TRUE_as_PREDICTED_INDEX.png (4x, nearest) and, for synthetic data, the
+// camera frame beside it (..._frame.jpg); for an image folder the file name
+// is listed in DIR/errors.csv. Returns how many were written.
+Result<int> write_errors(const cnn::Evaluation& e, const LoadedData& data,
+                         const std::vector<std::string>& names, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Error{dir + ": cannot create (" + ec.message() + ")"};
+  const auto* synthetic = dynamic_cast<const rec::SyntheticDataset*>(data.source.get());
+  const auto* folder = dynamic_cast<const rec::FolderDataset*>(data.source.get());
+  const cnn::Shape shape = data.samples.shape();
+  std::ofstream csv(dir + "/errors.csv");
+  csv << "index,true,predicted,confidence,image,source\n";
+  int written = 0;
+  for (std::size_t i = 0; i < e.labels.size(); ++i) {
+    if (e.predicted[i] == e.labels[i]) continue;
+    cv::Mat1b input(shape.h, shape.w);
+    int label = 0;
+    Status s = data.samples.get(i, input.ptr<std::uint8_t>(), &label);
+    if (!s.ok()) return Error{s.message()};
+    const std::string stem = dir + "/" + names[static_cast<std::size_t>(e.labels[i])] + "_as_" +
+                             names[static_cast<std::size_t>(e.predicted[i])] + "_" + std::to_string(i);
+    cv::Mat1b big;
+    cv::resize(input * 255, big, cv::Size(), 4, 4, cv::INTER_NEAREST);
+    if (!cv::imwrite(stem + ".png", big)) return Error{stem + ".png: cannot write"};
+    std::string from;
+    if (synthetic != nullptr) {
+      auto frame = synthetic->frame(i);
+      if (!frame.ok()) return frame.error();
+      from = stem + "_frame.jpg";
+      if (!cv::imwrite(from, frame.value())) return Error{from + ": cannot write"};
+    } else if (folder != nullptr) {
+      from = folder->file(i);
+    }
+    csv << i << ',' << names[static_cast<std::size_t>(e.labels[i])] << ','
+        << names[static_cast<std::size_t>(e.predicted[i])] << ',' << e.confidence[i] << ',' << stem
+        << ".png," << from << "\n";
+    ++written;
   }
-  return copy;
+  if (!csv) return Error{dir + "/errors.csv: cannot write"};
+  return written;
 }
 
 // Loss and accuracy per epoch (train and validation) as a PNG: the paper's
@@ -289,11 +338,12 @@ int run_train(const std::vector<std::string>& args) {
   opt.validation_fraction = static_cast<float>(*val);
   opt.seed = d->seed;
 
-  auto data = load_data(d.value(), nullptr, opt.threads);
-  if (!data.ok()) {
-    std::cerr << "afeis train: " << data.error().message << "\n";
+  auto loaded = load_data(d.value(), nullptr, opt.threads);
+  if (!loaded.ok()) {
+    std::cerr << "afeis train: " << loaded.error().message << "\n";
     return kExitFailed;
   }
+  cnn::InMemoryDataset* data = &loaded->samples;
   // With a reject class: the gestures under one more class name, joined to
   // non-gesture silhouettes labelled with it (drawn from their own seed).
   std::vector<std::string> names = data->class_names();
@@ -301,7 +351,7 @@ int run_train(const std::vector<std::string>& args) {
   std::optional<cnn::InMemoryDataset> joined;
   if (reject_samples > 0) {
     names.push_back(cnn::kRejectClassName);
-    const cnn::RenamedDataset renamed(data.value(), names);
+    const cnn::RenamedDataset renamed(*data, names);
     const cnn::NonGestureDataset others(data->shape(), static_cast<std::size_t>(reject_samples), d->seed + 31,
                                         names, static_cast<int>(gestures));
     auto both = cnn::ConcatDataset::create({&renamed, &others});
@@ -317,7 +367,7 @@ int run_train(const std::vector<std::string>& args) {
     joined.emplace(std::move(copy.value()));
     std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
   }
-  const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : data.value();
+  const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : *data;
   cnn::Architecture arch = cnn::default_architecture(static_cast<int>(names.size()));
   if (flags.has("channels")) {
     int c1 = 0, c2 = 0, dense = 0;
@@ -417,7 +467,8 @@ int run_eval(const std::vector<std::string>& args) {
             "confusions; the last line is one JSON object {\"accuracy\":..,\"classes\":..,\"samples\":..}."),
       kEvalSeed, "100");
   flags.value("model", "MODEL", "the model file (default: the shipped model)")
-      .value("non-gestures", "N", "also N non-gesture silhouettes: prints the unknown-input trade-off", "0");
+      .value("non-gestures", "N", "also N non-gesture silhouettes: prints the unknown-input trade-off", "0")
+      .value("errors", "DIR", "writes each wrongly classified sample (network input, and its frame) into DIR");
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -437,16 +488,17 @@ int run_eval(const std::vector<std::string>& args) {
   // data is read under its names; answering it counts as an error.
   std::vector<std::string> gestures = model->class_names;
   if (cnn::reject_class_of(gestures) >= 0) gestures.pop_back();
-  auto data = load_data(d.value(), &gestures, static_cast<int>(*threads));
-  if (!data.ok()) {
-    std::cerr << "afeis eval: " << data.error().message << "\n";
+  auto loaded = load_data(d.value(), &gestures, static_cast<int>(*threads));
+  if (!loaded.ok()) {
+    std::cerr << "afeis eval: " << loaded.error().message << "\n";
     return kExitFailed;
   }
+  const cnn::InMemoryDataset* data = &loaded->samples;
   if (data->class_names() != gestures) {
     std::cerr << "afeis eval: the data's classes are not the model's (" << model_path << ")\n";
     return kExitFailed;
   }
-  const cnn::RenamedDataset as_model(data.value(), model->class_names);
+  const cnn::RenamedDataset as_model(*data, model->class_names);
   auto e = cnn::evaluate(model->network, as_model, static_cast<int>(*threads));
   if (!e.ok()) {
     std::cerr << "afeis eval: " << e.error().message << "\n";
@@ -473,7 +525,15 @@ int run_eval(const std::vector<std::string>& args) {
     for (const cnn::RejectPoint& p : trade_off(e.value(), oe.value(), cnn::reject_class_of(model->class_names), thresholds))
       print_trade_off_row(std::cout, p);
   }
-  print_evaluation(e.value(), model->class_names);
+  if (flags.has("errors")) {
+    auto n = write_errors(e.value(), loaded.value(), model->class_names, *flags.get("errors"));
+    if (!n.ok()) {
+      std::cerr << "afeis eval: " << n.error().message << "\n";
+      return kExitFailed;
+    }
+    std::cout << n.value() << " wrongly classified samples written to " << *flags.get("errors") << "\n";
+  }
+  print_evaluation(e.value(), model->class_names);  // its JSON line last
   return kExitOk;
 }
 

@@ -2,3 +2,6 @@
 afeis_add_test(cli_test SOURCES cli_test.cpp LINKS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(cli_test afeis)
+afeis_add_test(train_cli_test SOURCES train_cli_test.cpp LINKS opencv_imgcodecs)
+target_compile_definitions(train_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(train_cli_test afeis)

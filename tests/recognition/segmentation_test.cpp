@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <opencv2/imgproc.hpp>
 
@@ -151,6 +152,34 @@ TEST(SegmentConfigTest, RoundTripsAndNamesBadKeys) {
   EXPECT_FALSE(read_segment_config((dir / "no_such.yaml").string()).ok());
   std::filesystem::remove(path);
   std::filesystem::remove(bad);
+}
+
+// A configuration written by hand: plain YAML; a misspelt key or a value out
+// of range is an error naming the file, the line and the key.
+TEST(SegmentConfig, HandWrittenYamlIsReadAndMistakesNameTheLine) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string path = (dir / "afeis_segment_hand.yaml").string();
+  auto write = [&path](const std::string& text) { std::ofstream(path) << text; };
+  write("# my glove\ncolor:\n  h_low: 100\n  h_high: 120\nclose_kernel: 9\n");
+  auto ok = read_segment_config(path);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_EQ(ok->color.h_low, 100);
+  EXPECT_EQ(ok->color.h_high, 120);
+  EXPECT_EQ(ok->color.s_low, SegmentConfig{}.color.s_low);
+  EXPECT_EQ(ok->close_kernel, 9);
+
+  write("color:\n  h_low: 100\nclose_kernal: 9\n");
+  auto typo = read_segment_config(path);
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find(path + ":3"), std::string::npos) << typo.error().message;
+  EXPECT_NE(typo.error().message.find("close_kernal"), std::string::npos) << typo.error().message;
+
+  write("color:\n  h_low: 100\n  h_high: 200\n");
+  auto range = read_segment_config(path);
+  ASSERT_FALSE(range.ok());
+  EXPECT_NE(range.error().message.find(path + ":3"), std::string::npos) << range.error().message;
+  EXPECT_NE(range.error().message.find("h_high"), std::string::npos) << range.error().message;
+  std::filesystem::remove(path);
 }
 
 }  // namespace

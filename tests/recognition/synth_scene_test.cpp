@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -251,6 +252,9 @@ void expect_glove_isolated(const SynthConfig& base, const char* what) {
       if (one.in_range > 200) worst = std::min(worst, one.precision());
     }
     const char* name = background_name(static_cast<BackgroundKind>(kind));
+    // The figures of docs/synthetic-diver.md ("The glove's colour range").
+    std::cout << what << " on " << name << ": precision " << all.precision() << " recall " << all.recall()
+              << "\n";
     EXPECT_GE(all.precision(), 0.95) << what << " on " << name << ": recall " << all.recall();
     EXPECT_GE(worst, 0.8) << what << " on " << name << ": the worst frame";
     EXPECT_GE(all.recall(), 0.6) << what << " on " << name << ": precision " << all.precision();

@@ -88,6 +88,19 @@ cnn::Shape SyntheticDataset::shape() const {
 }
 
 Status SyntheticDataset::get(std::size_t index, std::uint8_t* pixels, int* label) const {
+  *label = static_cast<int>(index / static_cast<std::size_t>(per_class_));
+  return draw(index, nullptr, pixels);
+}
+
+Result<cv::Mat3b> SyntheticDataset::frame(std::size_t index) const {
+  cv::Mat3b frame;
+  std::vector<std::uint8_t> pixels(static_cast<std::size_t>(segmentation_.output_size) * segmentation_.output_size);
+  Status s = draw(index, &frame, pixels.data());
+  if (!s.ok()) return Error{s.message()};
+  return frame.clone();
+}
+
+Status SyntheticDataset::draw(std::size_t index, cv::Mat3b* frame, std::uint8_t* pixels) const {
   // One scratch per thread and dataset: get() runs on the trainer's threads.
   thread_local std::unique_ptr<SynthScratch> scratch;
   thread_local const SyntheticDataset* owner = nullptr;
@@ -97,7 +110,6 @@ Status SyntheticDataset::get(std::size_t index, std::uint8_t* pixels, int* label
     owner = this;
   }
   const int gesture = static_cast<int>(index / static_cast<std::size_t>(per_class_));
-  *label = gesture;
   for (std::uint64_t attempt = 0; attempt < 16; ++attempt) {
     const std::uint64_t draw = index + attempt * size();
     synth::FrameParams params = synth::draw_frame_params(renderer_->config(), gesture, seed_, draw);
@@ -107,6 +119,7 @@ Status SyntheticDataset::get(std::size_t index, std::uint8_t* pixels, int* label
     auto hand = scratch->segmenter->run(scratch->frame);
     if (hand) {
       copy_input(hand->input, pixels);
+      if (frame != nullptr) *frame = scratch->frame;
       return Status();
     }
   }

@@ -4,9 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <tuple>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
+
+#include "afeis/common/config.hpp"
 
 namespace afeis::segment {
 namespace {
@@ -246,71 +251,70 @@ Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi_in) {
 }
 
 Result<SegmentConfig> read_segment_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{path + ": cannot read the segmentation configuration"};
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  // Files written by OpenCV's FileStorage start with "%YAML:1.0", which is
+  // no YAML directive: read it as a comment (line numbers stay).
+  if (yaml.rfind("%YAML:", 0) == 0) yaml.insert(0, "#");
+  AFEIS_TRY(root, Config::parse(yaml, path));
   SegmentConfig c;
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return Error{path + ": cannot read the segmentation configuration"};
-    auto read_int = [&](const cv::FileNode& parent, const char* key, int* field) -> Status {
-      const cv::FileNode n = parent[key];
-      if (n.empty()) return Status();
-      if (!n.isInt()) return Error{path + ": '" + key + "' must be a whole number"};
-      *field = static_cast<int>(n);
-      return Status();
-    };
-    auto read_real = [&](const char* key, double* field) -> Status {
-      const cv::FileNode n = fs[key];
-      if (n.empty()) return Status();
-      if (!n.isReal() && !n.isInt()) return Error{path + ": '" + std::string(key) + "' must be a number"};
-      *field = static_cast<double>(n);
-      return Status();
-    };
-    const cv::FileNode color = fs["color"];
-    std::vector<Status> results;
-    if (!color.empty()) {
-      for (auto [key, field] : {std::pair{"h_low", &c.color.h_low}, std::pair{"h_high", &c.color.h_high},
-                                std::pair{"s_low", &c.color.s_low}, std::pair{"s_high", &c.color.s_high},
-                                std::pair{"v_low", &c.color.v_low}, std::pair{"v_high", &c.color.v_high}}) {
-        results.push_back(read_int(color, key, field));
-      }
-    }
-    const cv::FileNode root = fs.root();
-    for (auto [key, field] : {std::pair{"blur_kernel", &c.blur_kernel}, std::pair{"open_kernel", &c.open_kernel},
-                              std::pair{"close_kernel", &c.close_kernel}, std::pair{"output_size", &c.output_size},
-                              std::pair{"detect_scale", &c.detect_scale}}) {
-      results.push_back(read_int(root, key, field));
-    }
-    results.push_back(read_real("min_area", &c.min_area));
-    results.push_back(read_real("max_area", &c.max_area));
-    for (const Status& s : results) {
-      if (!s.ok()) return Error{s.message()};
-    }
-  } catch (const cv::Exception& e) {
-    return Error{path + ": not a YAML segmentation configuration (" + e.msg + ")"};
+  if (auto s = root->only({"color", "blur_kernel", "open_kernel", "close_kernel", "min_area", "max_area",
+                           "output_size", "detect_scale"});
+      !s.ok()) {
+    return Error{s.message()};
   }
-  const ColorRange& r = c.color;
-  if (r.h_low < 0 || r.h_low > 179 || r.h_high < 0 || r.h_high > 179) {
-    return Error{path + ": color h_low and h_high must be in [0, 179]"};
+  AFEIS_TRY(color, root->section("color"));
+  if (auto s = color->only({"h_low", "h_high", "s_low", "s_high", "v_low", "v_high"}); !s.ok()) {
+    return Error{s.message()};
   }
-  if (r.s_low > r.s_high || r.v_low > r.v_high) return Error{path + ": color low above high"};
-  if (c.output_size < 8 || c.detect_scale < 1 || c.min_area < 0 || c.max_area <= c.min_area) {
-    return Error{path + ": output_size >= 8, detect_scale >= 1 and 0 <= min_area < max_area"};
+  auto integer = [](const Config& from, const char* key, std::int64_t lo, std::int64_t hi, int* field) -> Status {
+    auto v = from.integer(key, lo, hi, *field);
+    if (!v.ok()) return v.error();
+    *field = static_cast<int>(v.value());
+    return Status();
+  };
+  ColorRange& r = c.color;
+  for (auto [key, field, hi] : {std::tuple{"h_low", &r.h_low, 179}, std::tuple{"h_high", &r.h_high, 179},
+                                std::tuple{"s_low", &r.s_low, 255}, std::tuple{"s_high", &r.s_high, 255},
+                                std::tuple{"v_low", &r.v_low, 255}, std::tuple{"v_high", &r.v_high, 255}}) {
+    if (auto s = integer(color.value(), key, 0, hi, field); !s.ok()) return Error{s.message()};
   }
+  for (auto [key, field, lo] : {std::tuple{"blur_kernel", &c.blur_kernel, 0}, std::tuple{"open_kernel", &c.open_kernel, 0},
+                                std::tuple{"close_kernel", &c.close_kernel, 0},
+                                std::tuple{"output_size", &c.output_size, 8},
+                                std::tuple{"detect_scale", &c.detect_scale, 1}}) {
+    if (auto s = integer(root.value(), key, lo, 4096, field); !s.ok()) return Error{s.message()};
+  }
+  AFEIS_TRY(min_area, root->number("min_area", 0.0, 1.0, c.min_area));
+  AFEIS_TRY(max_area, root->number("max_area", 0.0, 1.0, c.max_area));
+  c.min_area = min_area.value();
+  c.max_area = max_area.value();
+  if (r.s_low > r.s_high || r.v_low > r.v_high) {
+    return Error{color->where("s_low") + ": the colour range's low end lies above its high end"};
+  }
+  if (c.max_area <= c.min_area) return Error{root->where("max_area") + ": must be above min_area"};
   return c;
 }
 
 Status write_segment_config(const SegmentConfig& c, const std::string& path) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return Error{path + ": cannot write"};
-    fs << "color" << "{"
-       << "h_low" << c.color.h_low << "h_high" << c.color.h_high << "s_low" << c.color.s_low
-       << "s_high" << c.color.s_high << "v_low" << c.color.v_low << "v_high" << c.color.v_high << "}";
-    fs << "blur_kernel" << c.blur_kernel << "open_kernel" << c.open_kernel << "close_kernel"
-       << c.close_kernel << "min_area" << c.min_area << "max_area" << c.max_area << "output_size"
-       << c.output_size << "detect_scale" << c.detect_scale;
-  } catch (const cv::Exception& e) {
-    return Error{path + ": cannot write (" + e.msg + ")"};
-  }
+  std::ofstream out(path);
+  const ColorRange& r = c.color;
+  out << "# Segmentation configuration (docs/recognition.md, \"Segmentation\"); every key is optional.\n"
+      << "color:  # the glove, HSV in OpenCV units: H 0-179 (h_low > h_high wraps through 0), S and V 0-255\n"
+      << "  h_low: " << r.h_low << "\n  h_high: " << r.h_high << "\n  s_low: " << r.s_low
+      << "\n  s_high: " << r.s_high << "\n  v_low: " << r.v_low << "\n  v_high: " << r.v_high << "\n"
+      << "blur_kernel: " << c.blur_kernel << "    # Gaussian blur of the mask [px at 640 wide], odd; 0: none\n"
+      << "open_kernel: " << c.open_kernel << "    # morphological opening [px at 640 wide]; 0: none\n"
+      << "close_kernel: " << c.close_kernel << "   # morphological closing [px at 640 wide]; 0: none\n"
+      << "min_area: " << c.min_area << "   # smallest hand, share of the frame's area\n"
+      << "max_area: " << c.max_area << "     # largest hand, share of the frame's area\n"
+      << "output_size: " << c.output_size << "   # the network's input [px], square\n"
+      << "detect_scale: " << c.detect_scale << "   # the hand is first searched at 1/detect_scale of the width\n";
+  out.close();
+  if (!out) return Error{path + ": cannot write"};
   return Status();
 }
 

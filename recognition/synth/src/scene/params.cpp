@@ -173,9 +173,12 @@ HsvRange glove_hsv_range(const Hsv& glove) {
   // an orange glove turns yellow. A green glove's upper side stays short of
   // the blue-green water, whose veil pulls dark green things towards cyan.
   const double h = glove.h / 2.0;  // OpenCV hue, 0-180
-  const double up = glove.h < 60.0 ? 13.0 : 6.0;
+  // A warm glove also darkens further before the water's veil could pass
+  // for it.
+  const bool warm = glove.h < 60.0;
+  const double up = warm ? 18.0 : 6.0;
   HsvRange r;
-  r.lo = cv::Scalar(std::max(0.0, h - 8.0), 0.4 * 255.0, 0.25 * 255.0);
+  r.lo = cv::Scalar(std::max(0.0, h - 8.0), 0.4 * 255.0, (warm ? 0.2 : 0.25) * 255.0);
   r.hi = cv::Scalar(std::min(180.0, h + up), 255.0, 255.0);
   return r;
 }

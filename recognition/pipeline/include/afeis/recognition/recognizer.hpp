@@ -74,8 +74,13 @@ class SyntheticDataset : public cnn::Dataset {
   std::size_t size() const override { return static_cast<std::size_t>(per_class_) * names_.size(); }
   const std::vector<std::string>& class_names() const override { return names_; }
   Status get(std::size_t index, std::uint8_t* pixels, int* label) const override;
+  // The camera frame sample `index` was segmented from (for looking at errors).
+  Result<cv::Mat3b> frame(std::size_t index) const;
 
  private:
+  // Renders sample `index` into `frame` and segments it into `pixels`.
+  Status draw(std::size_t index, cv::Mat3b* frame, std::uint8_t* pixels) const;
+
   std::unique_ptr<synth::SceneRenderer> renderer_;
   segment::SegmentConfig segmentation_;
   int per_class_;
@@ -100,6 +105,8 @@ class FolderDataset : public cnn::Dataset {
   std::size_t size() const override { return files_.size(); }
   const std::vector<std::string>& class_names() const override { return names_; }
   Status get(std::size_t index, std::uint8_t* pixels, int* label) const override;
+  // The image file of sample `index`.
+  const std::string& file(std::size_t index) const { return files_[index]; }
 
  private:
   FolderDataset() = default;

@@ -19,11 +19,12 @@ namespace afeis::segment {
 
 // The glove's colour as an HSV box in OpenCV's units: H in [0, 180), S and V
 // in [0, 255]. When h_low > h_high the hue range wraps through 0 (a red
-// glove: h in [h_low, 180) or [0, h_high]).
+// glove: h in [h_low, 180) or [0, h_high]). The defaults are the synthetic
+// diver's orange glove (synth::glove_hsv_range); afeis calibrate measures yours.
 struct ColorRange {
-  int h_low = 4, h_high = 25;
+  int h_low = 4, h_high = 30;
   int s_low = 100, s_high = 255;
-  int v_low = 64, v_high = 255;
+  int v_low = 51, v_high = 255;
 
   bool contains(int h, int s, int v) const;
 };
@@ -41,11 +42,12 @@ struct SegmentConfig {
   int detect_scale = 4;
 };
 
-// Reads a SegmentConfig from YAML (OpenCV FileStorage: keys as in the struct,
+// Reads a SegmentConfig from YAML (keys as in the struct,
 // `color: {h_low: .., h_high: .., ...}`); missing keys keep their defaults.
-// Fails naming the file and the bad key.
+// Fails naming the file, the line and the key: an unknown key, a value of
+// the wrong kind or out of range.
 Result<SegmentConfig> read_segment_config(const std::string& path);
-// Writes it back, as calibrate does.
+// Writes it back, every key with a comment, as calibrate does.
 Status write_segment_config(const SegmentConfig& config, const std::string& path);
 
 // A found hand.

@@ -1,0 +1,144 @@
+// afeis train and afeis eval run as a user runs them: a small model trained
+// on a small set (to test the trainer, not to reach the accuracy), evaluated,
+// its errors written out; the shipped model on fresh frames.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "run_afeis.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using afeis::testing::Outcome;
+using afeis::testing::run_afeis;
+
+// A fresh folder under the temporary directory, removed with the object.
+struct TempDir {
+  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / (name + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& leaf) const { return (path / leaf).string(); }
+  fs::path path;
+};
+
+// The last line of `out`, eval's JSON summary.
+std::string last_line(const std::string& out) {
+  std::string s = out;
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  const auto nl = s.rfind('\n');
+  return nl == std::string::npos ? s : s.substr(nl + 1);
+}
+
+double accuracy_of(const std::string& json) {
+  const auto at = json.find("\"accuracy\":");
+  if (at == std::string::npos) return -1.0;
+  return std::stod(json.substr(at + 11));
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The columns of one CSV line (no quoting: the names have no commas).
+std::vector<std::string> columns(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',') out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+
+// eval --errors writes one row per wrongly classified sample, as many as the
+// accuracy says, each with its network input (and `source` when expected).
+void expect_errors_written(const std::string& dir, double accuracy, int samples, bool with_source) {
+  const std::vector<std::string> rows = lines_of(dir + "/errors.csv");
+  ASSERT_FALSE(rows.empty()) << dir << "/errors.csv";
+  EXPECT_EQ(rows[0], "index,true,predicted,confidence,image,source");
+  const int wrong = static_cast<int>(rows.size()) - 1;
+  EXPECT_NEAR(wrong, (1.0 - accuracy) * samples, 0.5);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> c = columns(rows[i]);
+    ASSERT_EQ(c.size(), 6u) << rows[i];
+    EXPECT_NE(c[1], c[2]) << rows[i];
+    EXPECT_EQ(cv::imread(c[4], cv::IMREAD_GRAYSCALE).size(), cv::Size(256, 256)) << c[4];
+    if (with_source) {
+      EXPECT_TRUE(fs::exists(c[5])) << rows[i];
+    }
+  }
+}
+
+TEST(TrainCliTest, TrainsAndEvaluatesOnSyntheticFrames) {
+  const TempDir dir("afeis_train_synth_");
+  const std::string model = dir / "small.afm";
+  Outcome t = run_afeis("train --data synthetic --per-class 40 --epochs 3 --reject 40 --seed 5 --out " + model);
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_TRUE(fs::exists(model));
+  EXPECT_FALSE(cv::imread(model + ".curves.png").empty()) << t.out;
+  EXPECT_FALSE(cv::imread(model + ".confusion.png").empty()) << t.out;
+
+  Outcome e = run_afeis("eval --model " + model + " --data synthetic --per-class 10 --errors " + (dir / "errors"));
+  ASSERT_EQ(e.code, 0) << e.out;
+  const std::string json = last_line(e.out);
+  EXPECT_NE(json.find("\"classes\":50,\"samples\":500}"), std::string::npos) << json;
+  const double acc = accuracy_of(json);
+  // Three epochs on 40 frames a gesture learn something (chance is 2 %).
+  EXPECT_GT(acc, 0.1) << e.out;
+  EXPECT_LT(acc, 1.0) << e.out;
+  expect_errors_written(dir / "errors", acc, 500, /*with_source=*/true);
+}
+
+TEST(TrainCliTest, TrainsAndEvaluatesOnAnImageFolder) {
+  const TempDir dir("afeis_train_folder_");
+  const std::string frames = dir / "frames";
+  Outcome d = run_afeis("synth dataset --out " + frames + " --per-class 6 --seed 9");
+  ASSERT_EQ(d.code, 0) << d.out;
+  const std::string model = dir / "folder.afm";
+  Outcome t = run_afeis("train --data " + frames + " --epochs 2 --validation 0.2 --out " + model);
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("reading 300 images of " + frames), std::string::npos) << t.out;
+  Outcome e = run_afeis("eval --model " + model + " --data " + frames + " --errors " + (dir / "errors"));
+  ASSERT_EQ(e.code, 0) << e.out;
+  const std::string json = last_line(e.out);
+  EXPECT_NE(json.find("\"classes\":50,\"samples\":300}"), std::string::npos) << json;
+  // The rows name the image files the errors came from.
+  expect_errors_written(dir / "errors", accuracy_of(json), 300, /*with_source=*/true);
+}
+
+TEST(TrainCliTest, ShippedModelNamesFreshFrames) {
+  // 1 000 frames of a seed training never used; the shipped model scores
+  // 99.6 % or more on 10 000 (README), so 98 % leaves room for chance only.
+  Outcome e = run_afeis("eval --data synthetic --per-class 20 --seed 4242");
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_GE(accuracy_of(last_line(e.out)), 0.98) << e.out;
+}
+
+TEST(TrainCliTest, BadModelOrDataIsNamed) {
+  const TempDir dir("afeis_train_bad_");
+  Outcome no_model = run_afeis("eval --model " + (dir / "none.afm") + " --data synthetic --per-class 1");
+  EXPECT_EQ(no_model.code, 1) << no_model.out;
+  EXPECT_NE(no_model.out.find(dir / "none.afm"), std::string::npos) << no_model.out;
+  std::ofstream(dir / "junk.afm") << "not a model";
+  Outcome junk = run_afeis("eval --model " + (dir / "junk.afm") + " --data synthetic --per-class 1");
+  EXPECT_EQ(junk.code, 1) << junk.out;
+  EXPECT_NE(junk.out.find(dir / "junk.afm"), std::string::npos) << junk.out;
+  Outcome no_data = run_afeis("train --data " + (dir / "nowhere") + " --out " + (dir / "m.afm"));
+  EXPECT_EQ(no_data.code, 1) << no_data.out;
+  EXPECT_NE(no_data.out.find(dir / "nowhere"), std::string::npos) << no_data.out;
+  Outcome no_out = run_afeis("train --data synthetic");
+  EXPECT_EQ(no_out.code, 2) << no_out.out;
+  EXPECT_NE(no_out.out.find("--out"), std::string::npos) << no_out.out;
+}
+
+}  // namespace

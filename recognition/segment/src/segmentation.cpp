@@ -302,7 +302,7 @@ Result<SegmentConfig> read_segment_config(const std::string& path) {
 Status write_segment_config(const SegmentConfig& c, const std::string& path) {
   std::ofstream out(path);
   const ColorRange& r = c.color;
-  out << "# Segmentation configuration (docs/recognition.md, \"Segmentation\"); every key is optional.\n"
+  out << "# Segmentation configuration (docs/segmentation.md); every key is optional.\n"
       << "color:  # the glove, HSV in OpenCV units: H 0-179 (h_low > h_high wraps through 0), S and V 0-255\n"
       << "  h_low: " << r.h_low << "\n  h_high: " << r.h_high << "\n  s_low: " << r.s_low
       << "\n  s_high: " << r.s_high << "\n  v_low: " << r.v_low << "\n  v_high: " << r.v_high << "\n"

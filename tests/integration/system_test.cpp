@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -214,32 +215,44 @@ class System {
 
 std::string executed(const Observer& o, const std::string& id) { return describe(o.executed(id)); }
 
-// Runs `afeis console --duration 3 ARGS` on `domain` with the profile file
-// `profiles` until it exits (at most 10 s); expects exit code 0 and returns
-// what it printed.
-std::string run_console(int domain, const std::string& profiles, std::vector<std::string> args = {}) {
-  std::string out;
+struct Finished {
+  std::optional<int> code;  // none: still running at the timeout
+  std::string out;          // what it printed
+};
+
+// Runs the one service `spec` with `flags` until it exits (at most `timeout`).
+Finished run_until_exit(const CommonFlags& flags, const ServiceSpec& spec, std::chrono::seconds timeout) {
+  Finished r;
   std::mutex m;
   LauncherOptions options;
   options.output = [&](const std::string&, const std::string& line, bool) {
     std::lock_guard<std::mutex> lock(m);
-    out += line + "\n";
+    r.out += line + "\n";
   };
+  Launcher launcher(AFEIS_BINARY, flags, options);
+  LaunchFile f;
+  f.services.push_back(spec);
+  EXPECT_TRUE(launcher.start(f).ok());
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (launcher.running(spec.name) && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+  r.code = launcher.exit_code(spec.name);
+  launcher.stop();
+  std::lock_guard<std::mutex> lock(m);
+  return r;
+}
+
+// Runs `afeis console --duration 3 ARGS` on `domain` with the profile file
+// `profiles` until it exits (at most 10 s); expects exit code 0 and returns
+// what it printed.
+std::string run_console(int domain, const std::string& profiles, std::vector<std::string> args = {}) {
   CommonFlags flags;
   flags.domain = domain;
   flags.profiles = profiles;
-  Launcher launcher(AFEIS_BINARY, flags, options);
   std::vector<std::string> run = {"console", "--duration", "3"};
   run.insert(run.end(), args.begin(), args.end());
-  LaunchFile f;
-  f.services.push_back(System::service("console", run));
-  EXPECT_TRUE(launcher.start(f).ok());
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while (launcher.running("console") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(launcher.exit_code("console"), 0);
-  launcher.stop();
-  std::lock_guard<std::mutex> lock(m);
-  return out;
+  Finished r = run_until_exit(flags, System::service("console", run), 10s);
+  EXPECT_EQ(r.code, 0) << r.out;
+  return r.out;
 }
 
 bool has_function(const msg::InterpreterState* s, int slot) {
@@ -282,20 +295,9 @@ TEST(SystemTest, TheDemoRunsThePapersWorkedExampleFromTheSyntheticCamera) {
   ServiceSpec demo;
   demo.name = "demo";
   demo.exec = {AFEIS_BINARY, "demo", "--headless", "--report", report.string(), "--timeout", "90"};
-  LaunchFile f;
-  f.services.push_back(demo);
-  std::string out;
-  std::mutex m;
-  LauncherOptions options;
-  options.output = [&](const std::string&, const std::string& line, bool) {
-    std::lock_guard<std::mutex> lock(m);
-    out += line + "\n";
-  };
-  Launcher launcher(AFEIS_BINARY, {}, options);
-  ASSERT_TRUE(launcher.start(f).ok());
-  const auto end = std::chrono::steady_clock::now() + 100s;
-  while (launcher.running("demo") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(200ms);
-  EXPECT_EQ(launcher.exit_code("demo"), 0) << out;
+  const Finished r = run_until_exit(CommonFlags{}, demo, 100s);
+  const std::string& out = r.out;
+  EXPECT_EQ(r.code, 0) << out;
   std::ifstream in(report);
   std::stringstream json;
   json << in.rdbuf();

@@ -44,9 +44,9 @@
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/services/convert.hpp"
-#include "afeis/services/launch.hpp"
-#include "afeis/services/node.hpp"
+#include "convert.hpp"
+#include "launch.hpp"
+#include "node.hpp"
 #include "afeis/vehicle/sim.hpp"
 
 namespace {

@@ -28,7 +28,7 @@
 #include "afeis/cnn/classifier.hpp"
 #include "afeis/cnn/export.hpp"
 #include "afeis/cnn/model_file.hpp"
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 #include "afeis/segment/segmentation.hpp"
 #include "afeis/synth/scene.hpp"
 
@@ -49,7 +49,7 @@ int argmax(const float* p, int k) { return static_cast<int>(std::max_element(p, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string model_path = afeis::recognition::default_model_path();
+  std::string model_path = afeis::pipeline::default_model_path();
   std::string png = "frame_path.png";
   int frames = 500;
   for (int i = 1; i < argc; ++i) {

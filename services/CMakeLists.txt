@@ -1,6 +1,6 @@
 # Services: one folder per process (docs/dds.md). Only here does Fast DDS
 # meet the libraries.
-add_subdirectory(common)
+add_subdirectory(node)
 add_subdirectory(launch)
 add_subdirectory(recognizer)
 add_subdirectory(interpreter)

@@ -5,8 +5,8 @@
 
 #include "commands.hpp"
 #include "afeis/common/flags.hpp"
-#include "afeis/services/launch.hpp"
-#include "afeis/services/services.hpp"
+#include "launch.hpp"
+#include "services.hpp"
 
 namespace {
 

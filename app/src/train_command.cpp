@@ -20,7 +20,7 @@
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/cnn/shapes.hpp"
 #include "afeis/cnn/train.hpp"
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 #include "commands.hpp"
 #include "afeis/common/flags.hpp"
 

@@ -9,7 +9,7 @@ target_link_libraries(afeis_hand PUBLIC afeis_common opencv_core opencv_imgproc 
 file(GLOB _synth_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp)
 if(_synth_sources)
   add_library(afeis_synth STATIC ${_synth_sources})
-  target_link_libraries(afeis_synth PUBLIC afeis_hand opencv_imgcodecs opencv_videoio
+  target_link_libraries(afeis_synth PUBLIC afeis_hand afeis_frame_source opencv_imgcodecs opencv_videoio
                         Threads::Threads)
 else()  # until the scene sources exist
   add_library(afeis_synth INTERFACE)

@@ -1,3 +1,4 @@
 # afeis interpreter: the interpreter service.
-add_library(afeis_interpreter_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/interpreter_service.cpp)
-target_link_libraries(afeis_interpreter_service PUBLIC afeis_service)
+add_library(afeis_interpreter_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/interpreter_service.cpp)
+target_include_directories(afeis_interpreter_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afeis_interpreter_service PUBLIC afeis_node)

@@ -1,3 +1,4 @@
 # afeis recognizer: the recognizer service.
-add_library(afeis_recognizer_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/recognizer_service.cpp)
-target_link_libraries(afeis_recognizer_service PUBLIC afeis_service afeis_recognition afeis_camera)
+add_library(afeis_recognizer_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recognizer_service.cpp)
+target_include_directories(afeis_recognizer_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afeis_recognizer_service PUBLIC afeis_node afeis_pipeline afeis_camera)

@@ -1,3 +1,4 @@
 # afeis vehicle: the vehicle service and the adapters it hosts.
-add_library(afeis_vehicle_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_service.cpp)
-target_link_libraries(afeis_vehicle_service PUBLIC afeis_service afeis_vehicle_sim)
+add_library(afeis_vehicle_service STATIC ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_service.cpp)
+target_include_directories(afeis_vehicle_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afeis_vehicle_service PUBLIC afeis_node afeis_vehicle_sim)

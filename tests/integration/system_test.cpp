@@ -19,10 +19,10 @@
 
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/services/convert.hpp"
-#include "afeis/services/launch.hpp"
-#include "afeis/services/node.hpp"
-#include "afeis/services/observer.hpp"
+#include "convert.hpp"
+#include "launch.hpp"
+#include "node.hpp"
+#include "observer.hpp"
 
 namespace afeis::services {
 namespace {

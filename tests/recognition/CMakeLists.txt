@@ -2,7 +2,7 @@
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)
-  afeis_add_test(${_name} SOURCES ${_src} LINKS afeis_synth afeis_cnn afeis_segment afeis_camera afeis_recognition
+  afeis_add_test(${_name} SOURCES ${_src} LINKS afeis_synth afeis_cnn afeis_segment afeis_camera afeis_pipeline
                  afeis_interpreter)
 endforeach()
 # The CNN's export test runs the exported model through OpenCV's cv::dnn.

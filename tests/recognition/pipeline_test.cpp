@@ -6,7 +6,7 @@
 
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/interpreter.hpp"
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 #include "afeis/synth/source.hpp"
 
 namespace afeis {
@@ -15,10 +15,10 @@ namespace {
 const std::string kRoot = AFEIS_SOURCE_DIR;
 
 TEST(PipelineTest, SyntheticDiverProgramsThePapersWorkedExample) {
-  auto model = cnn::load_model(recognition::default_model_path());
+  auto model = cnn::load_model(pipeline::default_model_path());
   ASSERT_TRUE(model.ok()) << model.error().message;
-  recognition::Recognizer recognizer(model.value(), segment::SegmentConfig{});
-  synth::SourceOptions options;
+  pipeline::Recognizer recognizer(model.value(), segment::SegmentConfig{});
+  camera::SourceOptions options;
   options.realtime = false;
   options.seed = 42;
   auto camera = synth::open_source("synthetic:" + kRoot + "/recognition/synth/scripts/paper_worked_example.script",
@@ -37,9 +37,9 @@ TEST(PipelineTest, SyntheticDiverProgramsThePapersWorkedExample) {
   for (;;) {
     auto r = (*camera)->read(&frame, &t);
     ASSERT_TRUE(r.ok()) << r.error().message;
-    if (*r == synth::ReadStatus::kEnd) break;
+    if (*r == camera::ReadStatus::kEnd) break;
     ++frames;
-    const recognition::FrameResult f = recognizer.recognize(frame);
+    const pipeline::FrameResult f = recognizer.recognize(frame);
     interpreter::Recognition seen;
     seen.t_ms = t;
     if (f.class_index >= 0) seen.gesture = recognizer.class_names()[static_cast<std::size_t>(f.class_index)];

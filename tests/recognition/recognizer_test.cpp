@@ -1,5 +1,5 @@
 // The per-frame path and its datasets, end to end on the synthetic diver.
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include "afeis/synth/hand_render.hpp"
 #include "afeis/synth/scene.hpp"
 
-namespace afeis::recognition {
+namespace afeis::pipeline {
 namespace {
 
 TEST(SyntheticDatasetTest, EveryGestureSegmentsIntoAHandSilhouette) {
@@ -141,4 +141,4 @@ TEST(RecognizerTest, ClassNamedUnknownOnlyRejectsWhenLast) {
 }
 
 }  // namespace
-}  // namespace afeis::recognition
+}  // namespace afeis::pipeline

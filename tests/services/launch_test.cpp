@@ -21,7 +21,7 @@
 
 #include <gtest/gtest.h>
 
-#include "afeis/services/launch.hpp"
+#include "launch.hpp"
 
 namespace afeis::services {
 namespace {

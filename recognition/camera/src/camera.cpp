@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "afeis/synth/source.hpp"
+
 namespace afeis::camera {
 namespace {
 

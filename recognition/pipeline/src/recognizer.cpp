@@ -1,5 +1,5 @@
 // The per-frame path and the training datasets.
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,7 @@
 
 #include "afeis/synth/hand.hpp"
 
-namespace afeis::recognition {
+namespace afeis::pipeline {
 namespace {
 
 double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -208,4 +208,4 @@ Status FolderDataset::get(std::size_t index, std::uint8_t* pixels, int* label) c
   return Status();
 }
 
-}  // namespace afeis::recognition
+}  // namespace afeis::pipeline

@@ -12,12 +12,6 @@
 
 #include "afeis/common/result.hpp"
 
-// In a function returning a Result or Status: `AFEIS_TRY(v, config.text(...))`
-// declares `v` (a Result) and returns its error when it failed.
-#define AFEIS_TRY(var, expr) \
-  auto var = (expr);         \
-  if (!var.ok()) return var.error();
-
 namespace YAML {
 class Node;
 }

@@ -50,6 +50,9 @@ class Status {
   explicit operator bool() const { return ok_; }
   // The message; empty when ok().
   const std::string& message() const { return error_; }
+  // The failure as an Error (only meaningful when !ok()), so that a function
+  // returning Result<T> can pass a failed Status on: `return st.error();`.
+  Error error() const { return Error{error_}; }
 
  private:
   std::string error_;
@@ -57,3 +60,17 @@ class Status {
 };
 
 }  // namespace afeis
+
+// In a function returning a Result or a Status:
+//   AFEIS_TRY(v, config.text("id", "x"));   declares `v` (a Result) and
+//                                           returns its error when it failed;
+//   AFEIS_CHECK(journal.append(line));      returns the error of a failed Status.
+#define AFEIS_TRY(var, expr) \
+  auto var = (expr);         \
+  if (!var.ok()) return var.error()
+
+#define AFEIS_CHECK(expr)                          \
+  do {                                             \
+    const ::afeis::Status afeis_check_ = (expr);   \
+    if (!afeis_check_.ok()) return afeis_check_.error(); \
+  } while (false)

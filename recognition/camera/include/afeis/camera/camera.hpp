@@ -1,4 +1,4 @@
-// Camera sources behind one interface (synth::FrameSource): a V4L2 device, a
+// Camera sources behind one interface (camera::FrameSource): a V4L2 device, a
 // video file or URL (FFmpeg), a GStreamer pipeline (BlueROV2's H.264 over RTP
 // on UDP 5600 among them), an image folder, and the synthetic diver. A
 // camera that fails or drops is reported and reopened with backoff; reading
@@ -11,13 +11,9 @@
 #include <string>
 
 #include "afeis/common/result.hpp"
-#include "afeis/synth/source.hpp"
+#include "afeis/camera/frame_source.hpp"
 
 namespace afeis::camera {
-
-using synth::FrameSource;
-using synth::ReadStatus;
-using synth::SourceOptions;
 
 // Opens the camera that `spec` names:
 //   synthetic:SCRIPT        the synthetic diver performing a gesture script

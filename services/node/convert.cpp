@@ -1,4 +1,4 @@
-#include "afeis/services/convert.hpp"
+#include "convert.hpp"
 
 #include "afeis/interpreter/interpreter.hpp"
 

@@ -21,7 +21,7 @@
 #include <mutex>
 #include <thread>
 
-#include "afeis/services/launch.hpp"
+#include "launch.hpp"
 #include "launch_internal.hpp"
 
 extern char** environ;

@@ -1,10 +1,10 @@
-#include "afeis/services/observer.hpp"
+#include "observer.hpp"
 
 #include <cstdio>
 
 #include "afeis/interpreter/interpreter.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/services/convert.hpp"
+#include "convert.hpp"
 
 namespace afeis::services {
 

@@ -8,10 +8,10 @@
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/common/flags.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
-#include "afeis/recognition/recognizer.hpp"
+#include "afeis/pipeline/recognizer.hpp"
 #include "afeis/common/config.hpp"
-#include "afeis/services/node.hpp"
-#include "afeis/services/services.hpp"
+#include "node.hpp"
+#include "services.hpp"
 
 namespace afeis::services {
 namespace {
@@ -21,7 +21,7 @@ struct Settings {
   std::string camera;
   std::string model;
   std::string segmentation;
-  synth::SourceOptions source;
+  camera::SourceOptions source;
   int top_k = 5;
   int wait_for_readers = 0;   // wait until this many gesture/frames readers matched
   double lead_in_s = 0.0;     // then wait this long before the first frame [s]
@@ -39,7 +39,7 @@ Result<Settings> read_settings(const Flags& flags) {
   }
   AFEIS_TRY(id, c.text("id", "camera"));
   AFEIS_TRY(camera, c.text("camera", ""));
-  AFEIS_TRY(model, c.text("model", recognition::default_model_path()));
+  AFEIS_TRY(model, c.text("model", pipeline::default_model_path()));
   AFEIS_TRY(segmentation, c.text("segmentation", ""));
   AFEIS_TRY(width, c.integer("width", 16, 8192, 640));
   AFEIS_TRY(height, c.integer("height", 16, 8192, 480));
@@ -101,7 +101,7 @@ int run_recognizer(const std::vector<std::string>& args) {
     if (!c.ok()) return flags.usage_error(c.error().message);
     seg = *c;
   }
-  recognition::Recognizer recognizer(*model, seg, s.top_k);
+  pipeline::Recognizer recognizer(*model, seg, s.top_k);
   // Check the camera spec before anything else: a typo is a usage error.
   {
     auto probe = camera::open_camera(s.camera, s.source);
@@ -166,7 +166,7 @@ int run_recognizer(const std::vector<std::string>& args) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       continue;
     }
-    const recognition::FrameResult f = recognizer.recognize(frame);
+    const pipeline::FrameResult f = recognizer.recognize(frame);
     out.seq(++seq);
     out.stamp_ns(opened_ns + t_ms * 1000000);
     out.class_index(static_cast<int16_t>(f.class_index));

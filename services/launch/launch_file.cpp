@@ -14,7 +14,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "afeis/services/launch.hpp"
+#include "launch.hpp"
 #include "launch_internal.hpp"
 
 namespace afeis::services {

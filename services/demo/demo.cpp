@@ -17,11 +17,11 @@
 
 #include "afeis/common/flags.hpp"
 #include "afeis/interpreter/interpreter.hpp"
-#include "afeis/services/convert.hpp"
-#include "afeis/services/launch.hpp"
-#include "afeis/services/node.hpp"
-#include "afeis/services/observer.hpp"
-#include "afeis/services/services.hpp"
+#include "convert.hpp"
+#include "launch.hpp"
+#include "node.hpp"
+#include "observer.hpp"
+#include "services.hpp"
 #include "afeis/synth/script.hpp"
 
 namespace afeis::services {

@@ -3,9 +3,9 @@
 #include <iostream>
 
 #include "afeis/common/flags.hpp"
-#include "afeis/services/node.hpp"
-#include "afeis/services/observer.hpp"
-#include "afeis/services/services.hpp"
+#include "node.hpp"
+#include "observer.hpp"
+#include "services.hpp"
 
 namespace afeis::services {
 

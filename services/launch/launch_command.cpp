@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "afeis/common/flags.hpp"
-#include "afeis/services/launch.hpp"
+#include "launch.hpp"
 
 namespace afeis::services {
 

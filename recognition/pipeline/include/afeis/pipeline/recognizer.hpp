@@ -19,7 +19,7 @@
 #include "afeis/segment/segmentation.hpp"
 #include "afeis/synth/scene.hpp"
 
-namespace afeis::recognition {
+namespace afeis::pipeline {
 
 // What one frame shows.
 struct FrameResult {
@@ -122,4 +122,4 @@ class FolderDataset : public cnn::Dataset {
 Result<std::optional<cv::Mat1b>> image_to_input(const cv::Mat& image,
                                                 const segment::SegmentConfig& segmentation, int size);
 
-}  // namespace afeis::recognition
+}  // namespace afeis::pipeline

@@ -1,4 +1,4 @@
-#include "afeis/services/node.hpp"
+#include "node.hpp"
 
 #include <csignal>
 #include <cstdlib>

@@ -12,7 +12,7 @@
 
 #include "afeis/interpreter/program.hpp"
 #include "afeis/msg/afeis.h"
-#include "afeis/services/node.hpp"
+#include "node.hpp"
 #include "afeis/vehicle/adapter.hpp"
 
 namespace afeis::services {

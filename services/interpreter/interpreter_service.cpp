@@ -14,9 +14,9 @@
 #include "afeis/interpreter/lexer.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
 #include "afeis/common/config.hpp"
-#include "afeis/services/convert.hpp"
-#include "afeis/services/node.hpp"
-#include "afeis/services/services.hpp"
+#include "convert.hpp"
+#include "node.hpp"
+#include "services.hpp"
 #include "afeis/vehicle/adapter.hpp"
 
 namespace afeis::services {

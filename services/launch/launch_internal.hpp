@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "afeis/services/launch.hpp"
+#include "launch.hpp"
 
 namespace afeis::services {
 

@@ -1,3 +1,4 @@
+add_subdirectory(common)
 add_subdirectory(interpreter)
 add_subdirectory(recognition)
 add_subdirectory(vehicle)

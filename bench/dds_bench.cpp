@@ -24,6 +24,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -50,6 +51,16 @@
 #include "afeis/vehicle/sim.hpp"
 
 namespace {
+
+// A benchmark whose DDS writes or takes fail measures nothing: say so and stop.
+template <typename R>
+void must(const R& r) {
+  if (!r.ok()) {
+    std::fprintf(stderr, "dds_bench: %s\n", r.error().message.c_str());
+    std::exit(1);
+  }
+}
+
 
 namespace fs = std::filesystem;
 namespace ip = afeis::interpreter;
@@ -134,14 +145,14 @@ std::vector<std::pair<std::uint64_t, std::int64_t>> subscribe_until_end(
   const auto deadline = Clock::now() + 10min;
   while (!done && !abandon.load() && !sv::stop_requested() && Clock::now() < deadline) {
     node.wait(50ms);
-    reader.take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
+    must(reader.take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
       const std::int64_t t = steady_ns();
       if (p.program_id().to_string() == kEndId) {
         done = true;
       } else {
         got.emplace_back(p.seq(), t);
       }
-    });
+    }));
     if (!ready) {
       eprosima::fastdds::dds::SubscriptionMatchedStatus m;
       reader.raw()->get_subscription_matched_status(m);
@@ -164,7 +175,7 @@ int run_fanout_child(const std::string& name, const sv::CommonOptions& common) {
     std::fprintf(stderr, "%s\n", node.error().message.c_str());
     return afeis::kExitFailed;
   }
-  auto reader = (*node)->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
+  auto reader = (*node)->open_reader(sv::topic::kPrograms);
   if (!reader.ok()) {
     std::fprintf(stderr, "%s\n", reader.error().message.c_str());
     return afeis::kExitFailed;
@@ -200,7 +211,7 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
     r.error = wnode.error().message;
     return r;
   }
-  auto writer = (*wnode)->writer<msg::ProgramPubSubType>(sv::topic::kPrograms);
+  auto writer = (*wnode)->open_writer(sv::topic::kPrograms);
   if (!writer.ok()) {
     r.error = writer.error().message;
     return r;
@@ -266,7 +277,7 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
         r.error = node.error().message;
         break;
       }
-      auto reader = (*node)->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
+      auto reader = (*node)->open_reader(sv::topic::kPrograms);
       if (!reader.ok()) {
         r.error = reader.error().message;
         break;
@@ -327,13 +338,13 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
     const auto seq = static_cast<std::uint64_t>(i);
     msg::Program p = bench_program(seq, "dds_bench/" + std::to_string(i));
     const std::int64_t t = steady_ns();
-    (*writer)->write(p);
+    must((*writer)->write(p));
     if (i > kWarmupPrograms) written[seq] = t;
     std::this_thread::sleep_for(std::chrono::microseconds(gap_us(rng)));
   }
   std::this_thread::sleep_for(100ms);
   msg::Program end = bench_program(0, kEndId);
-  (*writer)->write(end);
+  must((*writer)->write(end));
   const auto done_deadline = Clock::now() + 30s;
   while (done_count() < static_cast<std::size_t>(readers) && Clock::now() < done_deadline) {
     std::this_thread::sleep_for(10ms);
@@ -451,11 +462,11 @@ class LatencyBench {
     if (!cnode.ok()) return afeis::Error{cnode.error().message};
     camera_node_ = std::move(*cnode);
 
-    auto programs = vehicle_node_->reader<msg::ProgramPubSubType>(sv::topic::kPrograms);
-    auto caps = vehicle_node_->writer<msg::VehicleCapabilitiesPubSubType>(sv::topic::kCapabilities);
-    auto status = vehicle_node_->writer<msg::VehicleStatusPubSubType>(sv::topic::kStatus);
-    auto frames = camera_node_->writer<msg::GestureFramePubSubType>(sv::topic::kFrames);
-    auto vocab = camera_node_->writer<msg::GestureVocabularyPubSubType>(sv::topic::kVocabulary);
+    auto programs = vehicle_node_->open_reader(sv::topic::kPrograms);
+    auto caps = vehicle_node_->open_writer(sv::topic::kCapabilities);
+    auto status = vehicle_node_->open_writer(sv::topic::kStatus);
+    auto frames = camera_node_->open_writer(sv::topic::kFrames);
+    auto vocab = camera_node_->open_writer(sv::topic::kVocabulary);
     for (const afeis::Error* e : {programs.ok() ? nullptr : &programs.error(), caps.ok() ? nullptr : &caps.error(),
                                   status.ok() ? nullptr : &status.error(), frames.ok() ? nullptr : &frames.error(),
                                   vocab.ok() ? nullptr : &vocab.error()}) {
@@ -471,12 +482,12 @@ class LatencyBench {
     c.vehicle_id(vehicle_id_);
     c.kind("sim");
     c.stamp_ns(sv::now_ns());
-    (*caps)->write(c);
+    must((*caps)->write(c));
     msg::GestureVocabulary v;
     v.source_id(camera_id_);
     v.model("dds_bench (no model: class_index by name)");
     for (const auto& n : vocabulary_) v.classes().push_back(n);
-    (*vocab)->write(v);
+    must((*vocab)->write(v));
 
     ip::ConfirmationConfig cc;
     cc.edge_window_ms = kEdgeWindowMs;
@@ -535,7 +546,7 @@ class LatencyBench {
       *at = seconds_since(t0_);
     };
     bool listening = result_.listening_s >= 0;
-    mark("listening on domain", &listening, &result_.listening_s);
+    mark("ready on domain", &listening, &result_.listening_s);
     mark("recognizer " + camera_id_ + ":", &heard_camera_, &result_.camera_s);
     mark("vehicle " + vehicle_id_ + " (", &heard_capabilities_, &result_.capabilities_s);
     mark("vehicle " + vehicle_id_ + " is alive", &heard_alive_, &result_.alive_s);
@@ -571,9 +582,9 @@ class LatencyBench {
       }
       const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_status_ - Clock::now());
       vehicle_node_->wait(std::clamp(wait, 1ms, 200ms));
-      programs_in_->take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
+      must(programs_in_->take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
         on_program(p, steady_ns());
-      });
+      }));
       if (done()) {
         std::lock_guard<std::mutex> lock(out_m_);
         result_.warnings = result_warnings_;
@@ -593,7 +604,7 @@ class LatencyBench {
     st.mode(msg::MODE_IDLE);
     st.command_index(-1);
     st.battery(1.0f);
-    status_out_->write(st);
+    must(status_out_->write(st));
   }
 
   void on_program(const msg::Program& p, std::int64_t t) {
@@ -642,7 +653,7 @@ class LatencyBench {
       f.width(640);
       f.height(480);
       const std::int64_t t = steady_ns();
-      frames_out_->write(f);
+      must(frames_out_->write(f));
       ip::Recognition r;  // as the interpreter reads it
       r.t_ms = std::max(last_t_ms, f.stamp_ns() / 1000000);
       last_t_ms = r.t_ms;

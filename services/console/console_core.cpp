@@ -1,10 +1,10 @@
-#include "observer.hpp"
+#include "console_core.hpp"
 
 #include <cstdio>
 
 #include "afeis/interpreter/interpreter.hpp"
-#include "afeis/msg/afeisPubSubTypes.h"
 #include "convert.hpp"
+#include "ids.hpp"
 
 namespace afeis::services {
 
@@ -52,27 +52,7 @@ const char* ack_name(msg::AckKind kind) {
   return "?";
 }
 
-Result<std::unique_ptr<Observer>> Observer::create(Node& node) {
-  std::unique_ptr<Observer> o(new Observer(node));
-#define AFEIS_OPEN(var, P, name)                 \
-  {                                              \
-    auto r = node.reader<P>(name);               \
-    if (!r.ok()) return r.error();               \
-    o->var = *r;                                 \
-  }
-  AFEIS_OPEN(frames_in_, msg::GestureFramePubSubType, topic::kFrames);
-  AFEIS_OPEN(vocabulary_in_, msg::GestureVocabularyPubSubType, topic::kVocabulary);
-  AFEIS_OPEN(signals_in_, msg::SignalPubSubType, topic::kSignals);
-  AFEIS_OPEN(state_in_, msg::InterpreterStatePubSubType, topic::kState);
-  AFEIS_OPEN(programs_in_, msg::ProgramPubSubType, topic::kPrograms);
-  AFEIS_OPEN(capabilities_in_, msg::VehicleCapabilitiesPubSubType, topic::kCapabilities);
-  AFEIS_OPEN(status_in_, msg::VehicleStatusPubSubType, topic::kStatus);
-  AFEIS_OPEN(acks_in_, msg::ProgramAckPubSubType, topic::kAcks);
-#undef AFEIS_OPEN
-  return o;
-}
-
-std::string Observer::describe_state(const msg::InterpreterState& s) const {
+std::string ConsoleCore::describe_state(const msg::InterpreterState& s) const {
   std::string line = "interpreter " + s.interpreter_id().to_string() + ": keymap " + std::to_string(s.active_keymap());
   line += ", entered [" + join(strings(s.pending()), " ") + "]";
   std::vector<std::string> kinds;
@@ -97,7 +77,7 @@ std::string Observer::describe_state(const msg::InterpreterState& s) const {
   return line;
 }
 
-std::string Observer::describe_status(const msg::VehicleStatus& s) const {
+std::string ConsoleCore::describe_status(const msg::VehicleStatus& s) const {
   std::string line = "vehicle " + s.vehicle_id().to_string() + ": " + mode_name(s.mode());
   if (s.program_id().size()) line += " " + s.program_id().to_string();
   if (s.command_index() >= 0) line += " command " + std::to_string(s.command_index() + 1) + " " + s.command_name().to_string();
@@ -108,113 +88,115 @@ std::string Observer::describe_status(const msg::VehicleStatus& s) const {
   return line;
 }
 
-std::vector<std::string> Observer::poll() {
-  std::vector<std::string> out;
-  vocabulary_in_->take([&](const msg::GestureVocabulary& v, const auto&) {
-    vocabularies_[v.source_id().to_string()] = strings(v.classes());
-    out.push_back("camera " + v.source_id().to_string() + ": model " + v.model().to_string() + ", " +
-                  std::to_string(v.classes().size()) + " gestures");
-  });
-  frames_in_->take([&](const msg::GestureFrame& f, const auto&) {
-    ++frames_;
-    const std::string source = f.source_id().to_string();
-    std::string seen = "-";
-    auto names = vocabularies_.find(source);
-    if (f.class_index() >= 0) {
-      seen = names != vocabularies_.end() && static_cast<std::size_t>(f.class_index()) < names->second.size()
-                 ? names->second[static_cast<std::size_t>(f.class_index())]
-                 : "#" + std::to_string(f.class_index());
-    } else if (f.hand().width() > 0) {
-      seen = "?";
-    }
-    auto& last = last_seen_[source];
-    if (seen != last) {
-      last = seen;
-      out.push_back("camera " + source + ": " +
-                    (seen == "-" ? std::string("no hand")
-                     : seen == "?" ? std::string("a hand, no gesture it knows")
-                                   : seen + " (" + fixed(f.confidence(), 2) + ")") +
-                    ", " + fixed(f.segment_ms() + f.classify_ms(), 2) + " ms");
-    }
-  });
-  signals_in_->take([&](const msg::Signal& s, const auto&) {
-    static const char* names[] = {"accepted", "ignored", "undone", "ABORT", "rejected"};
-    out.push_back("signal " + std::to_string(s.index()) + " of " + s.interpreter_id().to_string() + ": " +
-                  s.gesture().to_string() + " " + names[static_cast<int>(s.disposition())] + " (camera " +
-                  s.source_id().to_string() + ")");
-    signals_.push_back(s);
-  });
-  state_in_->take([&](const msg::InterpreterState& s, const auto&) {
-    states_[s.interpreter_id().to_string()] = s;
-    std::string line = describe_state(s);
-    std::string& last = last_state_line_[s.interpreter_id().to_string()];
-    if (line != last) out.push_back(line);
-    last = std::move(line);
-  });
-  capabilities_in_->take([&](const msg::VehicleCapabilities& c, const auto&) {
-    VehicleView& v = vehicles_[c.vehicle_id().to_string()];
-    v.id = c.vehicle_id().to_string();
-    v.capabilities = from_msg(c);
-    std::vector<std::string> names;
-    for (const auto& cmd : c.commands()) names.push_back(cmd.name().to_string());
-    out.push_back("vehicle " + v.id + " (" + c.kind().to_string() + ") accepts " + join(names, " "));
-  });
-  status_in_->take([&](const msg::VehicleStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
-    VehicleView& v = vehicles_[s.vehicle_id().to_string()];
-    v.id = s.vehicle_id().to_string();
-    publication_vehicle_[info.publication_handle] = v.id;
-    const bool was_alive = v.alive;
-    v.alive = true;
-    v.status = s;
-    const std::string key = std::string(mode_name(s.mode())) + "|" + s.program_id().to_string() + "|" +
-                            std::to_string(s.command_index()) + "|" + std::to_string(s.snapshots());
-    if (!was_alive || last_status_line_[v.id] != key) {
-      last_status_line_[v.id] = key;
-      out.push_back(describe_status(s));
-    }
-  });
-  for (const auto& e : status_in_->events()) {
-    if (e.kind == ReaderEvent::Kind::kDeadlineMissed) continue;
-    auto it = publication_vehicle_.find(e.publication);
-    if (it == publication_vehicle_.end()) continue;
-    VehicleView& v = vehicles_[it->second];
-    const bool alive = e.kind == ReaderEvent::Kind::kLivelinessGained;
-    if (v.alive != alive) out.push_back("vehicle " + v.id + (alive ? ": back" : ": LOST (liveliness lost)"));
-    v.alive = alive;
+std::vector<std::string> ConsoleCore::on_vocabulary(const msg::GestureVocabulary& v) {
+  vocabularies_[v.source_id().to_string()] = strings(v.classes());
+  return {"camera " + v.source_id().to_string() + ": model " + v.model().to_string() + ", " +
+          std::to_string(v.classes().size()) + " gestures"};
+}
+
+std::vector<std::string> ConsoleCore::on_frame(const msg::GestureFrame& f) {
+  ++frames_;
+  const std::string source = f.source_id().to_string();
+  std::string seen = "-";
+  auto names = vocabularies_.find(source);
+  if (f.class_index() >= 0) {
+    seen = names != vocabularies_.end() && static_cast<std::size_t>(f.class_index()) < names->second.size()
+               ? names->second[static_cast<std::size_t>(f.class_index())]
+               : "#" + std::to_string(f.class_index());
+  } else if (f.hand().width() > 0) {
+    seen = "?";
   }
-  programs_in_->take([&](const msg::Program& p, const auto&) {
-    const std::string id = p.program_id().to_string();
-    ProgramView& pv = programs_[id];
-    if (pv.program.program_id().size() != 0) return;  // seen before (durability)
-    pv.program = p;
-    const std::string to = p.vehicle_id().to_string() == kAllVehicles ? "all vehicles" : p.vehicle_id().to_string();
-    out.push_back(p.kind() == msg::PROGRAM_ABORT ? "ABORT " + id + " → " + to
-                                                 : "program " + id + " → " + to + ": " + describe(from_msg(p.commands())));
-  });
-  acks_in_->take([&](const msg::ProgramAck& a, const auto&) {
-    const std::string vid = a.vehicle_id().to_string(), pid = a.program_id().to_string();
-    VehicleView& v = vehicles_[vid];
-    v.id = vid;
-    if (a.kind() == msg::ACK_FEEDBACK) {
-      ++v.feedback;
-      return;
-    }
-    ProgramView& pv = programs_[pid];
-    pv.acks[vid].push_back(a.kind());
-    if (a.kind() == msg::ACK_COMPLETED) {
-      v.completed.push_back(pid);
-    } else if (a.kind() == msg::ACK_ABORTED) {
-      v.aborted.push_back(pid);
-    } else if (a.kind() == msg::ACK_REJECTED) {
-      v.rejected.push_back(pid);
-    }
-    out.push_back("ack " + vid + " " + pid + ": " + ack_name(a.kind()) +
-                  (a.reason().size() ? " (" + a.reason().to_string() + ")" : ""));
-  });
+  auto& last = last_seen_[source];
+  if (seen == last) return {};
+  last = seen;
+  return {"camera " + source + ": " +
+          (seen == "-" ? std::string("no hand")
+           : seen == "?" ? std::string("a hand, no gesture it knows")
+                         : seen + " (" + fixed(f.confidence(), 2) + ")") +
+          ", " + fixed(f.segment_ms() + f.classify_ms(), 2) + " ms"};
+}
+
+std::vector<std::string> ConsoleCore::on_signal(const msg::Signal& s) {
+  static const char* names[] = {"accepted", "ignored", "undone", "ABORT", "rejected"};
+  signals_.push_back(s);
+  return {"signal " + std::to_string(s.index()) + " of " + s.interpreter_id().to_string() + ": " +
+          s.gesture().to_string() + " " + names[static_cast<int>(s.disposition())] + " (camera " +
+          s.source_id().to_string() + ")"};
+}
+
+std::vector<std::string> ConsoleCore::on_state(const msg::InterpreterState& s) {
+  states_[s.interpreter_id().to_string()] = s;
+  std::string line = describe_state(s);
+  std::string& last = last_state_line_[s.interpreter_id().to_string()];
+  std::vector<std::string> out;
+  if (line != last) out.push_back(line);
+  last = std::move(line);
   return out;
 }
 
-interpreter::Program Observer::executed(const std::string& vehicle_id) const {
+std::vector<std::string> ConsoleCore::on_capabilities(const msg::VehicleCapabilities& c) {
+  VehicleView& v = vehicles_[c.vehicle_id().to_string()];
+  v.id = c.vehicle_id().to_string();
+  v.capabilities = from_msg(c);
+  std::vector<std::string> names;
+  for (const auto& cmd : c.commands()) names.push_back(cmd.name().to_string());
+  return {"vehicle " + v.id + " (" + c.kind().to_string() + ") accepts " + join(names, " ")};
+}
+
+std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
+  VehicleView& v = vehicles_[s.vehicle_id().to_string()];
+  v.id = s.vehicle_id().to_string();
+  const bool was_alive = v.alive;
+  v.alive = true;
+  v.status = s;
+  const std::string key = std::string(mode_name(s.mode())) + "|" + s.program_id().to_string() + "|" +
+                          std::to_string(s.command_index()) + "|" + std::to_string(s.snapshots());
+  if (was_alive && last_status_line_[v.id] == key) return {};
+  last_status_line_[v.id] = key;
+  return {describe_status(s)};
+}
+
+std::vector<std::string> ConsoleCore::on_liveliness(const std::string& vehicle_id, bool alive) {
+  VehicleView& v = vehicles_[vehicle_id];
+  v.id = vehicle_id;
+  std::vector<std::string> out;
+  if (v.alive != alive) out.push_back("vehicle " + v.id + (alive ? ": back" : ": LOST (liveliness lost)"));
+  v.alive = alive;
+  return out;
+}
+
+std::vector<std::string> ConsoleCore::on_program(const msg::Program& p) {
+  const std::string id = p.program_id().to_string();
+  ProgramView& pv = programs_[id];
+  if (pv.program.program_id().size() != 0) return {};  // seen before (durability)
+  pv.program = p;
+  const std::string to = p.vehicle_id().to_string() == kAllVehicles ? "all vehicles" : p.vehicle_id().to_string();
+  return {p.kind() == msg::PROGRAM_ABORT ? "ABORT " + id + " → " + to
+                                        : "program " + id + " → " + to + ": " + describe(from_msg(p.commands()))};
+}
+
+std::vector<std::string> ConsoleCore::on_ack(const msg::ProgramAck& a) {
+  const std::string vid = a.vehicle_id().to_string(), pid = a.program_id().to_string();
+  VehicleView& v = vehicles_[vid];
+  v.id = vid;
+  if (a.kind() == msg::ACK_FEEDBACK) {
+    ++v.feedback;
+    return {};
+  }
+  ProgramView& pv = programs_[pid];
+  pv.acks[vid].push_back(a.kind());
+  if (a.kind() == msg::ACK_COMPLETED) {
+    v.completed.push_back(pid);
+  } else if (a.kind() == msg::ACK_ABORTED) {
+    v.aborted.push_back(pid);
+  } else if (a.kind() == msg::ACK_REJECTED) {
+    v.rejected.push_back(pid);
+  }
+  return {"ack " + vid + " " + pid + ": " + ack_name(a.kind()) +
+          (a.reason().size() ? " (" + a.reason().to_string() + ")" : "")};
+}
+
+interpreter::Program ConsoleCore::executed(const std::string& vehicle_id) const {
   interpreter::Program out;
   auto v = vehicles_.find(vehicle_id);
   if (v == vehicles_.end()) return out;
@@ -226,7 +208,7 @@ interpreter::Program Observer::executed(const std::string& vehicle_id) const {
   return out;
 }
 
-std::vector<std::string> Observer::summary() const {
+std::vector<std::string> ConsoleCore::summary() const {
   std::vector<std::string> out;
   for (const auto& [id, s] : states_) out.push_back(describe_state(s));
   for (const auto& [id, v] : vehicles_) {

@@ -1,59 +1,80 @@
-// afeis console: the text-mode topside view (docs/dds.md).
+// afeis console: the text-mode topside view (docs/dds.md). The shell prints
+// the lines the Observer (a ConsoleCore fed from every topic) returns.
 #include <chrono>
 #include <iostream>
 
-#include "afeis/common/flags.hpp"
-#include "node.hpp"
+#include "console_settings.hpp"
 #include "observer.hpp"
+#include "service.hpp"
 #include "services.hpp"
 
 namespace afeis::services {
+namespace {
 
-int run_console(const std::vector<std::string>& args) {
-  Flags flags("afeis console", "[FLAGS]",
-              "The topside view, in text: every camera's gesture stream, what the diver has entered and what may "
-              "come next, every vehicle's status and liveliness, programs and acks, one line per change. Start it "
-              "before or after the others: the durable topics bring it up to date. Ctrl-C prints a summary and "
-              "exits.");
-  flags.value("summary-every", "S", "also print the whole picture every S seconds; 0: only at the end", "0")
-      .value("duration", "S", "exit after S seconds; 0: run until stopped", "0")
-      .toggle("quiet-frames", "do not print the cameras' gesture changes");
-  CommonOptions common;
-  if (auto exit = parse_service_flags(flags, args, &common)) return *exit;
-  auto every = flags.get_double("summary-every", 0, 86400);
-  if (!every.ok()) return flags.usage_error(every.error().message);
-  auto duration = flags.get_double("duration", 0, 1e9);
-  if (!duration.ok()) return flags.usage_error(duration.error().message);
-  const bool quiet_frames = flags.has("quiet-frames");
-  set_log("console", common.log_level);
-  install_stop_handlers();
-  auto node = Node::create(common, "afeis console");
-  if (!node.ok()) return failed(node.error().message);
-  auto observer = Observer::create(**node);
-  if (!observer.ok()) return failed(observer.error().message);
-  std::cout << "console on domain " << common.domain << std::endl;
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  auto next_summary = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(*every));
-  while (!stop_requested()) {
-    (*node)->wait(std::chrono::milliseconds(100));
-    for (const auto& line : (*observer)->poll()) {
-      if (quiet_frames && line.rfind("camera ", 0) == 0 && line.find(": model ") == std::string::npos) continue;
+class ConsoleService : public Service {
+ public:
+  explicit ConsoleService(ConsoleSettings settings) : s_(settings) {}
+
+  Status open(Node& node) override {
+    AFEIS_TRY(observer, Observer::create(node));
+    observer_ = std::move(*observer);
+    std::cout << "console on domain " << domain_ << std::endl;
+    start_ = clock::now();
+    next_summary_ = start_ + seconds(s_.summary_every_s);
+    return Status::Ok();
+  }
+
+  std::chrono::milliseconds period() const override { return std::chrono::milliseconds(100); }
+
+  Result<bool> turn() override {
+    for (const auto& line : observer_->poll()) {
+      if (s_.quiet_frames && line.rfind("camera ", 0) == 0 && line.find(": model ") == std::string::npos) continue;
       std::cout << line << "\n";
     }
     std::cout.flush();
     const auto now = clock::now();
-    if (*every > 0 && now >= next_summary) {
-      for (const auto& line : (*observer)->summary()) std::cout << "| " << line << "\n";
-      std::cout.flush();
-      next_summary = now + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(*every));
+    if (s_.summary_every_s > 0 && now >= next_summary_) {
+      print_summary();
+      next_summary_ = now + seconds(s_.summary_every_s);
     }
-    if (*duration > 0 && now - start >= std::chrono::duration<double>(*duration)) break;
+    return !(s_.duration_s > 0 && now - start_ >= seconds(s_.duration_s));
   }
-  std::cout << "summary:\n";
-  for (const auto& line : (*observer)->summary()) std::cout << "| " << line << "\n";
-  std::cout.flush();
-  return kExitOk;
+
+  void close() override {
+    if (!observer_) return;
+    std::cout << "summary:\n";
+    print_summary();
+  }
+
+  void set_domain(int domain) { domain_ = domain; }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  static clock::duration seconds(double s) {
+    return std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(s));
+  }
+  void print_summary() {
+    for (const auto& line : observer_->summary()) std::cout << "| " << line << "\n";
+    std::cout.flush();
+  }
+
+  ConsoleSettings s_;
+  int domain_ = 0;
+  std::unique_ptr<Observer> observer_;
+  clock::time_point start_, next_summary_;
+};
+
+}  // namespace
+
+int run_console(const std::vector<std::string>& args) {
+  ServiceDef<ConsoleSettings> def{
+      console_flags(), read_console_settings, [](const ConsoleSettings&) { return std::string("console"); },
+      [](ConsoleSettings&& s, const CommonOptions& common) -> Result<std::unique_ptr<Service>> {
+        auto service = std::make_unique<ConsoleService>(s);
+        service->set_domain(common.domain);
+        return std::unique_ptr<Service>(std::move(service));
+      }};
+  return run_service(std::move(def), args);
 }
 
 }  // namespace afeis::services

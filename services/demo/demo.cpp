@@ -20,6 +20,7 @@
 #include "convert.hpp"
 #include "launch.hpp"
 #include "node.hpp"
+#include "options.hpp"
 #include "observer.hpp"
 #include "services.hpp"
 #include "afeis/synth/script.hpp"
@@ -99,21 +100,18 @@ int run_demo(const std::vector<std::string>& args) {
       .value("launch", "FILE", "the service set", root + "/deploy/all-in-one.yaml")
       .value("report", "FILE", "write the summary as JSON")
       .value("timeout", "S", "give up after S seconds", "120")
-      .value("domain", "N", "DDS domain id (default: 100 + this process id modulo 100, a private one)")
-      .value("profiles", "FILE", "Fast DDS QoS profile file", default_profiles_path())
-      .value("log-level", "LEVEL", "the services' log level: error, warn, info or debug", "warn")
       .toggle("headless", "no interactive display (the demo prints lines only; for CI)")
       .toggle("verbose", "also print every line the services write");
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
+  // The common flags, with the demo's own defaults: a private domain, quieter services.
+  CommonDefaults defaults;
+  defaults.domain = std::nullopt;
+  defaults.domain_help = "DDS domain id (default: 100 + this process id modulo 100, a private one)";
+  defaults.log_level = "warn";
+  CommonOptions common;
+  if (auto exit = parse_service_flags(flags, args, &common, defaults, 100 + static_cast<int>(getpid() % 100))) {
+    return *exit;
   }
-  const int domain = flags.has("domain") ? static_cast<int>(flags.get_int("domain", 0, 232).ok()
-                                                                ? *flags.get_int("domain", 0, 232)
-                                                                : -1)
-                                         : 100 + static_cast<int>(getpid() % 100);
-  if (domain < 0) return flags.usage_error(flags.get_int("domain", 0, 232).error().message);
+  const int domain = common.domain;
   auto timeout = flags.get_double("timeout", 1, 3600);
   if (!timeout.ok()) return flags.usage_error(timeout.error().message);
   const std::string script = fs::absolute(*flags.get("script")).string();
@@ -155,8 +153,6 @@ int run_demo(const std::vector<std::string>& args) {
 
   set_log("demo", LogLevel::kWarn);
   install_stop_handlers();
-  CommonOptions common;
-  common.domain = domain;
   common.profiles = profiles;
   auto node = Node::create(common, "afeis demo");
   if (!node.ok()) {

@@ -97,4 +97,36 @@ std::string describe(const interpreter::Program& program) {
   return s.empty() ? "(empty)" : s;
 }
 
+msg::AckKind to_msg(AckKind kind) {
+  switch (kind) {
+    case AckKind::kAccepted: return msg::ACK_ACCEPTED;
+    case AckKind::kRejected: return msg::ACK_REJECTED;
+    case AckKind::kCompleted: return msg::ACK_COMPLETED;
+    case AckKind::kAborted: return msg::ACK_ABORTED;
+    case AckKind::kFeedback: return msg::ACK_FEEDBACK;
+  }
+  return msg::ACK_FEEDBACK;
+}
+
+AckKind from_msg(msg::AckKind kind) {
+  switch (kind) {
+    case msg::ACK_ACCEPTED: return AckKind::kAccepted;
+    case msg::ACK_REJECTED: return AckKind::kRejected;
+    case msg::ACK_COMPLETED: return AckKind::kCompleted;
+    case msg::ACK_ABORTED: return AckKind::kAborted;
+    case msg::ACK_FEEDBACK: return AckKind::kFeedback;
+  }
+  return AckKind::kFeedback;
+}
+
+msg::VehicleMode to_msg(VehicleMode mode) {
+  switch (mode) {
+    case VehicleMode::kIdle: return msg::MODE_IDLE;
+    case VehicleMode::kExecuting: return msg::MODE_EXECUTING;
+    case VehicleMode::kHolding: return msg::MODE_HOLDING;
+    case VehicleMode::kFault: return msg::MODE_FAULT;
+  }
+  return msg::MODE_FAULT;
+}
+
 }  // namespace afeis::services

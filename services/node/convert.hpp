@@ -7,6 +7,7 @@
 #include "afeis/interpreter/program.hpp"
 #include "afeis/msg/afeis.h"
 #include "afeis/vehicle/adapter.hpp"
+#include "plain_types.hpp"
 
 namespace afeis::services {
 
@@ -15,6 +16,10 @@ interpreter::Program from_msg(const std::vector<msg::Command>& commands);
 
 void to_msg(const vehicle::Capabilities& capabilities, msg::VehicleCapabilities* out);
 vehicle::Capabilities from_msg(const msg::VehicleCapabilities& capabilities);
+
+msg::AckKind to_msg(AckKind kind);
+AckKind from_msg(msg::AckKind kind);
+msg::VehicleMode to_msg(VehicleMode mode);
 
 // "DOWN 1; SNAPSHOT" — a program as a person reads it.
 std::string describe(const interpreter::Program& program);

@@ -1,9 +1,5 @@
 #include "node.hpp"
 
-#include <csignal>
-#include <cstdlib>
-#include <filesystem>
-#include <iostream>
 #include <set>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -14,104 +10,31 @@ namespace afeis::services {
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-namespace {
-
-std::mutex log_mutex;
-std::string log_service = "afeis";
-LogLevel log_level = LogLevel::kInfo;
-std::atomic<bool> stop_flag{false};
-
-const char* level_name(LogLevel l) {
-  switch (l) {
-    case LogLevel::kError: return "error";
-    case LogLevel::kWarn: return "warn";
-    case LogLevel::kInfo: return "info";
-    case LogLevel::kDebug: return "debug";
+std::string return_code_text(const ReturnCode_t& rc) {
+  switch (rc()) {
+    case ReturnCode_t::RETCODE_OK: return "ok";
+    case ReturnCode_t::RETCODE_ERROR: return "error";
+    case ReturnCode_t::RETCODE_UNSUPPORTED: return "unsupported";
+    case ReturnCode_t::RETCODE_BAD_PARAMETER: return "bad parameter";
+    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET: return "precondition not met";
+    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES: return "out of resources (history full)";
+    case ReturnCode_t::RETCODE_NOT_ENABLED: return "not enabled";
+    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY: return "immutable policy";
+    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY: return "inconsistent policy";
+    case ReturnCode_t::RETCODE_ALREADY_DELETED: return "already deleted";
+    case ReturnCode_t::RETCODE_TIMEOUT: return "timeout (no room in the history within max_blocking_time)";
+    case ReturnCode_t::RETCODE_NO_DATA: return "no data";
+    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION: return "illegal operation";
+    case ReturnCode_t::RETCODE_NOT_ALLOWED_BY_SECURITY: return "not allowed by security";
   }
-  return "?";
-}
-
-extern "C" void on_stop_signal(int) { stop_flag.store(true); }
-
-}  // namespace
-
-void add_common_flags(Flags& flags) {
-  flags.value("domain", "N", "DDS domain id, 0-232", "0")
-      .value("profiles", "FILE", "Fast DDS QoS profile file", default_profiles_path())
-      .value("log-level", "LEVEL", "error, warn, info or debug", "info");
-}
-
-Result<CommonOptions> common_options(const Flags& flags) {
-  CommonOptions o;
-  auto domain = flags.get_int("domain", 0, 232);
-  if (!domain.ok()) return domain.error();
-  o.domain = static_cast<int>(*domain);
-  o.profiles = *flags.get("profiles");
-  if (!std::filesystem::is_regular_file(o.profiles)) {
-    return Error{"--profiles " + o.profiles + ": no such file"};
-  }
-  const std::string level = *flags.get("log-level");
-  if (level == "error") o.log_level = LogLevel::kError;
-  else if (level == "warn") o.log_level = LogLevel::kWarn;
-  else if (level == "info") o.log_level = LogLevel::kInfo;
-  else if (level == "debug") o.log_level = LogLevel::kDebug;
-  else return Error{"--log-level '" + level + "': expected error, warn, info or debug"};
-  return o;
-}
-
-std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::string>& args, CommonOptions* common) {
-  add_common_flags(flags);
-  switch (flags.parse(args)) {
-    case Flags::Outcome::kHelp: return kExitOk;
-    case Flags::Outcome::kError: return kExitUsage;
-    case Flags::Outcome::kRun: break;
-  }
-  auto c = common_options(flags);
-  if (!c.ok()) return flags.usage_error(c.error().message);
-  *common = *c;
-  return std::nullopt;
-}
-
-int failed(const std::string& message) {
-  log_error(message);
-  return kExitFailed;
-}
-
-std::string default_profiles_path() {
-  if (const char* env = std::getenv("AFEIS_PROFILES"); env != nullptr && *env != '\0') return env;
-  return std::string(AFEIS_DEPLOY_DIR) + "/afeis-profiles.xml";
-}
-
-void set_log(const std::string& service, LogLevel level) {
-  std::lock_guard<std::mutex> lock(log_mutex);
-  log_service = service;
-  log_level = level;
-}
-
-void log(LogLevel level, const std::string& message) {
-  std::lock_guard<std::mutex> lock(log_mutex);
-  if (static_cast<int>(level) > static_cast<int>(log_level)) return;
-  std::cerr << "[" << log_service << "] " << level_name(level) << ": " << message << std::endl;
-}
-
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-bool stop_requested() { return stop_flag.load(); }
-void request_stop() { stop_flag.store(true); }
-
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return "return code " + std::to_string(rc());
 }
 
 // ---- ReaderBase -------------------------------------------------------
+
+Error ReaderBase::take_error(const ReturnCode_t& rc) const {
+  return Error{"reading " + reader_->get_topicdescription()->get_name() + ": " + return_code_text(rc)};
+}
 
 std::vector<ReaderEvent> ReaderBase::events() {
   std::lock_guard<std::mutex> lock(mutex_);

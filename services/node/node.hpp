@@ -1,9 +1,11 @@
-// The DDS side every service shares: the common flags, one participant per
-// process built from the QoS profile file, typed writers and readers whose
-// QoS is the profile named after their topic, and a wake-up that any reader
-// event triggers so a service's loop sleeps until there is work.
+// The DDS side every service shares: one participant per process built from
+// the QoS profile file, typed writers and readers opened from a topic
+// descriptor (topics.hpp) whose QoS is the profile named after the topic, and
+// a wake-up that any reader event triggers so a service's loop sleeps until
+// there is work. Fast DDS return codes are translated here, once.
 //
-// Only services include this (and Fast DDS); the libraries never do.
+// Only service shells include this (and Fast DDS); libraries and service
+// cores never do.
 #pragma once
 
 #include <atomic>
@@ -30,65 +32,12 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include "afeis/common/flags.hpp"
 #include "afeis/common/result.hpp"
+#include "log.hpp"
+#include "options.hpp"
+#include "topics.hpp"
 
 namespace afeis::services {
-
-// Topic names (docs/dds.md); each is also the name of its QoS profiles.
-namespace topic {
-inline constexpr const char* kFrames = "gesture/frames";
-inline constexpr const char* kVocabulary = "gesture/vocabulary";
-inline constexpr const char* kSignals = "afeis/signals";
-inline constexpr const char* kState = "afeis/state";
-inline constexpr const char* kPrograms = "vehicle/programs";
-inline constexpr const char* kCapabilities = "vehicle/capabilities";
-inline constexpr const char* kStatus = "vehicle/status";
-inline constexpr const char* kAcks = "vehicle/acks";
-}  // namespace topic
-
-// The vehicle id that addresses every vehicle.
-inline constexpr const char* kAllVehicles = "*";
-
-enum class LogLevel { kError, kWarn, kInfo, kDebug };
-
-// The flags every service takes.
-struct CommonOptions {
-  int domain = 0;
-  std::string profiles;  // the QoS profile file
-  LogLevel log_level = LogLevel::kInfo;
-};
-
-// Adds --domain, --profiles and --log-level to `flags`.
-void add_common_flags(Flags& flags);
-// Reads them back; the error names the flag.
-Result<CommonOptions> common_options(const Flags& flags);
-// Parses a service's `args`: its own flags, declared on `flags`, and the
-// common ones, which this adds. Returns the exit code when the service must
-// not run (--help: 0; a bad flag: 2, the message printed), else nullopt with
-// `common` filled in.
-std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::string>& args, CommonOptions* common);
-// Logs `message` as an error; returns kExitFailed, for `return failed(...)`.
-int failed(const std::string& message);
-
-// $AFEIS_PROFILES, else the source tree's deploy/afeis-profiles.xml.
-std::string default_profiles_path();
-
-// Logging to stderr: "[service] level: message", filtered by level.
-void set_log(const std::string& service, LogLevel level);
-void log(LogLevel level, const std::string& message);
-inline void log_error(const std::string& m) { log(LogLevel::kError, m); }
-inline void log_warn(const std::string& m) { log(LogLevel::kWarn, m); }
-inline void log_info(const std::string& m) { log(LogLevel::kInfo, m); }
-inline void log_debug(const std::string& m) { log(LogLevel::kDebug, m); }
-
-// SIGINT and SIGTERM set a flag that service loops poll.
-void install_stop_handlers();
-bool stop_requested();
-void request_stop();
-
-// Nanoseconds since the Unix epoch (the IDL's stamp_ns).
-std::int64_t now_ns();
 
 class Node;
 
@@ -116,6 +65,9 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
                                     const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override;
 
  protected:
+  // "reading TOPIC: WHY" for a failed take.
+  Error take_error(const eprosima::fastrtps::types::ReturnCode_t& rc) const;
+
   Node* node_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
@@ -129,28 +81,45 @@ class Reader : public ReaderBase {
  public:
   using ReaderBase::ReaderBase;
   // Takes every available sample; calls f(sample, info) for each valid one.
-  // Returns how many it passed on.
+  // Returns how many it passed on: 0 is "no data", not an error. An error is
+  // a failure of the reader itself (named with the topic); the samples
+  // passed on before it stay passed on.
   template <typename F>
-  int take(F&& f) {
+  [[nodiscard]] Result<int> take(F&& f) {
     int n = 0;
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    for (;;) {
+      const auto rc = reader_->take_next_sample(&sample, &info);
+      if (rc == eprosima::fastrtps::types::ReturnCode_t::RETCODE_NO_DATA) return n;
+      if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return take_error(rc);
       if (!info.valid_data) continue;
       f(static_cast<const T&>(sample), static_cast<const eprosima::fastdds::dds::SampleInfo&>(info));
       ++n;
     }
-    return n;
   }
   eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
 };
+
+// Fast DDS's return code as words ("timeout", "out of resources", ...).
+std::string return_code_text(const eprosima::fastrtps::types::ReturnCode_t& rc);
 
 // A typed writer.
 template <typename T>
 class Writer {
  public:
   explicit Writer(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
-  bool write(T& sample) { return writer_->write(&sample); }
+  // Publishes `sample`. Fails (naming the topic and Fast DDS's reason) when
+  // the writer refuses it: a reliable writer whose history is full of
+  // unacknowledged samples past its max_blocking_time, a sample too large, a
+  // participant being deleted.
+  [[nodiscard]] Status write(const T& sample) {
+    // Fast DDS takes a void* but does not modify the sample. (The overload
+    // with a handle is the one that returns a reason; write(void*) returns a bool.)
+    const auto rc = writer_->write(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL);
+    if (rc == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return Status::Ok();
+    return Error{"writing " + writer_->get_topic()->get_name() + ": " + return_code_text(rc)};
+  }
   // Readers currently matched.
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
@@ -173,25 +142,23 @@ class Node {
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 
-  // P is the generated PubSubType (afeis::msg::ProgramPubSubType). The
-  // node owns what it returns: valid as long as the node.
+  // A writer or reader on `t`, with the QoS profile named after the topic.
+  // The node owns what it returns: valid as long as the node. Fails naming
+  // the topic when the type, the topic or the entity cannot be created (a
+  // profile missing from the file, most often).
   template <typename P>
-  Result<Writer<typename P::type>*> writer(const std::string& topic_name) {
-    auto t = topic<P>(topic_name);
-    if (!t.ok()) return t.error();
-    auto w = make_writer(*t, topic_name);
-    if (!w.ok()) return w.error();
+  Result<Writer<typename P::type>*> open_writer(const Topic<P>& t) {
+    AFEIS_TRY(topic, make_topic<P>(t.name));
+    AFEIS_TRY(w, make_writer(*topic, t.name));
     auto owned = std::make_shared<Writer<typename P::type>>(*w);
     owned_.push_back(owned);
     return owned.get();
   }
   template <typename P>
-  Result<Reader<typename P::type>*> reader(const std::string& topic_name) {
-    auto t = topic<P>(topic_name);
-    if (!t.ok()) return t.error();
+  Result<Reader<typename P::type>*> open_reader(const Topic<P>& t) {
+    AFEIS_TRY(topic, make_topic<P>(t.name));
     auto r = std::make_shared<Reader<typename P::type>>(this);
-    auto st = attach_reader(*t, topic_name, r.get());
-    if (!st.ok()) return Error{st.message()};
+    AFEIS_CHECK(attach_reader(*topic, t.name, r.get()));
     owned_.push_back(r);
     return r.get();
   }
@@ -205,9 +172,8 @@ class Node {
  private:
   Node() = default;
   template <typename P>
-  Result<eprosima::fastdds::dds::Topic*> topic(const std::string& topic_name) {
-    auto type = register_type(new P());
-    if (!type.ok()) return type.error();
+  Result<eprosima::fastdds::dds::Topic*> make_topic(const std::string& topic_name) {
+    AFEIS_TRY(type, register_type(new P()));
     return make_topic(topic_name, *type);
   }
   Result<std::string> register_type(eprosima::fastdds::dds::TopicDataType* type);

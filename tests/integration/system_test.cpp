@@ -57,8 +57,8 @@ class System {
     auto obs = Observer::create(*node_);
     EXPECT_TRUE(obs.ok());
     observer_ = std::move(*obs);
-    frames_ = *node_->writer<msg::GestureFramePubSubType>(topic::kFrames);
-    vocabulary_out_ = *node_->writer<msg::GestureVocabularyPubSubType>(topic::kVocabulary);
+    frames_ = *node_->open_writer(topic::kFrames);
+    vocabulary_out_ = *node_->open_writer(topic::kVocabulary);
     auto names = interpreter::read_vocabulary(kRoot + "/keymaps/vocabulary.txt");
     EXPECT_TRUE(names.ok());
     vocabulary_ = *names;
@@ -66,7 +66,7 @@ class System {
     v.source_id("test-camera");
     v.model("the test's own");
     for (const auto& n : vocabulary_) v.classes().push_back(n);
-    vocabulary_out_->write(v);
+    EXPECT_TRUE(vocabulary_out_->write(v).ok());
 
     CommonFlags flags;
     flags.domain = domain_;
@@ -194,7 +194,7 @@ class System {
       f.stamp_ns(now_ns());
       f.class_index(static_cast<int16_t>(class_index));
       f.confidence(class_index >= 0 ? 0.99f : 0.0f);
-      frames_->write(f);
+      ASSERT_TRUE(frames_->write(f).ok());
       observer_->poll();
       std::this_thread::sleep_for(15ms);
     }

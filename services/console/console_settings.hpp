@@ -1,0 +1,20 @@
+// The console's settings: its flags (it has no YAML file).
+#pragma once
+
+#include "afeis/common/flags.hpp"
+#include "afeis/common/result.hpp"
+
+namespace afeis::services {
+
+struct ConsoleSettings {
+  double summary_every_s = 0;  // also print the whole picture this often; 0: only at the end [s]
+  double duration_s = 0;       // exit after this long; 0: until stopped [s]
+  bool quiet_frames = false;   // do not print the cameras' gesture changes
+};
+
+// The command line of `afeis console`.
+Flags console_flags();
+// Errors name the flag.
+Result<ConsoleSettings> read_console_settings(const Flags& flags);
+
+}  // namespace afeis::services

@@ -1,0 +1,307 @@
+#include "interpreter_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "convert.hpp"
+#include "ids.hpp"
+#include "log.hpp"
+
+namespace afeis::services {
+
+namespace ip = afeis::interpreter;
+
+const char* disposition_text(ip::Disposition d) {
+  switch (d) {
+    case ip::Disposition::kAccepted: return "accepted";
+    case ip::Disposition::kIgnored: return "ignored (no meaning in this keymap)";
+    case ip::Disposition::kUndone: return "undo";
+    case ip::Disposition::kAborted: return "ABORT";
+    case ip::Disposition::kRejected: return "rejected";
+  }
+  return "?";
+}
+
+InterpreterCore::InterpreterCore(InterpreterSettings settings, LineJournal journal)
+    : s_(std::move(settings)), interp_(s_.keymaps, s_.options), journal_(std::move(journal)) {}
+
+Status InterpreterCore::restore() {
+  std::int64_t n = 0;
+  for (std::size_t i = 0; i < journal_.lines().size(); ++i) {
+    const std::string& line = journal_.lines()[i];
+    const std::string where = journal_.path() + ":" + std::to_string(i + 1);
+    std::istringstream in(line);
+    std::string what;
+    in >> what;
+    if (what == "signal") {
+      std::int64_t t = 0;
+      std::string gesture;
+      if (!(in >> t >> gesture)) return Error{where + ": bad line '" + line + "'"};
+      interp_.tick(t);
+      interp_.feed(gesture, t);
+      ++signal_index_;
+      ++n;
+    } else if (what == "program") {
+      unsigned long long seq = 0;
+      if (!(in >> seq)) return Error{where + ": bad line '" + line + "'"};
+      seq_ = std::max<std::uint64_t>(seq_, seq);
+    } else {
+      return Error{where + ": unknown entry '" + what + "'"};
+    }
+  }
+  if (n > 0) {
+    log_info("restored " + std::to_string(n) + " signals from " + journal_.path() + ": " +
+             std::to_string(interp_.functions().size()) + " functions, " +
+             std::to_string(interp_.variables().size()) + " variables, keymap " +
+             std::to_string(interp_.active_keymap()) + ", " + std::to_string(seq_) + " programs sent");
+  }
+  changed_ = true;
+  return Status::Ok();
+}
+
+void InterpreterCore::on_vocabulary(const std::string& source, std::vector<std::string> names,
+                                    const std::string& model) {
+  std::string unknown;
+  for (const auto& n : names) {
+    if (!interp_.keymaps().knows(n)) unknown += (unknown.empty() ? "" : ", ") + n;
+  }
+  if (!unknown.empty()) {
+    log_warn("recognizer " + source + " knows gestures no keymap names (they are ignored): " + unknown);
+  }
+  log_info("recognizer " + source + ": " + std::to_string(names.size()) + " gestures (" + model + ")");
+  class_names_[source] = std::move(names);
+}
+
+void InterpreterCore::on_capabilities(const std::string& vehicle_id, vehicle::Capabilities capabilities,
+                                      const std::string& kind) {
+  log_info("vehicle " + vehicle_id + " (" + kind + "): " + std::to_string(capabilities.commands.size()) +
+           " commands");
+  vehicles_[vehicle_id].capabilities = std::move(capabilities);
+  changed_ = true;
+}
+
+void InterpreterCore::on_status(const std::string& vehicle_id) {
+  VehicleInfo& v = vehicles_[vehicle_id];
+  if (!v.alive) {
+    log_info("vehicle " + vehicle_id + " is alive");
+    changed_ = true;
+  }
+  v.alive = v.status_seen = true;
+}
+
+void InterpreterCore::on_vehicle_lost(const std::string& vehicle_id) {
+  VehicleInfo& v = vehicles_[vehicle_id];
+  if (v.alive) log_warn("vehicle " + vehicle_id + " is gone (liveliness lost)");
+  v.alive = false;
+  changed_ = true;
+}
+
+void InterpreterCore::on_ack(const AckInput& a) {
+  if (a.program_id.rfind(s_.id + "/", 0) != 0) return;  // another interpreter's
+  const std::string& vid = a.vehicle_id;
+  const std::string& pid = a.program_id;
+  switch (a.kind) {
+    case AckKind::kAccepted: log_info(vid + " accepted " + pid); break;
+    case AckKind::kCompleted: log_info(vid + " completed " + pid); break;
+    case AckKind::kAborted: log_info(vid + " aborted " + pid + (a.reason.empty() ? "" : ": " + a.reason)); break;
+    case AckKind::kRejected:
+      set_error(vid + " rejected program " + pid + ": " + a.reason, -1);
+      log_warn(last_error_);
+      break;
+    case AckKind::kFeedback: break;
+  }
+}
+
+// The source's clock now, estimated from its last frame.
+std::int64_t InterpreterCore::source_now(const std::string& source, std::int64_t now) const {
+  auto it = last_frame_.find(source);
+  if (it == last_frame_.end()) return now;
+  return it->second.first + (now - it->second.second);
+}
+
+void InterpreterCore::on_frame(const FrameInput& f, std::int64_t now) {
+  if (!s_.sources.empty() && s_.sources.count(f.source) == 0) return;
+  auto names = class_names_.find(f.source);
+  if (names == class_names_.end()) {
+    if (warned_vocabulary_.insert(f.source).second) {
+      log_warn("frames from " + f.source + " but no gesture/vocabulary yet; waiting for it");
+    }
+    return;
+  }
+  ip::Recognition r;
+  r.t_ms = f.t_ms;
+  auto& last = last_frame_[f.source];
+  if (r.t_ms < last.first) r.t_ms = last.first;  // the filter needs time that does not go back
+  last = {r.t_ms, now};
+  if (f.class_index >= 0 && static_cast<std::size_t>(f.class_index) < names->second.size()) {
+    r.gesture = names->second[static_cast<std::size_t>(f.class_index)];
+    r.confidence = f.confidence;
+  }
+  auto& filter = filters_[f.source];
+  if (!filter) filter = ip::make_confirmation_filter(s_.confirmation).value();
+  for (const auto& sig : filter->push(r)) accept(sig.gesture, f.source, now);
+}
+
+void InterpreterCore::tick(std::int64_t now) {
+  for (auto& [source, filter] : filters_) {
+    for (const auto& sig : filter->flush(source_now(source, now))) accept(sig.gesture, source, now);
+  }
+  for (const auto& e : interp_.tick(now)) {
+    handle(e);
+    changed_ = true;
+  }
+}
+
+void InterpreterCore::on_send_failed(const std::string& message) {
+  set_error(message, -1);
+  log_error(message);
+}
+
+// One confirmed signal: journal it, feed it, say what became of it.
+void InterpreterCore::accept(const std::string& gesture, const std::string& source, std::int64_t now) {
+  if (gesture == last_gesture_ && source != last_source_ && now - last_accept_ms_ < s_.merge_ms) {
+    log_debug("signal " + gesture + " from " + source + " is the one " + last_source_ + " confirmed");
+    return;
+  }
+  last_gesture_ = gesture;
+  last_source_ = source;
+  last_accept_ms_ = now;
+  if (auto st = journal_.append("signal " + std::to_string(now) + " " + gesture); !st.ok()) {
+    log_error(st.message() + " (the signal is used but would not survive a restart)");
+  }
+  const std::int64_t index = signal_index_++;
+  ip::FeedResult result = interp_.feed(gesture, now);
+  // The events first: a program that is not sent makes the signal that
+  // completed it a rejected one, so the diver hears of it (the vehicle
+  // signs a rejection for it).
+  bool refused = false;
+  for (const auto& e : result.events) refused |= !handle(e);
+  if (refused) result.disposition = ip::Disposition::kRejected;
+  signals_.push_back(SignalOutput{index, gesture, result.disposition, source});
+  log_info("signal " + std::to_string(index) + ": " + gesture + " " + disposition_text(result.disposition));
+  changed_ = true;
+}
+
+// Acts on one event; false when a finished program could not be sent.
+bool InterpreterCore::handle(const ip::Event& e) {
+  switch (e.kind) {
+    case ip::Event::Kind::kProgram: return send_program(e.program);
+    case ip::Event::Kind::kAbort: publish(kAllVehicles, true, {}); break;
+    case ip::Event::Kind::kError:
+      set_error("signal " + std::to_string(e.index) + " (" + e.gesture + "): " + e.message, e.index);
+      log_warn(last_error_);
+      break;
+    case ip::Event::Kind::kDefine: log_info("function " + std::to_string(e.slot) + " defined"); break;
+    case ip::Event::Kind::kSet:
+      log_info("variable " + std::to_string(e.slot) + " = " + ip::json_number(e.value) +
+               (e.slot == s_.target_variable ? " (target: " + target_text() + ")" : ""));
+      break;
+    case ip::Event::Kind::kKeymap: log_info("keymap " + std::to_string(e.slot)); break;
+  }
+  return true;
+}
+
+// The vehicle the next program goes to, or an error.
+Result<std::string> InterpreterCore::target() const {
+  if (s_.target_variable < 0) return std::string(kAllVehicles);
+  auto it = interp_.variables().find(s_.target_variable);
+  if (it == interp_.variables().end()) return std::string(kAllVehicles);
+  const double v = it->second;
+  if (v == 0.0) return std::string(kAllVehicles);
+  if (v != std::floor(v) || v < 0 || v > static_cast<double>(s_.vehicles.size())) {
+    std::string list;
+    for (std::size_t i = 0; i < s_.vehicles.size(); ++i) {
+      list += (i ? ", " : "") + std::to_string(i + 1) + " " + s_.vehicles[i];
+    }
+    return Error{"target variable " + std::to_string(s_.target_variable) + " is " + ip::json_number(v) +
+                 ": no such vehicle (0 all, " + list + ")"};
+  }
+  return s_.vehicles[static_cast<std::size_t>(v) - 1];
+}
+
+std::string InterpreterCore::target_text() const {
+  auto t = target();
+  if (!t.ok()) return "invalid";
+  return *t == kAllVehicles ? "all vehicles" : *t;
+}
+
+// Checks the program against the target's capabilities.
+Status InterpreterCore::check(const std::string& target_id, const ip::Program& program) const {
+  std::vector<std::string> ids;
+  if (target_id == kAllVehicles) {
+    for (const auto& [id, v] : vehicles_) {
+      if (v.alive && v.capabilities) ids.push_back(id);
+    }
+    if (ids.empty()) return Error{"no vehicle is connected (none has published capabilities and status)"};
+  } else {
+    auto it = vehicles_.find(target_id);
+    if (it == vehicles_.end() || !it->second.capabilities) {
+      return Error{"vehicle " + target_id + " is not connected (no capabilities seen)"};
+    }
+    if (it->second.status_seen && !it->second.alive) return Error{"vehicle " + target_id + " is gone (liveliness lost)"};
+    ids.push_back(target_id);
+  }
+  for (const auto& id : ids) {
+    if (auto st = vehicle::check_program(*vehicles_.at(id).capabilities, program); !st.ok()) {
+      return Error{id + " cannot run it: " + st.message()};
+    }
+  }
+  return Status::Ok();
+}
+
+bool InterpreterCore::send_program(const ip::Program& program) {
+  auto t = target();
+  const Status ok = t.ok() ? check(*t, program) : Status(t.error());
+  if (!ok.ok()) {
+    set_error("program not sent (" + describe(program) + "): " + ok.message(), signal_index_ - 1);
+    log_warn(last_error_);
+    return false;
+  }
+  publish(*t, false, program);
+  return true;
+}
+
+void InterpreterCore::publish(const std::string& vehicle_id, bool abort, const ip::Program& program) {
+  const std::uint64_t seq = ++seq_;
+  // Journalled before it is sent, so a restart never reuses the id.
+  if (auto st = journal_.append("program " + std::to_string(seq)); !st.ok()) log_error(st.message());
+  ProgramOutput p{vehicle_id, s_.id + "/" + std::to_string(seq), seq, abort, program};
+  log_info(std::string(abort ? "ABORT" : "program") + " " + p.program_id + " → " +
+           (vehicle_id == kAllVehicles ? "all vehicles" : vehicle_id) + (abort ? "" : ": " + describe(program)));
+  programs_.push_back(std::move(p));
+  changed_ = true;
+}
+
+void InterpreterCore::set_error(std::string message, std::int64_t index) {
+  last_error_ = std::move(message);
+  last_error_index_ = index;
+  changed_ = true;
+}
+
+std::vector<SignalOutput> InterpreterCore::take_signals() { return std::exchange(signals_, {}); }
+std::vector<ProgramOutput> InterpreterCore::take_programs() { return std::exchange(programs_, {}); }
+bool InterpreterCore::take_state_changed() { return std::exchange(changed_, false); }
+
+StateOutput InterpreterCore::state() const {
+  StateOutput st;
+  for (const auto& sig : interp_.pending()) st.pending.push_back(sig.gesture);
+  for (auto k : interp_.expected()) st.expected_kinds.push_back(ip::to_string(k));
+  for (const auto& g : interp_.expected_gestures()) {
+    if (st.expected_gestures.size() >= 256) break;
+    st.expected_gestures.push_back(g);
+  }
+  st.active_keymap = interp_.active_keymap();
+  auto t = target();
+  st.target = t.ok() && *t != kAllVehicles ? *t : "";
+  for (const auto& [slot, fn] : interp_.functions()) {
+    st.functions.push_back({slot, static_cast<std::int64_t>(fn.body.size()), fn.source, fn.source_keymap});
+  }
+  for (const auto& [slot, value] : interp_.variables()) st.variables.emplace_back(slot, value);
+  st.last_error = last_error_;
+  st.last_error_index = last_error_index_;
+  st.programs_sent = seq_;
+  return st;
+}
+
+}  // namespace afeis::services

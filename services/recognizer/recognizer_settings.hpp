@@ -1,0 +1,37 @@
+// The recognizer service's settings: its YAML file (deploy/config/recognizer.yaml
+// documents every key) and its flags, merged here, with the model and the
+// segmentation loaded and the camera spec checked.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "afeis/camera/frame_source.hpp"
+#include "afeis/cnn/model_file.hpp"
+#include "afeis/common/flags.hpp"
+#include "afeis/common/result.hpp"
+#include "afeis/segment/segmentation.hpp"
+
+namespace afeis::services {
+
+struct RecognizerSettings {
+  std::string id = "camera";  // source_id
+  std::string camera;         // the camera spec (camera::open_camera)
+  std::string model_path;
+  std::optional<cnn::Model> model;  // loaded from model_path (always set by read_recognizer_settings)
+  segment::SegmentConfig segmentation;
+  camera::SourceOptions source;
+  int top_k = 5;
+  int wait_for_readers = 0;   // wait until this many gesture/frames readers matched
+  double lead_in_s = 0.0;     // then wait this long before the first frame [s]
+  bool exit_at_end = false;   // exit when the camera ends (a file or a script)
+};
+
+// The command line of `afeis recognizer`.
+Flags recognizer_flags();
+// Reads --config's file and the flags, loads the model and the segmentation,
+// and opens the camera once to check its spec. Errors name the file, line
+// and key, the flag, or the camera.
+Result<RecognizerSettings> read_recognizer_settings(const Flags& flags);
+
+}  // namespace afeis::services

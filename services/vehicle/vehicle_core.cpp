@@ -1,0 +1,137 @@
+#include "vehicle_core.hpp"
+
+#include "afeis/vehicle/sim.hpp"
+#include "convert.hpp"
+#include "ids.hpp"
+#include "log.hpp"
+
+namespace afeis::services {
+
+namespace {
+
+AckKind ack_of(vehicle::ExecEvent::Kind k) {
+  switch (k) {
+    case vehicle::ExecEvent::Kind::kAccepted: return AckKind::kAccepted;
+    case vehicle::ExecEvent::Kind::kRejected: return AckKind::kRejected;
+    case vehicle::ExecEvent::Kind::kCompleted: return AckKind::kCompleted;
+    case vehicle::ExecEvent::Kind::kAborted:
+    case vehicle::ExecEvent::Kind::kFailed: return AckKind::kAborted;
+    case vehicle::ExecEvent::Kind::kCommandStarted: break;
+  }
+  return AckKind::kFeedback;
+}
+
+}  // namespace
+
+Status check_adapter(const VehicleSettings& s) {
+  if (s.adapter == "sim") return vehicle::check_sim_config(s.sim);
+  return Error{"unknown adapter '" + s.adapter + "' (this build has: sim; a robot in another language speaks the "
+               "IDL topics itself, see docs/vehicle-contract.md)"};
+}
+
+Result<std::unique_ptr<vehicle::Adapter>> make_adapter(const VehicleSettings& s) {
+  AFEIS_CHECK(check_adapter(s));
+  return vehicle::make_sim(s.sim);
+}
+
+VehicleCore::VehicleCore(VehicleSettings settings, std::unique_ptr<vehicle::Adapter> adapter,
+                         vehicle::ProgramJournal journal)
+    : s_(std::move(settings)), adapter_(std::move(adapter)), executor_(*adapter_), journal_(std::move(journal)) {}
+
+void VehicleCore::start() {
+  for (const auto& id : journal_.unfinished()) {
+    log_warn("program " + id + " was interrupted by a restart of this service; it is not run again");
+    ack(id, AckKind::kAborted, -1, "interrupted by a restart of the vehicle service");
+    record_done(id);
+  }
+}
+
+void VehicleCore::on_program(const ProgramInput& p, std::int64_t now) {
+  const std::string& id = p.program_id;
+  if (p.vehicle_id != s_.id && p.vehicle_id != kAllVehicles) return;
+  if (journal_.seen(id)) {
+    if (reported_seen_.insert(id).second) log_info("program " + id + " has been run already; not again");
+    return;
+  }
+  const double age_s = static_cast<double>(now - p.stamp_ns) / 1e9;
+  if (age_s > s_.max_program_age_s) {
+    const std::string age = std::to_string(static_cast<int>(age_s));
+    log_warn("program " + id + " was sent " + age + " s ago; refused as stale");
+    // Journalled as done, so a redelivery is not even looked at again.
+    if (auto st = journal_.record_accepted(id); st.ok()) record_done(id);
+    ack(id, AckKind::kRejected, -1,
+        "stale: sent " + age + " s ago (max_program_age_s " + std::to_string(static_cast<int>(s_.max_program_age_s)) +
+            ")");
+    return;
+  }
+  if (auto st = journal_.record_accepted(id); !st.ok()) {
+    log_error(st.message());
+    ack(id, AckKind::kRejected, -1, "cannot journal the program: " + st.message());
+    return;
+  }
+  if (p.abort) {
+    log_warn("ABORT " + id);
+    for (const auto& e : executor_.abort("ABORT " + id)) report(e);
+    held_ = true;
+    record_done(id);
+    ack(id, AckKind::kCompleted, -1, "stopped and holding");
+    return;
+  }
+  log_info("program " + id + ": " + describe(p.program));
+  const vehicle::ExecEvent e = executor_.submit(id, p.program);
+  if (e.kind == vehicle::ExecEvent::Kind::kAccepted) held_ = false;
+  report(e);
+}
+
+void VehicleCore::on_signal(interpreter::Disposition d, std::int64_t index, const std::string& gesture) {
+  const bool accepted = d == interpreter::Disposition::kAccepted;
+  if (!accepted && d != interpreter::Disposition::kRejected) return;
+  adapter_->feedback(accepted ? vehicle::Feedback::kSignalAccepted : vehicle::Feedback::kSignalRejected);
+  ack("", AckKind::kFeedback, -1,
+      "signal " + std::to_string(index) + " " + gesture + (accepted ? " accepted" : " rejected"));
+}
+
+void VehicleCore::tick(double dt_s) {
+  for (const auto& e : executor_.tick(dt_s)) report(e);
+}
+
+void VehicleCore::stop(const std::string& reason) {
+  for (const auto& e : executor_.abort(reason)) report(e);
+}
+
+void VehicleCore::report(const vehicle::ExecEvent& e) {
+  using K = vehicle::ExecEvent::Kind;
+  if (e.kind == K::kCommandStarted) {
+    log_info(e.program_id + ": command " + std::to_string(e.command_index + 1) + " " +
+             executor_.running_command_name());
+    return;
+  }
+  log_info(vehicle::to_string(e));
+  if (e.kind == K::kCompleted || e.kind == K::kAborted || e.kind == K::kFailed || e.kind == K::kRejected) {
+    record_done(e.program_id);
+  }
+  ack(e.program_id, ack_of(e.kind), e.command_index, e.kind == K::kFailed ? "failed: " + e.reason : e.reason);
+}
+
+void VehicleCore::ack(const std::string& program_id, AckKind kind, int command_index, const std::string& reason) {
+  acks_.push_back(AckOutput{program_id, kind, command_index, reason});
+}
+
+void VehicleCore::record_done(const std::string& program_id) {
+  if (auto st = journal_.record_done(program_id); !st.ok()) log_error(st.message());
+}
+
+std::vector<AckOutput> VehicleCore::take_acks() { return std::exchange(acks_, {}); }
+
+StatusOutput VehicleCore::status() const {
+  StatusOutput s;
+  s.state = adapter_->state();
+  s.mode = !executor_.idle() ? VehicleMode::kExecuting : held_ ? VehicleMode::kHolding : VehicleMode::kIdle;
+  if (!s.state.faults.empty()) s.mode = VehicleMode::kFault;
+  s.program_id = executor_.running_program();
+  s.command_index = executor_.running_command();
+  s.command_name = executor_.running_command_name();
+  return s;
+}
+
+}  // namespace afeis::services

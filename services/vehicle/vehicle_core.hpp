@@ -1,0 +1,99 @@
+// The vehicle service's decisions, without DDS: which programs are ours,
+// which were run already (the program journal), which are stale, ABORT, the
+// queue (the executor on the adapter), and every ack. The shell
+// (vehicle_service.cpp) feeds it programs and signals and publishes its acks
+// and status; tests drive it with plain values and their own dt.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "afeis/interpreter/interpreter.hpp"
+#include "afeis/interpreter/program.hpp"
+#include "afeis/vehicle/adapter.hpp"
+#include "afeis/vehicle/executor.hpp"
+#include "afeis/vehicle/journal.hpp"
+#include "plain_types.hpp"
+#include "vehicle_settings.hpp"
+
+namespace afeis::services {
+
+// A program on vehicle/programs.
+struct ProgramInput {
+  std::string vehicle_id;  // ours, kAllVehicles, or another's (ignored)
+  std::string program_id;
+  bool abort = false;
+  std::int64_t stamp_ns = 0;  // when it was sent [ns since the epoch]
+  interpreter::Program program;
+};
+
+// An ack to publish on vehicle/acks.
+struct AckOutput {
+  std::string program_id;  // "" for signal feedback
+  AckKind kind = AckKind::kAccepted;
+  int command_index = -1;  // 0-based; -1 when no command is concerned
+  std::string reason;
+};
+
+// What vehicle/status says.
+struct StatusOutput {
+  vehicle::VehicleState state;
+  VehicleMode mode = VehicleMode::kIdle;
+  std::string program_id;  // running; "" none
+  int command_index = -1;
+  std::string command_name;
+};
+
+class VehicleCore {
+ public:
+  // The adapter must match settings.adapter; the journal is opened at settings.journal_path().
+  VehicleCore(VehicleSettings settings, std::unique_ptr<vehicle::Adapter> adapter, vehicle::ProgramJournal journal);
+
+  // After a restart: the programs the journal holds as accepted but not
+  // finished were interrupted; each is acked ABORTED and recorded done,
+  // never run again.
+  void start();
+  // A program arrived at `now_ns` [ns since the epoch]. Another vehicle's is
+  // ignored; one run already is ignored (once logged); one older than
+  // max_program_age_s is rejected as stale; ABORT stops everything and holds
+  // (acked COMPLETED "stopped and holding"); else it is queued (acked
+  // ACCEPTED, or REJECTED with the executor's reason).
+  void on_program(const ProgramInput& p, std::int64_t now_ns);
+  // A signal of the interpreter: the adapter signs accepted or rejected ones
+  // to the diver, and a FEEDBACK ack says so.
+  void on_signal(interpreter::Disposition disposition, std::int64_t index, const std::string& gesture);
+  // Steps the vehicle by `dt_s` [s].
+  void tick(double dt_s);
+  // The service is stopping: everything running or queued is aborted.
+  void stop(const std::string& reason);
+
+  // The acks produced since the last call, in order.
+  std::vector<AckOutput> take_acks();
+  StatusOutput status() const;
+  vehicle::Capabilities capabilities() const { return adapter_->capabilities(); }
+  const VehicleSettings& settings() const { return s_; }
+
+ private:
+  void report(const vehicle::ExecEvent& e);
+  void ack(const std::string& program_id, AckKind kind, int command_index, const std::string& reason);
+  void record_done(const std::string& program_id);
+
+  VehicleSettings s_;
+  std::unique_ptr<vehicle::Adapter> adapter_;
+  vehicle::Executor executor_;
+  vehicle::ProgramJournal journal_;
+  bool held_ = false;
+  std::set<std::string> reported_seen_;
+  std::vector<AckOutput> acks_;
+};
+
+// The adapters this build hosts (add a robot here): checks that
+// `settings.adapter` names one and that its own settings are valid.
+Status check_adapter(const VehicleSettings& settings);
+// Creates the adapter `settings.adapter` names (after check_adapter).
+Result<std::unique_ptr<vehicle::Adapter>> make_adapter(const VehicleSettings& settings);
+
+}  // namespace afeis::services

@@ -1,0 +1,78 @@
+// The console's core without DDS: samples in, the lines a person reads and
+// the picture the demo checks out.
+#include <gtest/gtest.h>
+
+#include "console_core.hpp"
+#include "convert.hpp"
+
+namespace afeis::services {
+namespace {
+
+msg::Program program(const std::string& id, const std::string& to, const std::string& command, double arg) {
+  msg::Program p;
+  p.program_id(id);
+  p.vehicle_id(to);
+  p.kind(msg::PROGRAM_EXECUTE);
+  interpreter::Command c{command, {interpreter::Value::of(arg)}};
+  to_msg(interpreter::Program{c}, &p.commands());
+  return p;
+}
+
+msg::ProgramAck ack(const std::string& vehicle, const std::string& id, msg::AckKind kind) {
+  msg::ProgramAck a;
+  a.vehicle_id(vehicle);
+  a.program_id(id);
+  a.kind(kind);
+  return a;
+}
+
+TEST(ConsoleCoreTest, AGestureChangeIsOneLineAndARepeatedFrameNone) {
+  ConsoleCore c;
+  msg::GestureVocabulary v;
+  v.source_id("cam");
+  v.model("m.afm (10 bytes)");
+  v.classes().push_back("A");
+  v.classes().push_back("B");
+  EXPECT_EQ(c.on_vocabulary(v), std::vector<std::string>{"camera cam: model m.afm (10 bytes), 2 gestures"});
+  msg::GestureFrame f;
+  f.source_id("cam");
+  f.class_index(1);
+  f.confidence(0.9f);
+  const auto lines = c.on_frame(f);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines.front().rfind("camera cam: B (0.90)", 0), 0u) << lines.front();
+  EXPECT_TRUE(c.on_frame(f).empty());
+  EXPECT_EQ(c.frames(), 2u);
+}
+
+TEST(ConsoleCoreTest, ExecutedCountsCompletedProgramsWhicheverCameFirst) {
+  ConsoleCore c;
+  // The ack may arrive before the program (different topics).
+  c.on_ack(ack("sim-1", "i/1", msg::ACK_COMPLETED));
+  EXPECT_TRUE(c.executed("sim-1").empty());
+  EXPECT_EQ(c.on_program(program("i/1", "*", "DOWN", 1)),
+            std::vector<std::string>{"program i/1 → all vehicles: DOWN 1"});
+  EXPECT_TRUE(c.on_program(program("i/1", "*", "DOWN", 1)).empty());  // a durable redelivery
+  c.on_program(program("i/2", "sim-1", "UP", 2));
+  c.on_ack(ack("sim-1", "i/2", msg::ACK_ABORTED));
+  EXPECT_EQ(describe(c.executed("sim-1")), "DOWN 1");
+  EXPECT_EQ(c.vehicles().at("sim-1").aborted, std::vector<std::string>{"i/2"});
+}
+
+TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
+  ConsoleCore c;
+  msg::VehicleStatus s;
+  s.vehicle_id("sim-1");
+  s.mode(msg::MODE_IDLE);
+  s.command_index(-1);
+  EXPECT_EQ(c.on_status(s).size(), 1u);
+  EXPECT_TRUE(c.on_status(s).empty());
+  EXPECT_EQ(c.on_liveliness("sim-1", false), std::vector<std::string>{"vehicle sim-1: LOST (liveliness lost)"});
+  EXPECT_TRUE(c.on_liveliness("sim-1", false).empty());
+  EXPECT_FALSE(c.vehicles().at("sim-1").alive);
+  EXPECT_EQ(c.summary().back().find("[LOST]") != std::string::npos, true);
+  EXPECT_EQ(c.on_liveliness("sim-1", true), std::vector<std::string>{"vehicle sim-1: back"});
+}
+
+}  // namespace
+}  // namespace afeis::services

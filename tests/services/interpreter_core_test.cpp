@@ -1,0 +1,261 @@
+// The interpreter service's core without DDS: frames in, signals, programs
+// and state out, on the test's own clock.
+#include <gtest/gtest.h>
+
+#include "afeis/common/journal.hpp"
+#include "afeis/vehicle/sim.hpp"
+#include "convert.hpp"
+#include "ids.hpp"
+#include "interpreter_core.hpp"
+#include "interpreter_settings.hpp"
+#include "temp_dir.hpp"
+
+namespace afeis::services {
+namespace {
+
+namespace ip = afeis::interpreter;
+using testing::TempDir;
+
+const std::vector<std::string> kWorkedExample = {"A", "1", "D", "A", "1", "D", "1", "1", "D", "2", "D",
+                                                 "A", "0", "B", "A", "3", "A", "C", "1", "B"};
+
+// Settings as `afeis interpreter` reads them from `args`.
+InterpreterSettings settings(const std::vector<std::string>& args) {
+  Flags flags = interpreter_flags();
+  EXPECT_EQ(flags.parse(args), Flags::Outcome::kRun);
+  auto s = read_interpreter_settings(flags);
+  EXPECT_TRUE(s.ok()) << s.error().message;
+  return std::move(*s);
+}
+
+class InterpreterCoreTest : public ::testing::Test {
+ protected:
+  // A core on the paper's keymaps with its journal in a fresh directory.
+  std::unique_ptr<InterpreterCore> make(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--keymaps", "keymaps/paper", "--vocabulary", "keymaps/vocabulary.txt",
+                                     "--state-dir", dir_.path()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    InterpreterSettings s = settings(args);
+    auto journal = LineJournal::open(s.journal_path());
+    EXPECT_TRUE(journal.ok()) << journal.error().message;
+    auto core = std::make_unique<InterpreterCore>(std::move(s), std::move(*journal));
+    EXPECT_TRUE(core->restore().ok());
+    auto names = ip::read_vocabulary("keymaps/vocabulary.txt");
+    EXPECT_TRUE(names.ok());
+    names_ = *names;
+    return core;
+  }
+
+  void connect(InterpreterCore& core, const std::string& vehicle = "sim-1") {
+    core.on_capabilities(vehicle, vehicle::make_sim()->capabilities(), "sim");
+    core.on_status(vehicle);
+  }
+
+  int index_of(const std::string& gesture) const {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (names_[i] == gesture) return static_cast<int>(i);
+    }
+    ADD_FAILURE() << "no gesture " << gesture;
+    return -1;
+  }
+
+  // The diver holds `gesture` for 0.5 s in front of `camera`, then drops the
+  // hand for 0.3 s; frames every 33 ms on the camera's clock and ours.
+  void sign(InterpreterCore& core, const std::string& gesture, const std::string& camera = "camera-1") {
+    for (int i = 0; i < 15; ++i) frame(core, camera, index_of(gesture));
+    for (int i = 0; i < 9; ++i) frame(core, camera, -1);
+  }
+  void frame(InterpreterCore& core, const std::string& camera, int cls) {
+    t_ += 33;
+    core.on_frame({camera, t_, cls, cls >= 0 ? 0.99f : 0.0f}, t_);
+    core.tick(t_);
+  }
+
+  TempDir dir_{"interpreter_core"};
+  std::vector<std::string> names_;
+  std::int64_t t_ = 1000;
+};
+
+TEST_F(InterpreterCoreTest, TheWorkedExampleBecomesOneProgramForAllVehicles) {
+  auto core = make();
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core);
+  for (const auto& g : kWorkedExample) sign(*core, g);
+
+  const auto signals = core->take_signals();
+  ASSERT_EQ(signals.size(), kWorkedExample.size());
+  for (std::size_t i = 0; i < signals.size(); ++i) {
+    EXPECT_EQ(signals[i].index, static_cast<std::int64_t>(i));
+    EXPECT_EQ(signals[i].gesture, kWorkedExample[i]);
+    EXPECT_EQ(signals[i].disposition, ip::Disposition::kAccepted) << i;
+    EXPECT_EQ(signals[i].source, "camera-1");
+  }
+  const auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_EQ(programs[0].vehicle_id, kAllVehicles);
+  EXPECT_EQ(programs[0].program_id, "interpreter/1");
+  EXPECT_FALSE(programs[0].abort);
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT");
+  const StateOutput st = core->state();
+  EXPECT_EQ(st.programs_sent, 1u);
+  ASSERT_EQ(st.functions.size(), 1u);
+  EXPECT_EQ(st.functions[0].slot, 1);
+  EXPECT_TRUE(st.pending.empty());
+  EXPECT_EQ(st.last_error, "");
+}
+
+TEST_F(InterpreterCoreTest, FramesBeforeTheVocabularyAreNotRead) {
+  auto core = make();
+  connect(*core);
+  sign(*core, "A");
+  EXPECT_TRUE(core->take_signals().empty());
+  core->on_vocabulary("camera-1", names_, "test");
+  sign(*core, "A");
+  EXPECT_EQ(core->take_signals().size(), 1u);
+}
+
+TEST_F(InterpreterCoreTest, TheSameGestureFromASecondCameraIsOneSignal) {
+  auto core = make();
+  core->on_vocabulary("camera-1", names_, "test");
+  core->on_vocabulary("camera-2", names_, "test");
+  // Both cameras see the diver's A in the same frames.
+  for (int i = 0; i < 15; ++i) {
+    t_ += 33;
+    core->on_frame({"camera-1", t_, index_of("A"), 0.99f}, t_);
+    core->on_frame({"camera-2", t_, index_of("A"), 0.99f}, t_);
+    core->tick(t_);
+  }
+  for (int i = 0; i < 9; ++i) {
+    frame(*core, "camera-1", -1);
+    frame(*core, "camera-2", -1);
+  }
+  const auto signals = core->take_signals();
+  ASSERT_EQ(signals.size(), 1u);
+  EXPECT_EQ(signals[0].gesture, "A");
+}
+
+TEST_F(InterpreterCoreTest, AProgramNoVehicleCanRunIsNotSentAndItsLastSignalIsRejected) {
+  auto core = make();
+  core->on_vocabulary("camera-1", names_, "test");
+  for (const auto& g : kWorkedExample) sign(*core, g);  // no vehicle connected
+  EXPECT_TRUE(core->take_programs().empty());
+  const auto signals = core->take_signals();
+  ASSERT_EQ(signals.size(), kWorkedExample.size());
+  EXPECT_EQ(signals.back().disposition, ip::Disposition::kRejected);
+  const StateOutput st = core->state();
+  EXPECT_NE(st.last_error.find("no vehicle is connected"), std::string::npos) << st.last_error;
+  EXPECT_EQ(st.last_error_index, static_cast<std::int64_t>(kWorkedExample.size()) - 1);
+}
+
+TEST_F(InterpreterCoreTest, AVehicleThatLostItsLivelinessGetsNothing) {
+  auto core = make();
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core);
+  core->on_vehicle_lost("sim-1");
+  for (const auto& g : kWorkedExample) sign(*core, g);
+  EXPECT_TRUE(core->take_programs().empty());
+  EXPECT_NE(core->state().last_error.find("no vehicle is connected"), std::string::npos);
+}
+
+TEST_F(InterpreterCoreTest, ARestartRestoresFunctionsAndNeverReusesAProgramId) {
+  {
+    auto core = make();
+    core->on_vocabulary("camera-1", names_, "test");
+    connect(*core);
+    for (const auto& g : kWorkedExample) sign(*core, g);
+    ASSERT_EQ(core->take_programs().size(), 1u);
+  }
+  auto core = make();  // the same journal
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core);
+  StateOutput st = core->state();
+  EXPECT_EQ(st.programs_sent, 1u);
+  ASSERT_EQ(st.functions.size(), 1u);
+  for (const auto& g : {"A", "1", "A", "C", "1", "B"}) sign(*core, g);  // BEGIN 1 DO CALL 1 END
+  const auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_EQ(programs[0].program_id, "interpreter/2");
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1; SNAPSHOT");
+  EXPECT_EQ(core->take_signals().front().index, static_cast<std::int64_t>(kWorkedExample.size()));
+}
+
+TEST_F(InterpreterCoreTest, ACorruptJournalLineIsNamedByFileAndLine) {
+  TempDir dir("interpreter_core_corrupt");
+  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
+  dir.write("interpreter.signals", "signal 10 A\nprogram x\n");
+  auto journal = LineJournal::open(s.journal_path());
+  ASSERT_TRUE(journal.ok());
+  InterpreterCore core(std::move(s), std::move(*journal));
+  const Status st = core.restore();
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("interpreter.signals:2: bad line 'program x'"), std::string::npos) << st.message();
+}
+
+TEST_F(InterpreterCoreTest, TheTargetVariablePicksOneVehicle) {
+  TempDir dir("interpreter_core_targets");
+  const std::string config =
+      dir.write("i.yaml", "keymaps: keymaps/field\ntargets:\n  variable: 9\n  vehicles: [sim-1, sim-2]\n");
+  auto core = make({"--config", config, "--keymaps", "keymaps/field"});
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core, "sim-1");
+  connect(*core, "sim-2");
+  for (const auto& g : {"A", "9", "E", "2", "B"}) sign(*core, g);  // SET 9 , 2 END
+  EXPECT_EQ(core->state().target, "sim-2");
+  for (const auto& g : {"A", "1", "A", "thumb_down", "1", "B"}) sign(*core, g);  // BEGIN 1 DO DOWN 1 END
+  auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_EQ(programs[0].vehicle_id, "sim-2");
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1");
+
+  for (const auto& g : {"A", "9", "E", "7", "B"}) sign(*core, g);  // no vehicle 7
+  for (const auto& g : {"A", "1", "A", "thumb_down", "1", "B"}) sign(*core, g);
+  EXPECT_TRUE(core->take_programs().empty());
+  EXPECT_NE(core->state().last_error.find("target variable 9 is 7: no such vehicle (0 all, 1 sim-1, 2 sim-2)"),
+            std::string::npos)
+      << core->state().last_error;
+}
+
+TEST_F(InterpreterCoreTest, AnAbortGoesToEveryVehicle) {
+  auto core = make({"--keymaps", "keymaps/field"});
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core);
+  sign(*core, "palm");  // ABORT in the field keymap
+  const auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_TRUE(programs[0].abort);
+  EXPECT_EQ(programs[0].vehicle_id, kAllVehicles);
+  EXPECT_EQ(core->take_signals().at(0).disposition, ip::Disposition::kAborted);
+}
+
+TEST_F(InterpreterCoreTest, AVehiclesRejectionOfOurProgramBecomesTheLastError) {
+  auto core = make();
+  core->on_ack({"sim-1", "other/3", AckKind::kRejected, "not ours"});
+  EXPECT_EQ(core->state().last_error, "");
+  core->on_ack({"sim-1", "interpreter/3", AckKind::kRejected, "stale"});
+  EXPECT_EQ(core->state().last_error, "sim-1 rejected program interpreter/3: stale");
+  EXPECT_EQ(core->state().last_error_index, -1);
+}
+
+TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {
+  TempDir dir("interpreter_settings");
+  {
+    Flags flags = interpreter_flags();
+    ASSERT_EQ(flags.parse({}), Flags::Outcome::kRun);
+    auto s = read_interpreter_settings(flags);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("no keymaps"), std::string::npos);
+  }
+  {
+    const std::string config = dir.write("bad.yaml", "keymaps: keymaps/paper\nconfirmation:\n  mode: edgy\n");
+    Flags flags = interpreter_flags();
+    ASSERT_EQ(flags.parse({"--config", config}), Flags::Outcome::kRun);
+    auto s = read_interpreter_settings(flags);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("bad.yaml:3: confirmation.mode: 'edgy' is not edge or window"),
+              std::string::npos)
+        << s.error().message;
+  }
+}
+
+}  // namespace
+}  // namespace afeis::services

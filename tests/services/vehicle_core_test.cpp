@@ -1,0 +1,181 @@
+// The vehicle service's core without DDS: programs in, acks and status out,
+// on the test's own clock (tick(dt)).
+#include <gtest/gtest.h>
+
+#include "afeis/vehicle/journal.hpp"
+#include "convert.hpp"
+#include "ids.hpp"
+#include "temp_dir.hpp"
+#include "vehicle_core.hpp"
+#include "vehicle_settings.hpp"
+
+namespace afeis::services {
+namespace {
+
+using testing::TempDir;
+
+constexpr std::int64_t kNow = 1'000'000'000'000;  // [ns]
+
+Result<VehicleSettings> settings(const std::vector<std::string>& args) {
+  Flags flags = vehicle_flags();
+  EXPECT_EQ(flags.parse(args), Flags::Outcome::kRun);
+  return read_vehicle_settings(flags);
+}
+
+interpreter::Program program(const std::string& name, double arg) {
+  interpreter::Command c;
+  c.name = name;
+  interpreter::Value v;
+  v.is_number = true;
+  v.number = arg;
+  c.args.push_back(v);
+  return {c};
+}
+
+class VehicleCoreTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<VehicleCore> make() {
+    // Fast simulated time, so a 1 m dive takes a few ticks.
+    auto s = settings({"--id", "sim-1", "--state-dir", dir_.path(), "--time-scale", "100"});
+    EXPECT_TRUE(s.ok()) << s.error().message;
+    auto adapter = make_adapter(*s);
+    EXPECT_TRUE(adapter.ok());
+    auto journal = vehicle::ProgramJournal::open(s->journal_path());
+    EXPECT_TRUE(journal.ok());
+    auto core = std::make_unique<VehicleCore>(std::move(*s), std::move(*adapter), std::move(*journal));
+    core->start();
+    return core;
+  }
+  // Ticks until the core says nothing more (at most `ticks` of 0.1 s).
+  std::vector<AckOutput> run(VehicleCore& core, int ticks = 200) {
+    std::vector<AckOutput> out;
+    for (int i = 0; i < ticks && core.status().mode == VehicleMode::kExecuting; ++i) {
+      core.tick(0.1);
+      for (auto& a : core.take_acks()) out.push_back(std::move(a));
+    }
+    return out;
+  }
+  TempDir dir_{"vehicle_core"};
+};
+
+TEST_F(VehicleCoreTest, AProgramForUsIsAcceptedRunAndCompleted) {
+  auto core = make();
+  core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 1)}, kNow);
+  auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kAccepted);
+  EXPECT_EQ(acks[0].program_id, "i/1");
+  EXPECT_EQ(core->status().mode, VehicleMode::kExecuting);
+  acks = run(*core);
+  ASSERT_FALSE(acks.empty());
+  EXPECT_EQ(acks.back().kind, AckKind::kCompleted);
+  EXPECT_EQ(core->status().mode, VehicleMode::kIdle);
+  EXPECT_NEAR(core->status().state.depth, 1.0, 0.05);
+}
+
+TEST_F(VehicleCoreTest, AnotherVehiclesProgramIsIgnoredAndOneForAllIsRun) {
+  auto core = make();
+  core->on_program({"sim-2", "i/1", false, kNow, program("DOWN", 1)}, kNow);
+  EXPECT_TRUE(core->take_acks().empty());
+  core->on_program({kAllVehicles, "i/2", false, kNow, program("DOWN", 1)}, kNow);
+  auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].program_id, "i/2");
+}
+
+TEST_F(VehicleCoreTest, AStaleProgramIsRejectedAndNeverLookedAtAgain) {
+  auto core = make();
+  const std::int64_t sent = kNow - 31'000'000'000;  // 31 s ago, past max_program_age_s 30
+  core->on_program({"sim-1", "i/1", false, sent, program("DOWN", 1)}, kNow);
+  auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kRejected);
+  EXPECT_EQ(acks[0].reason, "stale: sent 31 s ago (max_program_age_s 30)");
+  core->on_program({"sim-1", "i/1", false, sent, program("DOWN", 1)}, kNow);
+  EXPECT_TRUE(core->take_acks().empty());
+}
+
+TEST_F(VehicleCoreTest, ARestartedCoreNeverRunsAProgramAgain) {
+  {
+    auto core = make();
+    core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 1)}, kNow);
+    run(*core);
+  }
+  auto core = make();  // the same journal
+  core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 1)}, kNow);
+  EXPECT_TRUE(core->take_acks().empty());
+  EXPECT_EQ(core->status().mode, VehicleMode::kIdle);
+}
+
+TEST_F(VehicleCoreTest, AProgramInterruptedByARestartIsAckedAbortedAtStart) {
+  {
+    auto core = make();
+    core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 5)}, kNow);
+    core->tick(0.1);  // running when the service is killed: no stop(), no done
+  }
+  auto core = make();
+  const auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].program_id, "i/1");
+  EXPECT_EQ(acks[0].kind, AckKind::kAborted);
+  EXPECT_EQ(acks[0].reason, "interrupted by a restart of the vehicle service");
+}
+
+TEST_F(VehicleCoreTest, AbortStopsTheRunningProgramAndHolds) {
+  auto core = make();
+  core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 5)}, kNow);
+  core->tick(0.1);
+  core->tick(0.1);
+  (void)core->take_acks();
+  core->on_program({kAllVehicles, "i/2", true, kNow, {}}, kNow);
+  const auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 2u);
+  EXPECT_EQ(acks[0].program_id, "i/1");
+  EXPECT_EQ(acks[0].kind, AckKind::kAborted);
+  EXPECT_EQ(acks[0].command_index, 0);
+  EXPECT_EQ(acks[1].program_id, "i/2");
+  EXPECT_EQ(acks[1].kind, AckKind::kCompleted);
+  EXPECT_EQ(acks[1].reason, "stopped and holding");
+  EXPECT_EQ(core->status().mode, VehicleMode::kHolding);
+}
+
+TEST_F(VehicleCoreTest, AProgramBeyondTheVehiclesRangesIsRejectedWithTheReason) {
+  auto core = make();
+  core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 100000)}, kNow);
+  const auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kRejected);
+  EXPECT_NE(acks[0].reason.find("DOWN"), std::string::npos) << acks[0].reason;
+}
+
+TEST_F(VehicleCoreTest, AcceptedAndRejectedSignalsAreSignedBack) {
+  auto core = make();
+  core->on_signal(interpreter::Disposition::kAccepted, 3, "A");
+  core->on_signal(interpreter::Disposition::kIgnored, 4, "fist");
+  core->on_signal(interpreter::Disposition::kRejected, 5, "B");
+  const auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 2u);
+  EXPECT_EQ(acks[0].kind, AckKind::kFeedback);
+  EXPECT_EQ(acks[0].reason, "signal 3 A accepted");
+  EXPECT_EQ(acks[1].reason, "signal 5 B rejected");
+}
+
+TEST(VehicleSettingsTest, BadAdapterIdAndTimeScaleAreNamed) {
+  auto a = settings({"--adapter", "warp"});
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.error().message.find("unknown adapter 'warp'"), std::string::npos);
+  auto b = settings({"--id", "*"});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("vehicle id '*' is reserved"), std::string::npos);
+  auto c = settings({"--time-scale", "fast"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("--time-scale"), std::string::npos) << c.error().message;
+  TempDir dir("vehicle_settings");
+  const std::string config = dir.write("v.yaml", "sim:\n  speed: 99\n");
+  auto d = settings({"--config", config});
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("v.yaml:2: sim.speed: 99 is outside"), std::string::npos) << d.error().message;
+}
+
+}  // namespace
+}  // namespace afeis::services

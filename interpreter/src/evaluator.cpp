@@ -11,7 +11,7 @@ namespace {
 constexpr int kMaxCallDepth = 256;  // the function table is acyclic; this only guards it
 
 struct Fault {
-  EvalError error;
+  SignalError error;
 };
 
 // The signal a fault is reported at.
@@ -123,7 +123,7 @@ class Evaluator {
 
   [[noreturn]] void fault(Where at, const std::string& rule, const std::string& message) {
     std::string in = function_ >= 0 ? "in function " + std::to_string(function_) + ": " : "";
-    throw Fault{EvalError{at.index, *at.gesture, rule, in + message}};
+    throw Fault{SignalError{at.index, *at.gesture, rule, in + message}};
   }
 
   const FunctionTable& functions_;
@@ -137,8 +137,8 @@ class Evaluator {
 
 }  // namespace
 
-std::variant<Program, EvalError> evaluate(const Cmd& loop, const FunctionTable& functions,
-                                          Variables* variables, const Limits& limits) {
+std::variant<Program, SignalError> evaluate(const Cmd& loop, const FunctionTable& functions,
+                                            Variables* variables, const Limits& limits) {
   Evaluator e(functions, *variables, limits);
   try {
     Program p = e.run(loop);

@@ -97,7 +97,7 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
 
   pending_.push_back(Signal{gesture, index});
   ParseOutcome outcome = reparse();
-  if (auto* error = std::get_if<ParseError>(&outcome)) {
+  if (auto* error = std::get_if<SignalError>(&outcome)) {
     return with_before(
         reject(error_event(error->index, error->gesture, error->rule, error->message)));
   }
@@ -116,7 +116,7 @@ std::vector<Event> Interpreter::complete(Complete done) {
   switch (st.kind) {
     case Statement::Kind::kProgram: {
       auto result = evaluate(st.loop, functions_, &variables_, options_.limits);
-      if (auto* error = std::get_if<EvalError>(&result)) {
+      if (auto* error = std::get_if<SignalError>(&result)) {
         Event err = error_event(error->index, error->gesture, error->rule, error->message);
         drop_statement();
         last_error_ = err;

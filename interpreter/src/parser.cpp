@@ -26,7 +26,7 @@ std::int64_t sat_mul(std::int64_t a, std::int64_t b) {
 struct OutOfSignals {};
 // Thrown inside the parser only: a rule was broken.
 struct Broken {
-  ParseError error;
+  SignalError error;
 };
 
 const GestureMeaning& no_meaning() {
@@ -169,8 +169,8 @@ class Parser {
     return advance();
   }
 
-  ParseError error_at(const Signal& s, const std::string& rule, const std::string& message) const {
-    return ParseError{s.index, s.gesture, rule, message};
+  SignalError error_at(const Signal& s, const std::string& rule, const std::string& message) const {
+    return SignalError{s.index, s.gesture, rule, message};
   }
 
   // The next signal does not fit: at the end of the signals that only means

@@ -16,6 +16,7 @@
 
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/interpreter/lexer.hpp"
+#include "afeis/interpreter/signal_error.hpp"
 
 namespace afeis::interpreter {
 
@@ -94,15 +95,6 @@ struct ParseContext {
   Limits limits;
 };
 
-// A broken rule: at which signal, which rule (a BNF non-terminal such as
-// "num"), and what a person should know.
-struct ParseError {
-  std::int64_t index = 0;
-  std::string gesture;
-  std::string rule;
-  std::string message;
-};
-
 // The statement needs more signals.
 struct NeedMore {
   std::set<SymbolKind> expected;  // kinds the next signal may be read as
@@ -114,7 +106,9 @@ struct Complete {
   int keymap = 0;  // the slot active after the statement
 };
 
-using ParseOutcome = std::variant<Complete, NeedMore, ParseError>;
+// A SignalError is a broken rule: the signal that broke it and the BNF
+// non-terminal it broke.
+using ParseOutcome = std::variant<Complete, NeedMore, SignalError>;
 
 // Parses `signals` (one statement in progress) starting in keymap slot
 // `keymap`. Checks, as early as the signals allow: the grammar, undefined

@@ -38,14 +38,10 @@ FeedResult Interpreter::reject(Event error) {
   return r;
 }
 
-static Event error_event(std::int64_t index, std::string gesture, std::string rule,
-                         std::string message) {
+static Event error_event(SignalError error) {
   Event e;
   e.kind = Event::Kind::kError;
-  e.index = index;
-  e.gesture = std::move(gesture);
-  e.rule = std::move(rule);
-  e.message = std::move(message);
+  e.error = std::move(error);
   return e;
 }
 
@@ -58,9 +54,9 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
   const std::int64_t index = next_index_++;
 
   if (!keymaps_.knows(gesture)) {
-    return with_before(reject(error_event(index, gesture, "signal",
-                                          "unknown gesture '" + gesture +
-                                              "': no keymap or vocabulary has it")));
+    return with_before(reject(error_event(
+        {index, gesture, "signal",
+         "unknown gesture '" + gesture + "': no keymap or vocabulary has it"})));
   }
   const Keymap* km = keymaps_.slot(keymap_);
   const GestureMeaning* m = km == nullptr ? nullptr : km->find(gesture);
@@ -75,8 +71,6 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
     r.disposition = Disposition::kAborted;
     Event e;
     e.kind = Event::Kind::kAbort;
-    e.index = index;
-    e.gesture = gesture;
     r.events.push_back(e);
     return with_before(r);
   }
@@ -90,16 +84,15 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
   }
   if (static_cast<std::int64_t>(pending_.size()) >= options_.limits.max_statement_signals) {
     return with_before(reject(error_event(
-        index, gesture, "explist",
-        "the statement is longer than " +
-            std::to_string(options_.limits.max_statement_signals) + " signals (the limit)")));
+        {index, gesture, "explist",
+         "the statement is longer than " + std::to_string(options_.limits.max_statement_signals) +
+             " signals (the limit)"})));
   }
 
   pending_.push_back(Signal{gesture, index});
   ParseOutcome outcome = reparse();
   if (auto* error = std::get_if<SignalError>(&outcome)) {
-    return with_before(
-        reject(error_event(error->index, error->gesture, error->rule, error->message)));
+    return with_before(reject(error_event(std::move(*error))));
   }
   if (auto* done = std::get_if<Complete>(&outcome)) {
     r.events = complete(std::move(*done));
@@ -117,7 +110,7 @@ std::vector<Event> Interpreter::complete(Complete done) {
     case Statement::Kind::kProgram: {
       auto result = evaluate(st.loop, functions_, &variables_, options_.limits);
       if (auto* error = std::get_if<SignalError>(&result)) {
-        Event err = error_event(error->index, error->gesture, error->rule, error->message);
+        Event err = error_event(std::move(*error));
         drop_statement();
         last_error_ = err;
         return {err};
@@ -160,9 +153,9 @@ std::vector<Event> Interpreter::tick(std::int64_t t_ms) {
     return {};
   }
   const Signal last = pending_.back();
-  Event e = error_event(last.index, last.gesture, "timeout",
-                        "no signal for " + json_number(static_cast<double>(options_.timeout_ms) / 1000.0) +
-                            " s: the statement in progress was dropped");
+  Event e = error_event({last.index, last.gesture, "timeout",
+                         "no signal for " + json_number(static_cast<double>(options_.timeout_ms) / 1000.0) +
+                             " s: the statement in progress was dropped"});
   drop_statement();
   last_error_ = e;
   return {e};
@@ -260,9 +253,10 @@ std::string to_json(const Event& e) {
     case Event::Kind::kAbort:
       return "{\"kind\":\"abort\"}";
     case Event::Kind::kError:
-      return "{\"kind\":\"error\",\"index\":" + std::to_string(e.index) +
-             ",\"signal\":" + json_string(e.gesture) + ",\"rule\":" + json_string(e.rule) +
-             ",\"message\":" + json_string(e.message) + "}";
+      return "{\"kind\":\"error\",\"index\":" + std::to_string(e.error.index) +
+             ",\"signal\":" + json_string(e.error.gesture) +
+             ",\"rule\":" + json_string(e.error.rule) +
+             ",\"message\":" + json_string(e.error.message) + "}";
   }
   return "{}";
 }

@@ -373,8 +373,8 @@ class InterpreterService {
       case ip::Event::Kind::kProgram: return send_program(e.program);
       case ip::Event::Kind::kAbort: send_abort(); break;
       case ip::Event::Kind::kError:
-        last_error_ = "signal " + std::to_string(e.index) + " (" + e.gesture + "): " + e.message;
-        last_error_index_ = e.index;
+        last_error_ = "signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message;
+        last_error_index_ = e.error.index;
         log_warn(last_error_);
         break;
       case ip::Event::Kind::kDefine: log_info("function " + std::to_string(e.slot) + " defined"); break;

@@ -69,8 +69,8 @@ std::vector<std::string> run(const std::uint8_t* data, std::size_t size, bool ch
         __builtin_trap();
       }
       if (e.kind == ki::Event::Kind::kError &&
-          (e.message.empty() || e.rule.empty() || e.gesture.empty() || e.index < 0 ||
-           e.index > static_cast<std::int64_t>(i))) {
+          (e.error.message.empty() || e.error.rule.empty() || e.error.gesture.empty() ||
+           e.error.index < 0 || e.error.index > static_cast<std::int64_t>(i))) {
         __builtin_trap();
       }
     }

@@ -69,8 +69,8 @@ TEST(InterpreterTest, DispositionNamesWhatBecameOfEachSignal) {
   EXPECT_EQ(in.feed("B").disposition, Disposition::kRejected);
   EXPECT_EQ(in.feed("palm").disposition, Disposition::kAborted);
   ASSERT_TRUE(in.last_error().has_value());
-  EXPECT_EQ(in.last_error()->gesture, "B");
-  EXPECT_EQ(in.last_error()->index, 3);
+  EXPECT_EQ(in.last_error()->error.gesture, "B");
+  EXPECT_EQ(in.last_error()->error.index, 3);
 }
 
 TEST(InterpreterTest, TimeoutDropsAHalfFinishedStatementOnly) {
@@ -84,8 +84,8 @@ TEST(InterpreterTest, TimeoutDropsAHalfFinishedStatementOnly) {
   auto events = in.tick(32000);
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].kind, Event::Kind::kError);
-  EXPECT_EQ(events[0].rule, "timeout");
-  EXPECT_EQ(events[0].gesture, "1");
+  EXPECT_EQ(events[0].error.rule, "timeout");
+  EXPECT_EQ(events[0].error.gesture, "1");
   EXPECT_FALSE(in.in_statement());
   EXPECT_TRUE(in.tick(100000).empty()) << "nothing in progress: nothing to drop";
   EXPECT_EQ(in.functions().count(1), 1u);
@@ -93,7 +93,7 @@ TEST(InterpreterTest, TimeoutDropsAHalfFinishedStatementOnly) {
   in.feed("A", 200000);
   auto late = in.feed("A", 300000);
   ASSERT_EQ(late.events.size(), 1u);
-  EXPECT_EQ(late.events[0].rule, "timeout");
+  EXPECT_EQ(late.events[0].error.rule, "timeout");
   EXPECT_EQ(in.pending().size(), 1u);
 }
 

@@ -14,6 +14,7 @@
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/interpreter/parser.hpp"
 #include "afeis/interpreter/program.hpp"
+#include "afeis/interpreter/signal_error.hpp"
 
 namespace afeis::interpreter {
 
@@ -28,14 +29,10 @@ struct Event {
     kError,    // a rule was broken or time ran out; the statement was dropped
   };
   Kind kind = Kind::kProgram;
-  Program program;
-  int slot = 0;
-  double value = 0.0;
-  // kError: where and why.
-  std::int64_t index = 0;
-  std::string gesture;
-  std::string rule;
-  std::string message;
+  Program program;     // kProgram
+  int slot = 0;        // kDefine, kSet, kKeymap
+  double value = 0.0;  // kSet
+  SignalError error;   // kError: where and why
 };
 
 // What became of one signal.

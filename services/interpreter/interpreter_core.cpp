@@ -189,7 +189,7 @@ bool InterpreterCore::handle(const ip::Event& e) {
     case ip::Event::Kind::kProgram: return send_program(e.program);
     case ip::Event::Kind::kAbort: publish(kAllVehicles, true, {}); break;
     case ip::Event::Kind::kError:
-      set_error("signal " + std::to_string(e.index) + " (" + e.gesture + "): " + e.message, e.index);
+      set_error("signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message, e.error.index);
       log_warn(last_error_);
       break;
     case ip::Event::Kind::kDefine: log_info("function " + std::to_string(e.slot) + " defined"); break;

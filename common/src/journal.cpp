@@ -1,61 +1,46 @@
+// The line journal over a FileSystem: read and cut at open, then one write
+// and one sync per line.
 #include "afeis/common/journal.hpp"
 
-#include <fcntl.h>
-#include <sys/types.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <system_error>
 #include <utility>
 
 namespace afeis {
 
 namespace {
 
-std::string os_error(const std::string& what) { return what + ": " + std::strerror(errno); }
-
-// Closes a descriptor on every early return of open().
-struct FdGuard {
-  int fd;
-  ~FdGuard() {
-    if (fd >= 0) ::close(fd);
+// Closes the file on every early return of open().
+struct FileGuard {
+  FileSystem& fs;
+  FileSystem::File file;
+  bool open = true;
+  ~FileGuard() {
+    if (open) fs.close(file);  // nothing was written: nothing to lose
   }
-  int release() { return std::exchange(fd, -1); }
+  FileSystem::File release() {
+    open = false;
+    return file;
+  }
 };
-
-// Makes the file's directory entry durable, so a new journal survives a crash.
-void sync_directory(const std::filesystem::path& dir) {
-  const int d = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (d < 0) return;  // best effort: the file itself is synced on every write
-  ::fsync(d);
-  ::close(d);
-}
 
 }  // namespace
 
-Result<LineJournal> LineJournal::open(const std::string& path) {
+Result<LineJournal> LineJournal::open(const std::string& path, FileSystem& fs) {
   const std::filesystem::path p(path);
   const std::string where = "journal " + path;
-  std::error_code ec;
   if (p.has_parent_path()) {
-    std::filesystem::create_directories(p.parent_path(), ec);
-    if (ec) return Error{where + ": cannot create directory " + p.parent_path().string() + ": " + ec.message()};
+    const Status made = fs.create_directories(p.parent_path().string());
+    if (!made.ok()) {
+      return Error{where + ": cannot create directory " + p.parent_path().string() + ": " + made.message()};
+    }
   }
-  const bool existed = std::filesystem::exists(p, ec);
-  FdGuard fd{::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644)};
-  if (fd.fd < 0) return Error{os_error(where + ": cannot open")};
-  std::string content;
-  char buf[65536];
-  for (;;) {
-    const ssize_t n = ::read(fd.fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return Error{os_error(where + ": cannot read")};
-    if (n == 0) break;
-    content.append(buf, static_cast<std::size_t>(n));
-  }
+  auto opened = fs.open_append(path);
+  if (!opened.ok()) return Error{where + ": cannot open: " + opened.error().message};
+  FileGuard guard{fs, opened->file};
+  auto read = fs.read_all(opened->file);
+  if (!read.ok()) return Error{where + ": cannot read: " + read.error().message};
+  std::string& content = *read;
   // Only lines ended by '\n' were written completely: a line is one write
   // followed by a sync, so a kill mid-write leaves at most a tail without
   // '\n'. That append never returned success, so it never happened; cut it
@@ -63,9 +48,11 @@ Result<LineJournal> LineJournal::open(const std::string& path) {
   const std::size_t last_newline = content.rfind('\n');
   const std::size_t complete = last_newline == std::string::npos ? 0 : last_newline + 1;
   if (complete < content.size()) {
-    if (::ftruncate(fd.fd, static_cast<off_t>(complete)) != 0 || ::fsync(fd.fd) != 0) {
-      return Error{os_error(where + ": cannot cut off the unfinished last line")};
-    }
+    // fdatasync is enough here: a new size is metadata that reading the data
+    // back needs, which fdatasync(2) flushes.
+    Status cut = fs.truncate(opened->file, complete);
+    if (cut.ok()) cut = fs.sync_data(opened->file);
+    if (!cut.ok()) return Error{where + ": cannot cut off the unfinished last line: " + cut.message()};
     content.resize(complete);
   }
   LineJournal j;
@@ -75,51 +62,53 @@ Result<LineJournal> LineJournal::open(const std::string& path) {
     j.lines_.push_back(content.substr(begin, end - begin));
     begin = end + 1;
   }
-  if (!existed) sync_directory(p.parent_path());
-  j.fd_ = fd.release();
+  // Makes the new file's directory entry durable, so a new journal survives
+  // a crash. Best effort: the file itself is synced on every append.
+  if (opened->created) fs.sync_directory(p.has_parent_path() ? p.parent_path().string() : ".");
+  j.fs_ = &fs;
+  j.file_ = guard.release();
   j.size_ = content.size();
   return j;
 }
 
 LineJournal::LineJournal(LineJournal&& o) noexcept
-    : path_(std::move(o.path_)), fd_(std::exchange(o.fd_, -1)), size_(o.size_), lines_(std::move(o.lines_)) {}
+    : path_(std::move(o.path_)),
+      fs_(std::exchange(o.fs_, nullptr)),
+      file_(o.file_),
+      size_(o.size_),
+      lines_(std::move(o.lines_)) {}
 
 LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
   if (this != &o) {
-    if (fd_ >= 0) ::close(fd_);
+    if (fs_ != nullptr) fs_->close(file_);
     path_ = std::move(o.path_);
-    fd_ = std::exchange(o.fd_, -1);
+    fs_ = std::exchange(o.fs_, nullptr);
+    file_ = o.file_;
     size_ = o.size_;
     lines_ = std::move(o.lines_);
   }
   return *this;
 }
 
+// A failed close cannot be reported from here; every acknowledged line was
+// synced already, so it costs nothing that was promised.
 LineJournal::~LineJournal() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fs_ != nullptr) fs_->close(file_);
 }
 
 Status LineJournal::append(const std::string& line) {
   const std::string where = "journal " + path_;
-  if (fd_ < 0) return Error{where + ": not open"};
+  if (fs_ == nullptr) return Error{where + ": not open"};
   if (line.find('\n') != std::string::npos) return Error{where + ": a line may not hold a newline"};
   const std::string data = line + "\n";
-  std::size_t written = 0;
-  while (written < data.size()) {
-    const ssize_t n = ::write(fd_, data.data() + written, data.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = os_error(where + ": cannot write");
-      take_back();
-      return Error{why};
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fdatasync(fd_) != 0) {
-    // Not durable, so not recorded: take it back, as for a failed write.
-    const std::string why = os_error(where + ": cannot sync");
+  if (const Status w = fs_->write(file_, data); !w.ok()) {
     take_back();
-    return Error{why};
+    return Error{where + ": cannot write: " + w.message()};
+  }
+  if (const Status s = fs_->sync_data(file_); !s.ok()) {
+    // Not durable, so not recorded: take it back, as for a failed write.
+    take_back();
+    return Error{where + ": cannot sync: " + s.message()};
   }
   size_ += data.size();
   return Status::Ok();
@@ -128,7 +117,7 @@ Status LineJournal::append(const std::string& line) {
 // Cuts the file back to its last line that was acknowledged. Best effort: if
 // this fails too, a partial line is cut off by the next open().
 void LineJournal::take_back() {
-  if (::ftruncate(fd_, static_cast<off_t>(size_)) != 0) {
+  if (!fs_->truncate(file_, size_).ok()) {
     // nothing more to do here; see above
   }
 }

@@ -8,14 +8,19 @@
 #include <string>
 #include <vector>
 
+#include "afeis/common/file_system.hpp"
 #include "afeis/common/result.hpp"
 
 namespace afeis {
 
 class LineJournal {
  public:
-  // Opens (creating the file and its directory) and reads every line.
-  static Result<LineJournal> open(const std::string& path);
+  // Opens (creating the file and its directory) and reads every line, through
+  // `fs`, which must outlive the journal (tests pass one that injects faults).
+  // Errors, each "journal PATH: ...: REASON": the directory cannot be created,
+  // the file cannot be opened or read, an unfinished last line cannot be cut
+  // off.
+  static Result<LineJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
   LineJournal(LineJournal&& o) noexcept;
   LineJournal& operator=(LineJournal&& o) noexcept;
   LineJournal(const LineJournal&) = delete;
@@ -33,7 +38,8 @@ class LineJournal {
   LineJournal() = default;
   void take_back();
   std::string path_;
-  int fd_ = -1;
+  FileSystem* fs_ = nullptr;  // null once moved from
+  FileSystem::File file_ = -1;
   std::size_t size_ = 0;  // bytes of complete lines in the file
   std::vector<std::string> lines_;
 };

@@ -25,8 +25,8 @@ std::string printable(const std::string& line) {
 
 }  // namespace
 
-Result<ProgramJournal> ProgramJournal::open(const std::string& path) {
-  auto lines = LineJournal::open(path);
+Result<ProgramJournal> ProgramJournal::open(const std::string& path, FileSystem& fs) {
+  auto lines = LineJournal::open(path, fs);
   if (!lines.ok()) return lines.error();
   ProgramJournal journal(std::move(*lines));
   std::size_t line_no = 0;

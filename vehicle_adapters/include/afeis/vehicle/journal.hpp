@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "afeis/common/file_system.hpp"
 #include "afeis/common/journal.hpp"
 #include "afeis/common/result.hpp"
 
@@ -28,8 +29,9 @@ class ProgramJournal {
   // id, "done" before "accepted", an id accepted twice), named as
   // "PATH:LINE: ...". A last line without '\n' is what a kill during a
   // write leaves behind: it counts as not written, and is cut off the file
-  // so that the next record starts on a line of its own.
-  static Result<ProgramJournal> open(const std::string& path);
+  // so that the next record starts on a line of its own. The file is read
+  // and written through `fs`, which must outlive the journal.
+  static Result<ProgramJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
 
   ProgramJournal(ProgramJournal&&) noexcept = default;
   ProgramJournal& operator=(ProgramJournal&&) noexcept = default;

@@ -76,6 +76,7 @@ LineJournal::LineJournal(LineJournal&& o) noexcept
       fs_(std::exchange(o.fs_, nullptr)),
       file_(o.file_),
       size_(o.size_),
+      torn_(o.torn_),
       lines_(std::move(o.lines_)) {}
 
 LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
@@ -85,6 +86,7 @@ LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
     fs_ = std::exchange(o.fs_, nullptr);
     file_ = o.file_;
     size_ = o.size_;
+    torn_ = o.torn_;
     lines_ = std::move(o.lines_);
   }
   return *this;
@@ -100,6 +102,14 @@ Status LineJournal::append(const std::string& line) {
   const std::string where = "journal " + path_;
   if (fs_ == nullptr) return Error{where + ": not open"};
   if (line.find('\n') != std::string::npos) return Error{where + ": a line may not hold a newline"};
+  if (torn_) {
+    // A write goes to the end of the file: the line would run on from the
+    // partial one, and size_ would no longer be where acknowledged lines end.
+    if (const Status t = fs_->truncate(file_, size_); !t.ok()) {
+      return Error{where + ": cannot cut off an unfinished line before appending: " + t.message()};
+    }
+    torn_ = false;
+  }
   const std::string data = line + "\n";
   if (const Status w = fs_->write(file_, data); !w.ok()) {
     take_back();
@@ -114,13 +124,10 @@ Status LineJournal::append(const std::string& line) {
   return Status::Ok();
 }
 
-// Cuts the file back to its last line that was acknowledged. Best effort: if
-// this fails too, a partial line is cut off by the next open().
-void LineJournal::take_back() {
-  if (!fs_->truncate(file_, size_).ok()) {
-    // nothing more to do here; see above
-  }
-}
+// Cuts the file back to its last line that was acknowledged. If this fails
+// too, the caller reports the first failure; the partial line is cut off
+// before the next append or by the next open().
+void LineJournal::take_back() { torn_ = !fs_->truncate(file_, size_).ok(); }
 
 std::string default_state_dir() {
   if (const char* s = std::getenv("AFEIS_STATE_DIR"); s != nullptr && *s != '\0') return s;

@@ -256,6 +256,38 @@ TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextOpenCutsThePartialLineOff) {
   EXPECT_EQ(read_file(p), "zero\n");
 }
 
+TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextAppendStillLandsOnALineOfItsOwn) {
+  TempDir dir("journal");
+  FaultyFileSystem fs;
+  LineJournal j = open_with_zero(dir, fs);
+  fs.write_partly(3);
+  fs.fail_truncate();
+  EXPECT_FALSE(j.append("unfinished").ok());
+  ASSERT_TRUE(j.append("one").ok());
+  EXPECT_EQ(read_file(j.path()), "zero\none\n") << "not 'unfone': the partial line is cut off first";
+  // And the journal still knows where its acknowledged lines end.
+  fs.fail_sync();
+  EXPECT_FALSE(j.append("two").ok());
+  expect_on_disk(j.path(), {"zero", "one"});
+}
+
+TEST(LineJournalTest, WhileThePartialLineCannotBeCutOffNothingIsAppended) {
+  TempDir dir("journal");
+  FaultyFileSystem fs;
+  LineJournal j = open_with_zero(dir, fs);
+  fs.write_partly(3);
+  fs.fail_truncate();
+  EXPECT_FALSE(j.append("unfinished").ok());
+  fs.fail_truncate();
+  EXPECT_EQ(j.append("one").message(),
+            "journal " + j.path() + ": cannot cut off an unfinished line before appending: " + why(EIO));
+  EXPECT_EQ(fs.writes(), 1) << "'one' was not written after the partial line";
+  EXPECT_EQ(read_file(j.path()), "zero\nunf");
+
+  ASSERT_TRUE(j.append("two").ok());
+  expect_on_disk(j.path(), {"zero", "two"});
+}
+
 TEST(LineJournalTest, AnUnfinishedLineThatCannotBeCutOffFailsTheOpen) {
   TempDir dir("journal");
   FaultyFileSystem fs;

@@ -30,7 +30,11 @@ class LineJournal {
   // The complete lines read at open().
   const std::vector<std::string>& lines() const { return lines_; }
   // Appends one line (no newline inside) and syncs it to disk; the line
-  // exists once this returns Ok. A failed append is taken back.
+  // exists once this returns Ok. A failed append is taken back; if taking it
+  // back fails too, the part written is cut off before the next line is
+  // written (that append fails if it still cannot be) or by the next open().
+  // Errors, each "journal PATH: ...": cannot write or sync (REASON), cannot
+  // cut off that partial line, a newline in `line`, not open (moved from).
   Status append(const std::string& line);
   const std::string& path() const { return path_; }
 
@@ -41,6 +45,7 @@ class LineJournal {
   FileSystem* fs_ = nullptr;  // null once moved from
   FileSystem::File file_ = -1;
   std::size_t size_ = 0;  // bytes of complete lines in the file
+  bool torn_ = false;     // a take-back failed: bytes past size_ are a partial line
   std::vector<std::string> lines_;
 };
 

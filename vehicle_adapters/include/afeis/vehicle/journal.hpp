@@ -47,7 +47,8 @@ class ProgramJournal {
 
   // Appends "accepted ID", flushed and fsync'd before returning. Errors: a bad
   // id, an id already seen, a failed write or fsync (then the journal is
-  // unchanged in memory; a partial line on disk is cut off at the next open).
+  // unchanged in memory, and a partial line on disk is cut off before the
+  // next record or at the next open).
   Status record_accepted(const std::string& program_id);
   // Appends "done ID", the same way. Errors: a bad id, an id never accepted
   // or already done, a failed write or fsync.

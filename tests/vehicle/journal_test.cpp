@@ -1,15 +1,20 @@
 // The program journal on real files in a fresh temporary directory: records
 // survive a reopen, a torn last line counts as not written, corruption is
-// named by file and line.
+// named by file and line, and a record the disk failed to take (through
+// FaultyFileSystem) is neither remembered nor left on disk.
 #include "afeis/vehicle/journal.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "faulty_file_system.hpp"
 
 namespace afeis::vehicle {
 namespace {
@@ -168,6 +173,107 @@ TEST_F(JournalTest, MovesKeepTheOpenFile) {
   ProgramJournal moved = std::move(j.value());
   ASSERT_TRUE(moved.record_accepted("a/1").ok());
   EXPECT_EQ(read(path()), "accepted a/1\n");
+}
+
+// --- faults under the journal (FaultyFileSystem) ---------------------------------
+
+using afeis::testing::FaultyFileSystem;
+
+std::string why(int error) { return std::strerror(error); }
+
+TEST_F(JournalTest, AFailedRecordAcceptedLeavesItUnseenAndTheFileClean) {
+  FaultyFileSystem fs;
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  fs.fail_write();
+  EXPECT_EQ(j->record_accepted("a/2").message(), "journal " + path() + ": cannot write: " + why(EIO));
+  EXPECT_FALSE(j->seen("a/2"));
+  EXPECT_EQ(j->unfinished(), std::vector<std::string>{"a/1"});
+  EXPECT_EQ(read(path()), "accepted a/1\n");
+
+  ASSERT_TRUE(j->record_accepted("a/2").ok()) << "the same program can be recorded once the disk works";
+  EXPECT_EQ(read(path()), "accepted a/1\naccepted a/2\n");
+}
+
+TEST_F(JournalTest, AFailedSyncOfRecordDoneLeavesTheProgramUnfinished) {
+  FaultyFileSystem fs;
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  fs.fail_sync();
+  EXPECT_EQ(j->record_done("a/1").message(), "journal " + path() + ": cannot sync: " + why(EIO));
+  EXPECT_TRUE(j->seen("a/1"));
+  EXPECT_FALSE(j->done("a/1"));
+  EXPECT_EQ(j->unfinished(), std::vector<std::string>{"a/1"});
+  EXPECT_EQ(read(path()), "accepted a/1\n") << "the written but unsynced line is taken back";
+
+  ASSERT_TRUE(j->record_done("a/1").ok());
+  EXPECT_TRUE(j->done("a/1"));
+}
+
+TEST_F(JournalTest, AFullDiskKeepsOnlyTheAcknowledgedRecords) {
+  FaultyFileSystem fs;
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  fs.fill_disk_after(20);  // "accepted a/1\n" is 13 bytes; 7 of the next fit
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  EXPECT_EQ(j->record_accepted("a/2").message(), "journal " + path() + ": cannot write: " + why(ENOSPC));
+  EXPECT_FALSE(j->seen("a/2"));
+  EXPECT_EQ(read(path()), "accepted a/1\n");
+
+  auto reopened = ProgramJournal::open(path());  // the real file system
+  ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+  EXPECT_EQ(reopened->unfinished(), std::vector<std::string>{"a/1"});
+
+  fs.heal();
+  ASSERT_TRUE(j->record_accepted("a/2").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\naccepted a/2\n");
+}
+
+TEST_F(JournalTest, ATornRecordThatCannotBeTakenBackIsForgottenAtTheNextOpen) {
+  {
+    FaultyFileSystem fs;
+    auto j = ProgramJournal::open(path(), fs);
+    ASSERT_TRUE(j.ok()) << j.error().message;
+    ASSERT_TRUE(j->record_accepted("a/1").ok());
+    fs.write_partly(5);
+    fs.fail_truncate();
+    EXPECT_EQ(j->record_done("a/1").message(), "journal " + path() + ": cannot write: " + why(EIO));
+    EXPECT_FALSE(j->done("a/1"));
+    EXPECT_EQ(read(path()), "accepted a/1\ndone ");
+  }  // the service is killed here
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_FALSE(j->done("a/1"));
+  EXPECT_EQ(j->unfinished(), std::vector<std::string>{"a/1"});
+  EXPECT_EQ(read(path()), "accepted a/1\n");
+}
+
+TEST_F(JournalTest, ATornRecordThatCannotBeTakenBackDoesNotRunIntoTheNextOne) {
+  FaultyFileSystem fs;
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  fs.write_partly(5);
+  fs.fail_truncate();
+  EXPECT_FALSE(j->record_accepted("a/2").ok());
+  ASSERT_TRUE(j->record_done("a/1").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\n") << "not 'accepdone a/1', a corrupt line";
+  auto reopened = ProgramJournal::open(path());
+  ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+  EXPECT_TRUE(reopened->done("a/1"));
+  EXPECT_FALSE(reopened->seen("a/2"));
+}
+
+TEST_F(JournalTest, OpenSaysWhenTheTornLastLineCannotBeCutOff) {
+  write(path(), "accepted a/1\ndone a/");
+  FaultyFileSystem fs;
+  fs.fail_truncate();
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_FALSE(j.ok());
+  EXPECT_EQ(j.error().message, "journal " + path() + ": cannot cut off the unfinished last line: " + why(EIO));
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <utility>
 
 namespace afeis {
@@ -112,8 +113,11 @@ Result<double> Flags::get_double(const std::string& name, double lo, double hi) 
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
-    return Error{"--" + name + " must be a number from " + std::to_string(lo) + " to " +
-                 std::to_string(hi) + ", got '" + text + "'"};
+    // As a person writes them: std::to_string gives "0.000000 to 86400.000000",
+    // and "0.000000" for a bound below 1e-6.
+    std::ostringstream m;
+    m << "--" << name << " must be a number from " << lo << " to " << hi << ", got '" << text << "'";
+    return Error{m.str()};
   }
   return v;
 }

@@ -8,14 +8,19 @@
 #include <string>
 #include <vector>
 
+#include "afeis/common/file_system.hpp"
 #include "afeis/common/result.hpp"
 
 namespace afeis {
 
 class LineJournal {
  public:
-  // Opens (creating the file and its directory) and reads every line.
-  static Result<LineJournal> open(const std::string& path);
+  // Opens (creating the file and its directory) and reads every line, through
+  // `fs`, which must outlive the journal (tests pass one that injects faults).
+  // Errors, each "journal PATH: ...: REASON": the directory cannot be created,
+  // the file cannot be opened or read, an unfinished last line cannot be cut
+  // off.
+  static Result<LineJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
   LineJournal(LineJournal&& o) noexcept;
   LineJournal& operator=(LineJournal&& o) noexcept;
   LineJournal(const LineJournal&) = delete;
@@ -25,7 +30,11 @@ class LineJournal {
   // The complete lines read at open().
   const std::vector<std::string>& lines() const { return lines_; }
   // Appends one line (no newline inside) and syncs it to disk; the line
-  // exists once this returns Ok. A failed append is taken back.
+  // exists once this returns Ok. A failed append is taken back; if taking it
+  // back fails too, the part written is cut off before the next line is
+  // written (that append fails if it still cannot be) or by the next open().
+  // Errors, each "journal PATH: ...": cannot write or sync (REASON), cannot
+  // cut off that partial line, a newline in `line`, not open (moved from).
   Status append(const std::string& line);
   const std::string& path() const { return path_; }
 
@@ -33,8 +42,10 @@ class LineJournal {
   LineJournal() = default;
   void take_back();
   std::string path_;
-  int fd_ = -1;
+  FileSystem* fs_ = nullptr;  // null once moved from
+  FileSystem::File file_ = -1;
   std::size_t size_ = 0;  // bytes of complete lines in the file
+  bool torn_ = false;     // a take-back failed: bytes past size_ are a partial line
   std::vector<std::string> lines_;
 };
 

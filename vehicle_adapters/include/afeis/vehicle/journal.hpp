@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "afeis/common/file_system.hpp"
 #include "afeis/common/journal.hpp"
 #include "afeis/common/result.hpp"
 
@@ -28,8 +29,9 @@ class ProgramJournal {
   // id, "done" before "accepted", an id accepted twice), named as
   // "PATH:LINE: ...". A last line without '\n' is what a kill during a
   // write leaves behind: it counts as not written, and is cut off the file
-  // so that the next record starts on a line of its own.
-  static Result<ProgramJournal> open(const std::string& path);
+  // so that the next record starts on a line of its own. The file is read
+  // and written through `fs`, which must outlive the journal.
+  static Result<ProgramJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
 
   ProgramJournal(ProgramJournal&&) noexcept = default;
   ProgramJournal& operator=(ProgramJournal&&) noexcept = default;
@@ -45,7 +47,8 @@ class ProgramJournal {
 
   // Appends "accepted ID", flushed and fsync'd before returning. Errors: a bad
   // id, an id already seen, a failed write or fsync (then the journal is
-  // unchanged in memory; a partial line on disk is cut off at the next open).
+  // unchanged in memory, and a partial line on disk is cut off before the
+  // next record or at the next open).
   Status record_accepted(const std::string& program_id);
   // Appends "done ID", the same way. Errors: a bad id, an id never accepted
   // or already done, a failed write or fsync.

@@ -1,8 +1,11 @@
 #include "afeis/common/config.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -14,6 +17,32 @@ namespace {
 std::string line_of(const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
   return m.line >= 0 ? std::to_string(m.line + 1) : "?";
+}
+
+// "file:line: " ("file: " when the line is unknown).
+std::string head(const std::string& file, const std::string& line) {
+  return line == "?" ? file + ": " : file + ":" + line + ": ";
+}
+
+// A mapping's keys are plain values, each given once. yaml-cpp keeps both
+// entries of `a: 1` / `a: 2` and operator[] would quietly take the first.
+// `prefix` is the mapping's own ("", "confirmation.").
+Status check_keys(const YAML::Node& map, const std::string& file, const std::string& prefix) {
+  if (!map.IsMap()) return Status::Ok();
+  std::map<std::string, std::string> seen;  // key -> its line
+  for (const auto& kv : map) {
+    const std::string line = line_of(kv.first);
+    if (!kv.first.IsScalar()) {
+      const std::string name = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1) + ": ";
+      return Error{head(file, line) + name + "a key must be a value, not a list or mapping"};
+    }
+    const auto [first, fresh] = seen.emplace(kv.first.Scalar(), line);
+    if (!fresh) {
+      return Error{head(file, line) + prefix + kv.first.Scalar() + ": given twice (first at line " +
+                   first->second + ")"};
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -30,24 +59,44 @@ Result<Config> Config::parse(const std::string& text, const std::string& name) {
   } catch (const YAML::Exception& e) {
     return Error{name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg};
   }
+  c.line_ = 1;  // an empty document still starts somewhere
+  AFEIS_CHECK(check_keys(*c.node_, name, ""));
   return c;
 }
 
 Result<Config> Config::load(const std::string& path) {
-  if (path.empty()) return parse("", "(no configuration)");
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot read the configuration file"};
+  if (path.empty()) {
+    auto none = parse("", "(no configuration)");
+    if (none.ok()) none->line_ = 0;  // no file, no line
+    return none;
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{path + ": is a directory, not a file"};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path + ": cannot open: " + std::strerror(errno)};
   std::stringstream ss;
   ss << in.rdbuf();
   return parse(ss.str(), path);
 }
 
+std::string Config::line() const {
+  std::string line = node_ ? line_of(*node_) : "?";
+  if (line == "?" && line_ > 0) line = std::to_string(line_);
+  return line;
+}
+
 std::string Config::where(const std::string& key) const {
   std::string line = "?";
-  if (node_ && node_->IsMap() && (*node_)[key]) line = line_of((*node_)[key]);
-  else if (node_) line = line_of(*node_);
-  if (line == "?") return file_ + ": " + prefix_ + key;
-  return file_ + ":" + line + ": " + prefix_ + key;
+  if (node_ && node_->IsMap()) {
+    for (const auto& kv : *node_) {
+      if (kv.first.Scalar() == key) {
+        line = line_of(kv.first);  // the key's: a null value's mark is the next token's
+        break;
+      }
+    }
+  }
+  if (line == "?") line = this->line();
+  return head(file_, line) + prefix_ + key;
 }
 
 bool Config::has(const std::string& key) const {
@@ -133,6 +182,7 @@ Result<Config> Config::section(const std::string& key) const {
   }
   const YAML::Node n = (*node_)[key];
   if (!n.IsMap()) return Error{where(key) + ": expected a mapping of keys to values"};
+  AFEIS_CHECK(check_keys(n, file_, c.prefix_));
   c.node_ = std::make_shared<YAML::Node>(n);
   return c;
 }
@@ -140,7 +190,7 @@ Result<Config> Config::section(const std::string& key) const {
 Status Config::only(const std::set<std::string>& known) const {
   if (!node_ || !node_->IsMap()) return Status::Ok();
   for (const auto& kv : *node_) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = kv.first.Scalar();
     if (known.count(k) == 0) {
       std::string list;
       for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;

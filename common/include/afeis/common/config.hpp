@@ -21,30 +21,37 @@ namespace afeis {
 class Config {
  public:
   // An empty path gives an empty configuration (every key its default).
+  // Fails on a file that does not open or is a directory, and as parse().
   static Result<Config> load(const std::string& path);
-  // From YAML text, for tests; `name` stands for the file in messages.
+  // From YAML text, for tests; `name` stands for the file in messages. Fails
+  // on YAML syntax, a top level that is not a mapping, and a key given twice
+  // or written as a list or mapping (the same checks as section()).
   static Result<Config> parse(const std::string& text, const std::string& name);
 
-  bool has(const std::string& key) const;
+  bool has(const std::string& key) const;  // present with a value (`key:` alone is absent)
   Result<std::string> text(const std::string& key, const std::string& fallback) const;
   Result<double> number(const std::string& key, double lo, double hi, double fallback) const;
   Result<std::int64_t> integer(const std::string& key, std::int64_t lo, std::int64_t hi,
                                std::int64_t fallback) const;
   Result<bool> flag(const std::string& key, bool fallback) const;
   Result<std::vector<std::string>> texts(const std::string& key) const;  // a list; absent: empty
-  // A nested mapping (absent: empty).
+  // A nested mapping (absent: empty). Fails on a value that is not a
+  // mapping, or one that gives a key twice.
   Result<Config> section(const std::string& key) const;
   // Fails on the first key not in `known`.
   Status only(const std::set<std::string>& known) const;
 
-  // "file:line: prefix.key" for a message about `key`.
+  // "file:line: prefix.key" for a message about `key`: the key's own line,
+  // or this mapping's when the key is absent.
   std::string where(const std::string& key) const;
   const std::string& file() const { return file_; }
 
  private:
   Config() = default;
+  std::string line() const;  // this mapping's line, "?" when unknown
   std::string file_;
   std::string prefix_;  // "confirmation." inside a section
+  int line_ = 0;        // the line to name when YAML gives none (1 for an empty document)
   std::shared_ptr<YAML::Node> node_;
 };
 

@@ -26,7 +26,7 @@ std::string head(const std::string& file, const std::string& line) {
 
 // A mapping's keys are plain values, each given once. yaml-cpp keeps both
 // entries of `a: 1` / `a: 2` and operator[] would quietly take the first.
-// `prefix` is the mapping's own ("", "confirmation.").
+// `prefix` is the mapping's own ("", "confirmation.", "services[1].").
 Status check_keys(const YAML::Node& map, const std::string& file, const std::string& prefix) {
   if (!map.IsMap()) return Status::Ok();
   std::map<std::string, std::string> seen;  // key -> its line
@@ -99,6 +99,22 @@ std::string Config::where(const std::string& key) const {
   return head(file_, line) + prefix_ + key;
 }
 
+std::string Config::where(const std::string& key, std::size_t index) const {
+  if (has(key)) {
+    const YAML::Node& map = *node_;
+    const YAML::Node list = map[key];
+    if (list.IsSequence() && index < list.size()) {
+      return head(file_, line_of(list[index])) + prefix_ + key + "[" + std::to_string(index) + "]";
+    }
+  }
+  return where(key);
+}
+
+std::string Config::where() const {
+  const std::string at = line() == "?" ? file_ : file_ + ":" + line();
+  return prefix_.empty() ? at : at + ": " + prefix_.substr(0, prefix_.size() - 1);
+}
+
 bool Config::has(const std::string& key) const {
   return node_ && node_->IsMap() && (*node_)[key] && !(*node_)[key].IsNull();
 }
@@ -166,7 +182,7 @@ Result<std::vector<std::string>> Config::texts(const std::string& key) const {
   }
   if (!n.IsSequence()) return Error{where(key) + ": expected a list"};
   for (const auto& item : n) {
-    if (!item.IsScalar()) return Error{file_ + ":" + line_of(item) + ": " + prefix_ + key + ": expected a list of values"};
+    if (!item.IsScalar()) return Error{where(key, out.size()) + ": expected a value, not a list or mapping"};
     out.push_back(item.as<std::string>());
   }
   return out;
@@ -185,6 +201,31 @@ Result<Config> Config::section(const std::string& key) const {
   AFEIS_CHECK(check_keys(n, file_, c.prefix_));
   c.node_ = std::make_shared<YAML::Node>(n);
   return c;
+}
+
+Result<std::vector<Config>> Config::items(const std::string& key) const {
+  std::vector<Config> out;
+  if (!has(key)) return out;
+  const YAML::Node n = (*node_)[key];
+  if (!n.IsSequence()) return Error{where(key) + ": expected a list of mappings"};
+  for (const auto& item : n) {
+    const std::size_t index = out.size();
+    if (!item.IsMap()) return Error{where(key, index) + ": expected a mapping of keys to values"};
+    Config c;
+    c.file_ = file_;
+    c.prefix_ = prefix_ + key + "[" + std::to_string(index) + "].";
+    AFEIS_CHECK(check_keys(item, file_, c.prefix_));
+    c.node_ = std::make_shared<YAML::Node>(item);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<std::string> Config::keys() const {
+  std::vector<std::string> out;
+  if (!node_ || !node_->IsMap()) return out;
+  for (const auto& kv : *node_) out.push_back(kv.first.Scalar());
+  return out;
 }
 
 Status Config::only(const std::set<std::string>& known) const {

@@ -5,4 +5,4 @@ add_library(afeis_launch STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/launcher.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/launch_command.cpp)
 target_include_directories(afeis_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(afeis_launch PUBLIC afeis_common PRIVATE yaml-cpp Threads::Threads)
+target_link_libraries(afeis_launch PUBLIC afeis_common PRIVATE Threads::Threads)

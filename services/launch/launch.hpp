@@ -46,16 +46,19 @@ struct LaunchFile {
   std::vector<ServiceSpec> services;  // in file order
 };
 
-// Reads and checks a launch file. Fails with a message naming the file, the
-// line and the field: a file that does not open, YAML syntax, an unknown key,
-// a service without a name, a duplicate name, both or neither of run/exec, an
-// `after` naming an unknown service or making a cycle, a bad restart value, a
-// value of the wrong type ("launch.yaml:7: service 'x': unknown key 'aftr'").
+// Reads and checks a launch file through afeis::Config. Fails with a message
+// naming the file, the line and the key, the Nth service as services[N-1]: a
+// file that does not open, YAML syntax, an unknown key or one given twice, a
+// key without a value, a service without a name or with a taken one, both or
+// neither of run/exec, an `after` naming an unknown service or making a
+// cycle, a bad restart value or domain, a value of the wrong type
+// ("launch.yaml:7: unknown key 'services[1].aftr' (known: ...)").
 Result<LaunchFile> load_launch_file(const std::string& path);
 
 // The service names in the order start() starts them: every service after
 // the ones its `after` names, otherwise in file order. Fails on a duplicate
-// or missing name, an unknown `after` entry or a cycle.
+// or missing name, an unknown `after` entry or a cycle, naming the service
+// by its index ("services[0].after[0]: unknown service 'x'").
 Result<std::vector<std::string>> start_order(const LaunchFile& file);
 
 // The file with only the services `names` lists (file order kept); `after`

@@ -1,19 +1,17 @@
-// Launch files: YAML in, a checked LaunchFile out, every error naming the
-// file, the line and the field. yaml-cpp's exceptions stop here.
+// Launch files: YAML in through afeis::Config, a checked LaunchFile out,
+// every error naming the file, the line and the key
+// (`f.yaml:4: services[0].after[0]: unknown service 'a0'`).
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
-#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
-#include <yaml-cpp/yaml.h>
-
+#include "afeis/common/config.hpp"
 #include "launch.hpp"
 #include "launch_internal.hpp"
 
@@ -22,177 +20,85 @@ namespace afeis::services {
 namespace {
 
 constexpr int kMaxDomain = 232;  // the largest id the RTPS port mapping allows
-const char* const kTopKeys = "domain, profiles, log_level, env, services";
-const char* const kServiceKeys = "name, run, exec, after, restart, env";
 
-// "FILE:LINE: " for a node; "FILE:1: " when yaml-cpp has no position.
-std::string at(const std::string& path, const YAML::Mark& mark) {
-  return path + ":" + std::to_string(mark.line >= 0 ? mark.line + 1 : 1) + ": ";
+// Fails on the first key of `c` written without a value (`run:`). Config
+// reads such a key as absent; in a launch file it is a mistake.
+Status values_given(const Config& c) {
+  for (const std::string& key : c.keys()) {
+    if (!c.has(key)) return Error{c.where(key) + ": has no value"};
+  }
+  return Status::Ok();
 }
 
-bool is_string(const YAML::Node& n) { return n.IsScalar(); }
+// `run:` and `exec:` (given with a value): a non-empty list of strings. A
+// single string is refused rather than taken as a one-word command:
+// `run: vehicle --id x` would look for a program named "vehicle --id x".
+Result<std::vector<std::string>> command(const Config& c, const std::string& key, const std::string& example) {
+  const bool is_text = c.text(key, "").ok();  // text() succeeds on a single value only
+  if (is_text) return Error{c.where(key) + ": expected a list of strings, like " + example};
+  AFEIS_TRY(list, c.texts(key));
+  if (list->empty()) return Error{c.where(key) + ": is empty"};
+  return list;
+}
 
-// Raised inside this file only, turned into an Error by load_launch_file.
-struct FileError {
-  std::string message;
-};
+// A non-empty string (`profiles:`, `log_level:`).
+Result<std::string> nonempty_text(const Config& c, const std::string& key) {
+  AFEIS_TRY(t, c.text(key, ""));
+  if (t->empty()) return Error{c.where(key) + ": is empty"};
+  return t;
+}
 
-std::vector<std::string> string_list(const YAML::Node& n, const std::string& where,
-                                     const std::string& field, const std::string& example) {
-  const std::string bad = where + "'" + field + "' must be a list of strings, like " + example;
-  if (!n.IsSequence()) throw FileError{bad};
-  std::vector<std::string> out;
-  for (const YAML::Node& e : n) {
-    if (!is_string(e)) throw FileError{bad};
-    out.push_back(e.Scalar());
+// `env: {NAME: value, ...}`, in file order.
+Result<std::vector<std::pair<std::string, std::string>>> environment(const Config& c) {
+  AFEIS_TRY(env, c.section("env"));
+  AFEIS_CHECK(values_given(*env));
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string& name : env->keys()) {
+    if (name.empty()) return Error{env->where() + ": a variable name is empty"};
+    if (name.find('=') != std::string::npos) return Error{env->where(name) + ": a variable name cannot contain '='"};
+    AFEIS_TRY(value, env->text(name, ""));
+    out.emplace_back(name, *value);
   }
-  if (out.empty()) throw FileError{where + "'" + field + "' is empty"};
   return out;
 }
 
-// `env: {NAME: value, ...}`; `label` ("service 'x': ") goes into messages.
-std::vector<std::pair<std::string, std::string>> parse_env(const YAML::Node& n, const std::string& path,
-                                                           const std::string& label) {
-  const std::string bad = at(path, n.Mark()) + label + "'env' must be a map of NAME: value";
-  if (!n.IsMap()) throw FileError{bad};
-  std::vector<std::pair<std::string, std::string>> env;
-  for (auto it = n.begin(); it != n.end(); ++it) {
-    if (!it->first.IsScalar() || !is_string(it->second)) throw FileError{bad};
-    const std::string& name = it->first.Scalar();
-    if (name.empty() || name.find('=') != std::string::npos) {
-      throw FileError{at(path, it->first.Mark()) + label + "'env' name '" + name +
-                      "' must be non-empty and without '='"};
-    }
-    const bool taken = std::any_of(env.begin(), env.end(), [&](const auto& kv) { return kv.first == name; });
-    if (taken) throw FileError{at(path, it->first.Mark()) + label + "'env' names '" + name + "' twice"};
-    env.emplace_back(name, it->second.Scalar());
-  }
-  return env;
-}
-
-struct Positions {
-  int node = 1;                        // the service's own line
-  std::map<std::string, int> fields;  // key → line, "after#N" for each entry
-};
-
-ServiceSpec parse_service(const YAML::Node& node, std::size_t index, const std::string& path,
-                          Positions& pos) {
-  pos.node = node.Mark().line + 1;
-  if (!node.IsMap()) {
-    throw FileError{at(path, node.Mark()) + "service #" + std::to_string(index + 1) +
-                    " must be a map (name: ..., run: [...])"};
-  }
+// One entry of `services:`. Names, run/exec and `after` are checked across
+// the services by check_services().
+Result<ServiceSpec> read_service(const Config& c) {
+  AFEIS_CHECK(c.only({"name", "run", "exec", "after", "restart", "env"}));
+  AFEIS_CHECK(values_given(c));
   ServiceSpec spec;
-  // The name first, so that every other message can use it.
-  std::string label = "service #" + std::to_string(index + 1);
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    if (it->first.IsScalar() && it->first.Scalar() == "name") {
-      if (!is_string(it->second) || it->second.Scalar().empty()) {
-        throw FileError{at(path, it->second.Mark()) + label + ": 'name' must be a string"};
-      }
-      spec.name = it->second.Scalar();
-      label = "service '" + spec.name + "'";
-      break;
-    }
+  AFEIS_TRY(name, c.text("name", ""));
+  spec.name = *name;
+  if (c.has("run")) {
+    AFEIS_TRY(run, command(c, "run", "[vehicle, --id, sim-1]"));
+    spec.run = std::move(*run);
   }
-  std::map<std::string, YAML::Node> fields;
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string key = it->first.IsScalar() ? it->first.Scalar() : "?";
-    const std::string where = at(path, it->first.Mark()) + label + ": ";
-    static const std::set<std::string> kKnown = {"name", "run", "exec", "after", "restart", "env"};
-    if (kKnown.count(key) == 0) {
-      throw FileError{where + "unknown key '" + key + "' (expected " + kServiceKeys + ")"};
-    }
-    if (fields.count(key) != 0) throw FileError{where + "duplicate key '" + key + "'"};
-    fields[key] = it->second;
-    pos.fields[key] = it->first.Mark().line + 1;
+  if (c.has("exec")) {
+    AFEIS_TRY(exec, command(c, "exec", "[/usr/bin/program, --flag]"));
+    spec.exec = std::move(*exec);
   }
-  auto where = [&](const YAML::Node& n) { return at(path, n.Mark()) + label + ": "; };
-  if (auto f = fields.find("run"); f != fields.end()) {
-    spec.run = string_list(f->second, where(f->second), "run", "[vehicle, --id, sim-1]");
-  }
-  if (auto f = fields.find("exec"); f != fields.end()) {
-    spec.exec = string_list(f->second, where(f->second), "exec", "[/usr/bin/program, --flag]");
-  }
-  if (auto f = fields.find("after"); f != fields.end()) {
-    const YAML::Node& n = f->second;
-    const std::string bad = where(n) + "'after' must be a service name or a list of them";
-    if (is_string(n)) {
-      spec.after.push_back(n.Scalar());
-      pos.fields["after#0"] = n.Mark().line + 1;
-    } else if (n.IsSequence()) {
-      for (const YAML::Node& e : n) {
-        if (!is_string(e)) throw FileError{bad};
-        pos.fields["after#" + std::to_string(spec.after.size())] = e.Mark().line + 1;
-        spec.after.push_back(e.Scalar());
-      }
-    } else {
-      throw FileError{bad};
-    }
-  }
-  if (auto f = fields.find("restart"); f != fields.end()) {
-    const std::string text = is_string(f->second) ? f->second.Scalar() : "";
-    std::optional<RestartPolicy> policy = parse_restart_policy(text);
-    if (!policy) {
-      throw FileError{where(f->second) + "'restart' must be never, on-failure or always, got '" + text +
-                      "'"};
-    }
+  AFEIS_TRY(after, c.texts("after"));  // a name or a list of names
+  spec.after = std::move(*after);
+  if (c.has("restart")) {
+    AFEIS_TRY(text, c.text("restart", ""));
+    const std::optional<RestartPolicy> policy = parse_restart_policy(*text);
+    if (!policy) return Error{c.where("restart") + ": '" + *text + "' is not never, on-failure or always"};
     spec.restart = *policy;
   }
-  if (auto f = fields.find("env"); f != fields.end()) spec.env = parse_env(f->second, path, label + ": ");
+  AFEIS_TRY(env, environment(c));
+  spec.env = std::move(*env);
   return spec;
 }
 
-LaunchFile parse_file(const YAML::Node& root, const std::string& path,
-                      std::vector<Positions>& positions) {
-  LaunchFile file;
-  file.path = path;
-  if (root.IsNull()) throw FileError{path + ":1: no 'services' list"};
-  if (!root.IsMap()) throw FileError{at(path, root.Mark()) + "the file must be a map with a 'services' list"};
-  std::map<std::string, YAML::Node> fields;
-  for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string key = it->first.IsScalar() ? it->first.Scalar() : "?";
-    static const std::set<std::string> kKnown = {"domain", "profiles", "log_level", "env", "services"};
-    if (kKnown.count(key) == 0) {
-      throw FileError{at(path, it->first.Mark()) + "unknown key '" + key + "' (expected " + kTopKeys + ")"};
-    }
-    if (fields.count(key) != 0) throw FileError{at(path, it->first.Mark()) + "duplicate key '" + key + "'"};
-    fields[key] = it->second;
-  }
-  if (auto f = fields.find("domain"); f != fields.end()) {
-    const std::string text = is_string(f->second) ? f->second.Scalar() : "";
-    errno = 0;
-    char* end = nullptr;
-    const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || errno == ERANGE || v < 0 || v > kMaxDomain) {
-      throw FileError{at(path, f->second.Mark()) + "'domain' must be a whole number from 0 to " +
-                      std::to_string(kMaxDomain) + ", got '" + text + "'"};
-    }
-    file.domain = static_cast<int>(v);
-  }
-  for (const char* key : {"profiles", "log_level"}) {
-    auto f = fields.find(key);
-    if (f == fields.end()) continue;
-    if (!is_string(f->second) || f->second.Scalar().empty()) {
-      throw FileError{at(path, f->second.Mark()) + "'" + key + "' must be a string"};
-    }
-    (std::string(key) == "profiles" ? file.profiles : file.log_level) = f->second.Scalar();
-  }
-  if (auto f = fields.find("env"); f != fields.end()) file.env = parse_env(f->second, path, "");
-  auto s = fields.find("services");
-  if (s == fields.end()) throw FileError{at(path, root.Mark()) + "no 'services' list"};
-  if (!s->second.IsSequence() || s->second.size() == 0) {
-    throw FileError{at(path, s->second.Mark()) + "'services' must be a list of one or more services"};
-  }
-  std::size_t index = 0;
-  for (const YAML::Node& n : s->second) {
-    positions.emplace_back();
-    file.services.push_back(parse_service(n, index++, path, positions.back()));
-  }
-  return file;
-}
-
 }  // namespace
+
+std::string in_code(std::size_t service, const std::string& key, std::optional<std::size_t> index) {
+  std::string out = "services[" + std::to_string(service) + "]";
+  if (!key.empty()) out += "." + key;
+  if (index) out += "[" + std::to_string(*index) + "]";
+  return out;
+}
 
 std::optional<RestartPolicy> parse_restart_policy(const std::string& text) {
   if (text == "never") return RestartPolicy::kNever;
@@ -203,43 +109,35 @@ std::optional<RestartPolicy> parse_restart_policy(const std::string& text) {
 
 Result<std::vector<std::size_t>> check_services(const LaunchFile& file, const Locate& locate) {
   const std::vector<ServiceSpec>& services = file.services;
-  auto at_field = [&](std::size_t i, const std::string& field) {
-    const int line = locate(i, field);
-    return line > 0 ? file.path + ":" + std::to_string(line) + ": " : std::string();
-  };
-  auto label = [&](std::size_t i) {
-    return services[i].name.empty() ? "service #" + std::to_string(i + 1)
-                                    : "service '" + services[i].name + "'";
+  auto where = [&](std::size_t i, const std::string& key = "", std::optional<std::size_t> entry = std::nullopt) {
+    return locate(i, key, entry);
   };
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < services.size(); ++i) {
     const ServiceSpec& s = services[i];
-    if (s.name.empty()) return Error{at_field(i, "") + label(i) + " has no 'name'"};
+    if (s.name.empty()) return Error{where(i) + ": has no 'name'"};
     const bool good_name = std::all_of(s.name.begin(), s.name.end(), [](char c) {
       return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '-' || c == '_' || c == '.';
     });
     if (!good_name) {
-      return Error{at_field(i, "name") + "service name '" + s.name +
-                   "' must be letters, digits, '-', '_' or '.'"};
+      return Error{where(i, "name") + ": '" + s.name + "' must be letters, digits, '-', '_' or '.'"};
     }
     if (auto first = index.find(s.name); first != index.end()) {
-      const int first_line = locate(first->second, "name");
-      return Error{at_field(i, "name") + label(i) + ": duplicate name" +
-                   (first_line > 0 ? " (first at line " + std::to_string(first_line) + ")" : "")};
+      return Error{where(i, "name") + ": '" + s.name + "' is already the name of " +
+                   in_code(first->second, "", std::nullopt)};
     }
     index[s.name] = i;
     if (!s.run.empty() && !s.exec.empty()) {
-      return Error{at_field(i, "exec") + label(i) + ": has both 'run' and 'exec'; give one"};
+      return Error{where(i, "exec") + ": given with 'run'; give one of them"};
     }
     if (s.run.empty() && s.exec.empty()) {
-      return Error{at_field(i, "") + label(i) + ": needs 'run' (an afeis subcommand) or 'exec' (a program)"};
+      return Error{where(i) + ": needs 'run' (an afeis subcommand) or 'exec' (a program)"};
     }
   }
   for (std::size_t i = 0; i < services.size(); ++i) {
     for (std::size_t j = 0; j < services[i].after.size(); ++j) {
       if (index.count(services[i].after[j]) == 0) {
-        return Error{at_field(i, "after#" + std::to_string(j)) + label(i) + ": 'after' names unknown service '" +
-                     services[i].after[j] + "'"};
+        return Error{where(i, "after", j) + ": unknown service '" + services[i].after[j] + "'"};
       }
     }
   }
@@ -269,7 +167,7 @@ Result<std::vector<std::size_t>> check_services(const LaunchFile& file, const Lo
       auto from = std::find(path.begin(), path.end(), *c);
       for (auto p = from; p != path.end(); ++p) cycle += services[*p].name + " -> ";
       cycle += services[*c].name;
-      return Error{at_field(*c, "after") + label(*c) + ": 'after' makes a cycle: " + cycle};
+      return Error{where(*c, "after") + ": makes a cycle: " + cycle};
     }
   }
   // Start order: repeatedly the first service in file order whose `after`
@@ -292,35 +190,43 @@ Result<std::vector<std::size_t>> check_services(const LaunchFile& file, const Lo
 }
 
 Result<LaunchFile> load_launch_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{path + ": is a directory, not a launch file"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open: " + std::strerror(errno)};
-  std::stringstream text;
-  text << in.rdbuf();
-  std::vector<Positions> positions;
+  AFEIS_TRY(root, Config::load(path));
+  AFEIS_CHECK(root->only({"domain", "profiles", "log_level", "env", "services"}));
+  AFEIS_CHECK(values_given(*root));
   LaunchFile file;
-  try {
-    const YAML::Node root = YAML::Load(text.str());
-    file = parse_file(root, path, positions);
-  } catch (const FileError& e) {
-    return Error{e.message};
-  } catch (const YAML::Exception& e) {
-    return Error{at(path, e.mark) + "YAML: " + e.msg};
+  file.path = path;
+  if (root->has("domain")) {
+    AFEIS_TRY(domain, root->integer("domain", 0, kMaxDomain, 0));
+    file.domain = static_cast<int>(*domain);
   }
-  const Locate locate = [&](std::size_t service, const std::string& field) {
-    const Positions& p = positions.at(service);
-    auto f = p.fields.find(field);
-    if (f == p.fields.end() && field.rfind("after#", 0) == 0) f = p.fields.find("after");
-    return f != p.fields.end() ? f->second : p.node;
+  if (root->has("profiles")) {
+    AFEIS_TRY(profiles, nonempty_text(*root, "profiles"));
+    file.profiles = *profiles;
+  }
+  if (root->has("log_level")) {
+    AFEIS_TRY(level, nonempty_text(*root, "log_level"));
+    file.log_level = *level;
+  }
+  AFEIS_TRY(env, environment(*root));
+  file.env = std::move(*env);
+  if (!root->has("services")) return Error{root->where("services") + ": missing; a launch file lists its services"};
+  AFEIS_TRY(items, root->items("services"));
+  if (items->empty()) return Error{root->where("services") + ": expected one or more services"};
+  for (const Config& item : *items) {
+    AFEIS_TRY(spec, read_service(item));
+    file.services.push_back(std::move(*spec));
+  }
+  const Locate locate = [&](std::size_t service, const std::string& key, std::optional<std::size_t> index) {
+    const Config& c = items->at(service);
+    if (key.empty()) return c.where();
+    return index ? c.where(key, *index) : c.where(key);
   };
-  auto checked = check_services(file, locate);
-  if (!checked.ok()) return checked.error();
+  AFEIS_TRY(checked, check_services(file, locate));
   return file;
 }
 
 Result<std::vector<std::string>> start_order(const LaunchFile& file) {
-  auto order = check_services(file, [](std::size_t, const std::string&) { return 0; });
+  auto order = check_services(file);
   if (!order.ok()) return order.error();
   std::vector<std::string> names;
   for (std::size_t i : order.value()) names.push_back(file.services[i].name);

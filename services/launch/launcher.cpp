@@ -253,7 +253,7 @@ class Launcher::Impl {
   Status start(const LaunchFile& file) {
     if (!init_error_.empty()) return Error{init_error_};
     const std::string where = file.path.empty() ? "" : file.path + ": ";
-    auto order = check_services(file, [](std::size_t, const std::string&) { return 0; });
+    auto order = check_services(file);
     if (!order.ok()) return Error{where + order.error().message};
     std::vector<Service> services;
     for (std::size_t i : order.value()) {

@@ -215,52 +215,92 @@ TEST(LaunchFileTest, ReadsEveryField) {
   EXPECT_EQ(p.restart, RestartPolicy::kAlways);
 }
 
-TEST(LaunchFileTest, ErrorsNameFileLineAndField) {
+TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
   TempDir dir;
   const std::string f = dir.file("f.yaml");
   struct Case {
     const char* yaml;
     std::string expected;
   };
+  // One case per check of the reader, in the order it reads.
   const std::vector<Case> cases = {
+      // The file as a whole.
+      {"services:\n  - name: a\n   exec: x\n", f + ":3: end of sequence not found"},
+      {"- name: a\n  exec: [x]\n", f + ":1: expected a mapping of keys to values"},
       {"domian: 1\nservices:\n  - {name: a, exec: [x]}\n",
-       f + ":1: unknown key 'domian' (expected domain, profiles, log_level, env, services)"},
+       f + ":1: unknown key 'domian' (known: domain, env, log_level, profiles, services)"},
+      {"domain: 1\ndomain: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":2: domain: given twice (first at line 1)"},
+      {"? [a, b]\n: 1\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: a key must be a value, not a list or mapping"},
+      {"domain:\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: domain: has no value"},
+      // Top-level settings.
+      {"domain: 300\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: domain: 300 is outside [0, 232]"},
+      {"domain: one\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: domain: 'one' is not a whole number"},
+      {"domain: [1]\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: domain: expected a value, not a list or mapping"},
+      {"profiles: ''\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: profiles: is empty"},
+      {"log_level: {a: 1}\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: log_level: expected a value, not a list or mapping"},
+      {"env: [A]\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: env: expected a mapping of keys to values"},
+      {"env:\n  A: 1\n  A: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":3: env.A: given twice (first at line 2)"},
+      {"env:\n  A: 1\n  B:\nservices:\n  - {name: a, exec: [x]}\n", f + ":3: env.B: has no value"},
+      {"env:\n  A=B: 1\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":2: env.A=B: a variable name cannot contain '='"},
+      {"env: {'': 1}\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: env: a variable name is empty"},
+      {"env:\n  A: [1, 2]\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":2: env.A: expected a value, not a list or mapping"},
+      // The list of services.
+      {"", f + ":1: services: missing; a launch file lists its services"},
+      {"domain: 1\n", f + ":1: services: missing; a launch file lists its services"},
+      {"services:\n", f + ":1: services: has no value"},
+      {"services: []\n", f + ":1: services: expected one or more services"},
+      {"services: console\n", f + ":1: services: expected a list of mappings"},
+      {"services:\n  - {name: a, exec: [x]}\n  - console\n",
+       f + ":3: services[1]: expected a mapping of keys to values"},
+      // One service.
       {"services:\n  - name: a\n    exec: [/bin/true]\n    aftr: [b]\n",
-       f + ":4: service 'a': unknown key 'aftr' (expected name, run, exec, after, restart, env)"},
-      {"services:\n  - name: a\n    exec: [/bin/true]\n  - exec: [/bin/true]\n", f + ":4: service #2 has no 'name'"},
+       f + ":4: unknown key 'services[0].aftr' (known: after, env, exec, name, restart, run)"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    exec: [/bin/false]\n",
+       f + ":4: services[0].exec: given twice (first at line 3)"},
+      {"services:\n  - name: a\n    run:\n", f + ":3: services[0].run: has no value"},
+      {"services:\n  - name: [a]\n    run: [console]\n",
+       f + ":2: services[0].name: expected a value, not a list or mapping"},
+      {"services:\n  - name: a\n    run: vehicle --id x\n",
+       f + ":3: services[0].run: expected a list of strings, like [vehicle, --id, sim-1]"},
+      {"services:\n  - name: a\n    run: []\n", f + ":3: services[0].run: is empty"},
+      {"services:\n  - name: a\n    run: [vehicle, [--id, x]]\n",
+       f + ":3: services[0].run[1]: expected a value, not a list or mapping"},
+      {"services:\n  - name: a\n    exec: {program: x}\n", f + ":3: services[0].exec: expected a list"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    after: {b: 1}\n",
+       f + ":4: services[0].after: expected a list"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart: sometimes\n",
+       f + ":4: services[0].restart: 'sometimes' is not never, on-failure or always"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart: [always]\n",
+       f + ":4: services[0].restart: expected a value, not a list or mapping"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    env: [A]\n",
+       f + ":4: services[0].env: expected a mapping of keys to values"},
+      // Across the services.
+      {"services:\n  - name: a\n    exec: [/bin/true]\n  - exec: [/bin/true]\n", f + ":4: services[1]: has no 'name'"},
+      {"services:\n  - name: a b\n    run: [console]\n",
+       f + ":2: services[0].name: 'a b' must be letters, digits, '-', '_' or '.'"},
       {"services:\n  - name: a\n    exec: [/bin/true]\n  - name: a\n    run: [console]\n",
-       f + ":4: service 'a': duplicate name (first at line 2)"},
+       f + ":4: services[1].name: 'a' is already the name of services[0]"},
       {"services:\n  - name: a\n    run: [console]\n    exec: [/bin/true]\n",
-       f + ":4: service 'a': has both 'run' and 'exec'; give one"},
+       f + ":4: services[0].exec: given with 'run'; give one of them"},
       {"services:\n  - name: a\n    restart: always\n",
-       f + ":2: service 'a': needs 'run' (an afeis subcommand) or 'exec' (a program)"},
+       f + ":2: services[0]: needs 'run' (an afeis subcommand) or 'exec' (a program)"},
       {"services:\n  - name: a\n    exec: [/bin/true]\n    after:\n      - a0\n",
-       f + ":5: service 'a': 'after' names unknown service 'a0'"},
+       f + ":5: services[0].after[0]: unknown service 'a0'"},
+      // The entry's own line, not the first entry's.
+      {"services:\n  - name: a\n    exec: [/bin/true]\n  - name: b\n    exec: [/bin/true]\n    after:\n"
+       "      - a\n      - a0\n",
+       f + ":8: services[1].after[1]: unknown service 'a0'"},
       {"services:\n"
        "  - name: a\n    exec: [/bin/true]\n    after: [c]\n"
        "  - name: b\n    exec: [/bin/true]\n    after: [a]\n"
        "  - name: c\n    exec: [/bin/true]\n    after: [b]\n",
-       f + ":4: service 'a': 'after' makes a cycle: a -> c -> b -> a"},
+       f + ":4: services[0].after: makes a cycle: a -> c -> b -> a"},
       {"services:\n  - name: a\n    exec: [/bin/true]\n    after: a\n",
-       f + ":4: service 'a': 'after' makes a cycle: a -> a"},
-      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart: sometimes\n",
-       f + ":4: service 'a': 'restart' must be never, on-failure or always, got 'sometimes'"},
-      {"domain: 300\nservices:\n  - {name: a, exec: [x]}\n",
-       f + ":1: 'domain' must be a whole number from 0 to 232, got '300'"},
-      {"services:\n  - name: a\n    run: vehicle --id x\n",
-       f + ":3: service 'a': 'run' must be a list of strings, like [vehicle, --id, sim-1]"},
-      {"services:\n  - name: a\n    run: []\n", f + ":3: service 'a': 'run' is empty"},
-      {"services:\n  - name: a b\n    run: [console]\n",
-       f + ":2: service name 'a b' must be letters, digits, '-', '_' or '.'"},
-      {"services:\n  - name: a\n    exec: [/bin/true]\n    exec: [/bin/false]\n",
-       f + ":4: service 'a': duplicate key 'exec'"},
-      {"services:\n  - name: a\n    exec: [/bin/true]\n    env: [A]\n",
-       f + ":4: service 'a': 'env' must be a map of NAME: value"},
-      {"env:\n  A: 1\n  A: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":3: 'env' names 'A' twice"},
-      {"services:\n  - name: a\n   exec: x\n", f + ":3: YAML: end of sequence not found"},
-      {"services: []\n", f + ":1: 'services' must be a list of one or more services"},
-      {"domain: 1\n", f + ":1: no 'services' list"},
-      {"", f + ":1: no 'services' list"},
+       f + ":4: services[0].after: makes a cycle: a -> a"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.yaml);
@@ -269,6 +309,10 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndField) {
   auto missing = load_launch_file(dir.file("missing.yaml"));
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().message, dir.file("missing.yaml") + ": cannot open: No such file or directory");
+  fs::create_directory(dir.file("a-directory"));
+  auto directory = load_launch_file(dir.file("a-directory"));
+  ASSERT_FALSE(directory.ok());
+  EXPECT_EQ(directory.error().message, dir.file("a-directory") + ": is a directory, not a file");
 }
 
 TEST(LaunchFileTest, ShippedSetsLoad) {
@@ -298,7 +342,7 @@ TEST(LaunchFileTest, StartOrderFollowsAfterThenFileOrder) {
   file.services[0].after = {"x"};
   order = start_order(file);
   ASSERT_FALSE(order.ok());
-  EXPECT_EQ(order.error().message, "service 'c': 'after' names unknown service 'x'");
+  EXPECT_EQ(order.error().message, "services[0].after[0]: unknown service 'x'");
 }
 
 TEST(LaunchFileTest, SelectsServicesAndDropsTheirOrderOnOthers) {
@@ -535,7 +579,7 @@ TEST(LauncherTest, StartFailsWithNothingLeftRunning) {
   EXPECT_EQ(started.message(), "service 'x': program 'no-such-program-afeis' is not on PATH");
 
   file.services = {exec_service("x", {"/bin/true"}), exec_service("x", {"/bin/true"})};
-  EXPECT_EQ(launcher.start(file).message(), "service 'x': duplicate name");
+  EXPECT_EQ(launcher.start(file).message(), "services[1].name: 'x' is already the name of services[0]");
 }
 
 TEST(LauncherTest, NoProcessOutlivesTheLauncher) {
@@ -681,7 +725,7 @@ TEST(LaunchCommandTest, BadFilesAndFlagsExitTwo) {
   const std::string bad = dir.write("bad.yaml", "services:\n  - name: a\n    exec: [/bin/true]\n    restart: often\n");
   CommandRun run = run_command({bad});
   EXPECT_EQ(run.code, 2);
-  EXPECT_EQ(run.err, "afeis launch: " + bad + ":4: service 'a': 'restart' must be never, on-failure or always, got 'often'\n");
+  EXPECT_EQ(run.err, "afeis launch: " + bad + ":4: services[0].restart: 'often' is not never, on-failure or always\n");
   EXPECT_EQ(run.out, "");
 
   run = run_command({});

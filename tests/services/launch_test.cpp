@@ -1,6 +1,7 @@
 // The launcher against real processes: /bin/sh scripts in a temp directory as
-// `exec:` services, /bin/echo standing in for the afeis program. Every wait
-// is bounded.
+// `exec:` services, /bin/echo standing in for the afeis program. A test waits
+// on what it expects (a line, a marker file a script writes, a process
+// state) through eventually(), never on a fixed sleep; every wait is bounded.
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -21,7 +22,9 @@
 
 #include <gtest/gtest.h>
 
+#include "eventually.hpp"
 #include "launch.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::services {
 namespace {
@@ -30,34 +33,11 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-// A fresh directory for one test's files, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("afeis_launch_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name), std::ios::binary) << text;
-    return file(name);
-  }
-  // An executable /bin/sh script.
-  std::string script(const std::string& name, const std::string& body) const {
-    const std::string path = write(name, "#!/bin/sh\n" + body + "\n");
-    fs::permissions(path, fs::perms::owner_all);
-    return path;
-  }
+using afeis::testing::eventually;
+using afeis::testing::TempDir;
 
- private:
-  fs::path path_;
-};
+// How long a test waits for what it expects before it fails.
+constexpr std::chrono::milliseconds kWait{3000};
 
 // What a Launcher reports, as it reports it.
 class Capture {
@@ -84,7 +64,7 @@ class Capture {
     return o;
   }
 
-  bool wait_line(const std::string& service, const std::string& text, std::chrono::milliseconds timeout = 3s) {
+  bool wait_line(const std::string& service, const std::string& text, std::chrono::milliseconds timeout = kWait) {
     std::unique_lock<std::mutex> lock(mutex_);
     return changed_.wait_for(lock, timeout, [&] { return find_line(service, text) != nullptr; });
   }
@@ -132,16 +112,6 @@ class Capture {
   std::vector<std::string> events_;
 };
 
-// Polls `pred` every 5 ms until it holds or `timeout` passes.
-bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout = 3s) {
-  const Clock::time_point deadline = Clock::now() + timeout;
-  while (!pred()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
-
 // Whether `pid` is a live process (a zombie left for init counts as dead).
 bool alive(pid_t pid) {
   if (::kill(pid, 0) != 0) return false;
@@ -173,7 +143,7 @@ std::string load_error(const TempDir& dir, const std::string& yaml) {
 }
 
 TEST(LaunchFileTest, ReadsEveryField) {
-  TempDir dir;
+  TempDir dir("launch");
   const std::string path = dir.write("all.yaml",
                                      "# a comment\n"
                                      "domain: 7\n"
@@ -216,7 +186,7 @@ TEST(LaunchFileTest, ReadsEveryField) {
 }
 
 TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
-  TempDir dir;
+  TempDir dir("launch");
   const std::string f = dir.file("f.yaml");
   struct Case {
     const char* yaml;
@@ -365,14 +335,14 @@ TEST(LaunchFileTest, SelectsServicesAndDropsTheirOrderOnOthers) {
 // ---- the launcher ----
 
 TEST(LauncherTest, HandsEachLineToTheSinkWithItsService) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   Launcher launcher("/bin/false", {}, capture.options());
   LaunchFile file;
   file.services = {exec_service("a", {dir.script("a.sh", "echo one\necho oops >&2\necho two")}),
                    exec_service("b", {dir.script("b.sh", "printf 'first\\r\\nno newline'")})};
   ASSERT_TRUE(launcher.start(file).ok());
-  ASSERT_TRUE(eventually([&] { return launcher.exit_code("a") && launcher.exit_code("b"); }));
+  ASSERT_TRUE(eventually([&] { return launcher.exit_code("a") && launcher.exit_code("b"); }, kWait));
   // An exit is reported after the output the process wrote before it.
   EXPECT_TRUE(capture.has_line("a", "one", false));
   EXPECT_TRUE(capture.has_line("a", "oops", true));
@@ -400,7 +370,7 @@ TEST(LauncherTest, DefaultSinksPrefixLines) {
 }
 
 TEST(LauncherTest, StartsInAfterOrder) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   Launcher launcher("/bin/false", {}, capture.options());
   const std::string sleeper = dir.script("sleeper.sh", kSleeper);
@@ -440,7 +410,7 @@ TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   file.services = {plain, own, exec_service("other", {"echo", "as", "written"}), env};
   ::setenv("HOME_IS_KEPT", "inherited", 1);
   ASSERT_TRUE(launcher.start(file).ok());
-  ASSERT_TRUE(eventually([&] { return !launcher.active(); }));
+  ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
   ::unsetenv("HOME_IS_KEPT");
   EXPECT_TRUE(capture.has_line("plain", "vehicle --id sim-1 --domain 7 --profiles p.xml --log-level debug", false));
   EXPECT_TRUE(capture.has_line("own", "console --domain=9 --profiles p.xml --log-level debug", false));
@@ -452,12 +422,12 @@ TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   Launcher launcher2("echo", {}, capture2.options());
   file.services = {plain};
   ASSERT_TRUE(launcher2.start(file).ok());
-  ASSERT_TRUE(eventually([&] { return !launcher2.active(); }));
+  ASSERT_TRUE(eventually([&] { return !launcher2.active(); }, kWait));
   EXPECT_TRUE(capture2.has_line("plain", "vehicle --id sim-1 --domain 3 --log-level debug", false));
 }
 
 TEST(LauncherTest, StopSendsSigintAndKillsWhatIgnoresItAfterGrace) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   Launcher launcher("/bin/false", {}, capture.options());
   LaunchFile file;
@@ -486,7 +456,7 @@ TEST(LauncherTest, StopSendsSigintAndKillsWhatIgnoresItAfterGrace) {
 }
 
 TEST(LauncherTest, RestartsPerPolicyWithDoublingBackoff) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   LauncherOptions options = capture.options();
   options.backoff_initial = 100ms;
@@ -525,7 +495,7 @@ TEST(LauncherTest, RestartsPerPolicyWithDoublingBackoff) {
 }
 
 TEST(LauncherTest, KillThenRestartOneService) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   Launcher launcher("/bin/false", {}, capture.options());
   const std::string sleeper = dir.script("sleeper.sh", kSleeper);
@@ -536,7 +506,7 @@ TEST(LauncherTest, KillThenRestartOneService) {
   const pid_t b = *launcher.pid("b");
 
   ASSERT_TRUE(launcher.kill("a", SIGKILL).ok());
-  ASSERT_TRUE(eventually([&] { return !launcher.running("a"); }));
+  ASSERT_TRUE(eventually([&] { return !launcher.running("a"); }, kWait));
   EXPECT_EQ(launcher.exit_code("a"), 128 + SIGKILL);
   EXPECT_TRUE(capture.has_event("a was killed by signal 9 (SIGKILL)"));
   EXPECT_FALSE(alive(a));
@@ -561,7 +531,7 @@ TEST(LauncherTest, KillThenRestartOneService) {
 }
 
 TEST(LauncherTest, StartFailsWithNothingLeftRunning) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   Launcher launcher("/bin/false", {}, capture.options());
   LaunchFile file;
@@ -583,7 +553,7 @@ TEST(LauncherTest, StartFailsWithNothingLeftRunning) {
 }
 
 TEST(LauncherTest, NoProcessOutlivesTheLauncher) {
-  TempDir dir;
+  TempDir dir("launch");
   Capture capture;
   std::vector<pid_t> pids;
   pid_t grandchild = -1;
@@ -600,7 +570,7 @@ TEST(LauncherTest, NoProcessOutlivesTheLauncher) {
     ASSERT_TRUE(launcher.start(file).ok());
     ASSERT_TRUE(capture.wait_line("plain", "ready"));
     ASSERT_TRUE(capture.wait_line("stubborn", "ready"));
-    ASSERT_TRUE(eventually([&] { return !capture.lines("parent").empty(); }));
+    ASSERT_TRUE(eventually([&] { return !capture.lines("parent").empty(); }, kWait));
     grandchild = std::stoi(capture.lines("parent").front().text.substr(6));
     for (const std::string& name : launcher.services()) pids.push_back(*launcher.pid(name));
     ASSERT_TRUE(alive(grandchild));
@@ -614,7 +584,7 @@ TEST(LauncherTest, NoProcessOutlivesTheLauncher) {
 }
 
 TEST(LauncherTest, ChildrenDieWhenTheLauncherProcessIsKilled) {
-  TempDir dir;
+  TempDir dir("launch");
   const std::string pid_file = dir.file("service.pid");
   const std::string script =
       dir.script("service.sh", "echo $$ > '" + pid_file + ".tmp'\nmv '" + pid_file + ".tmp' '" + pid_file +
@@ -636,7 +606,7 @@ TEST(LauncherTest, ChildrenDieWhenTheLauncherProcessIsKilled) {
   const bool wrote = eventually([&] {
     std::ifstream in(pid_file);
     return static_cast<bool>(in >> service);
-  });
+  }, kWait);
   ::kill(host, SIGKILL);
   ::waitpid(host, nullptr, 0);
   ASSERT_TRUE(wrote);
@@ -660,16 +630,18 @@ CommandRun run_command(const std::vector<std::string>& args) {
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
-  TempDir dir;
-  const std::string marker = dir.file("ready");
+  TempDir dir("launch");
+  // Each service touches its marker once it has printed what the test expects.
+  const std::string a_ready = dir.file("a.ready");
+  const std::string b_ready = dir.file("b.ready");
   const std::string path = dir.write(
       "set.yaml",
       "services:\n"
       "  - name: a\n"
-      "    exec: [" + dir.script("a.sh", "trap 'echo bye; exit 0' INT\necho hello from a\ntouch '" + marker +
+      "    exec: [" + dir.script("a.sh", "trap 'echo bye; exit 0' INT\necho hello from a\ntouch '" + a_ready +
                                          "'\nwhile :; do sleep 0.05; done") + "]\n"
       "  - name: b\n"
-      "    exec: [" + dir.script("b.sh", kSleeper) + "]\n"
+      "    exec: [" + dir.script("b.sh", "echo ready\ntouch '" + b_ready + "'\nwhile :; do sleep 0.05; done") + "]\n"
       "    after: [a]\n");
   // Blocked here, the signal waits for run_launch's sigtimedwait instead of
   // ending the test process; the sender thread inherits the mask.
@@ -677,14 +649,16 @@ TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
   sigemptyset(&term);
   sigaddset(&term, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &term, &old);
+  bool both_ready = false;
   std::thread sender([&] {
-    eventually([&] { return fs::exists(marker); }, 3s);
-    std::this_thread::sleep_for(50ms);  // let b start too
+    // Sent even when they never get ready, so that run_launch returns.
+    both_ready = eventually([&] { return fs::exists(a_ready) && fs::exists(b_ready); }, kWait);
     ::kill(::getpid(), SIGTERM);
   });
   const CommandRun run = run_command({path, "--grace", "1"});
   sender.join();
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  EXPECT_TRUE(both_ready) << run.err;
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_TRUE(contains(run.out, "[a] hello from a\n")) << run.out;
   EXPECT_TRUE(contains(run.out, "[a] bye\n")) << run.out;
@@ -695,7 +669,7 @@ TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
 }
 
 TEST(LaunchCommandTest, EndsWhenEveryServiceHasEnded) {
-  TempDir dir;
+  TempDir dir("launch");
   const std::string ok = dir.write("ok.yaml",
                                    "services:\n"
                                    "  - {name: a, exec: [/bin/sh, -c, 'echo a']}\n"
@@ -721,7 +695,7 @@ TEST(LaunchCommandTest, EndsWhenEveryServiceHasEnded) {
 }
 
 TEST(LaunchCommandTest, BadFilesAndFlagsExitTwo) {
-  TempDir dir;
+  TempDir dir("launch");
   const std::string bad = dir.write("bad.yaml", "services:\n  - name: a\n    exec: [/bin/true]\n    restart: often\n");
   CommandRun run = run_command({bad});
   EXPECT_EQ(run.code, 2);

@@ -122,7 +122,8 @@
 
     <!-- vehicle/programs: the program to run, per vehicle ("*": all). A
          vehicle that matches late still gets the last one; it runs a
-         program id at most once (docs/dds.md). Readers keep the last 8 per
+         program id at most once and refuses stale ones
+         (docs/vehicle-contract.md). Readers keep the last 8 per
          vehicle, so that programs written faster than a reader takes them
          queue instead of replacing each other. -->
     <data_writer profile_name="vehicle/programs">

@@ -14,13 +14,18 @@ log_level: info            # error | warn | info | debug
 # DDS discovery over the tether: the topside runs a Fast DDS discovery server
 # (deploy/topside.yaml); every service here finds the others through it.
 # 192.168.2.1 is the topside computer's address on a BlueROV2 tether; change it
-# to yours, or delete these two lines where the tether passes multicast.
+# to yours, or delete these two lines where the tether passes multicast. A
+# robot on another DDS cannot find services that use this server
+# (docs/vehicle-contract.md, "Discovery").
 env:
   ROS_DISCOVERY_SERVER: "192.168.2.1:11811"
 
 services:
-  # This robot's adapter (adapter: mavlink, ros2, ... in its config). On a
-  # fault it makes the robot safe, then exits non-zero.
+  # This robot's adapter, named in its config (this build hosts `sim`;
+  # vehicle_adapters/README.md adds one). The adapter's faults show as
+  # MODE_FAULT in vehicle/status; the service exits non-zero only when it
+  # cannot start. A robot that speaks the IDL topics itself
+  # (docs/vehicle-contract.md) takes the place of this entry.
   - name: vehicle
     run: [vehicle, --config, deploy/config/vehicle.yaml]
     restart: on-failure     # journalled program ids: a restart never reruns a program

@@ -1,8 +1,8 @@
 # afeis vehicle --config deploy/config/vehicle.yaml — on the vehicle computer.
 # The adapter this build hosts is `sim`; a real robot is added either as an
 # adapter class (vehicle_adapters/README.md), then named here, or as its own
-# program in any language speaking the IDL topics (docs/cyclone-peer.md), in
-# which case this service is left out of deploy/vehicle.yaml.
+# program in any language speaking the IDL topics (docs/vehicle-contract.md),
+# in which case this service is left out of deploy/vehicle.yaml.
 id: vehicle-1
 adapter: sim
 state_dir: /var/lib/afeis     # the program journal: survives reboots

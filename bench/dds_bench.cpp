@@ -1,4 +1,4 @@
-// The DDS figures of issue 5 §7, in one run, printed as a table:
+// The DDS figures docs/dds.md reports ("Benchmark"), in one run, printed as a table:
 //   frame -> program  a real `afeis interpreter` process; this process plays
 //                     the camera (gesture/frames, gesture/vocabulary) and a
 //                     vehicle (vehicle/capabilities, vehicle/status every
@@ -775,7 +775,7 @@ void print_row(const std::string& path, const Stats& s, const std::string& vs_p5
 int main(int argc, char** argv) {
   afeis::Flags flags(
       "dds_bench", "[--programs N] [--samples N] [--domain N] [--in-process] [--profiles FILE] [--state-dir DIR]",
-      "The DDS benchmark of issue 5 section 7: the latency from a gesture frame's publication to the program's "
+      "The DDS benchmark: the latency from a gesture frame's publication to the program's "
       "arrival at a vehicle through a real `afeis interpreter` process (confirmation window excluded), and the "
       "cost of fanning vehicle/programs out to 1, 4 and 16 subscribers, printed as a table. Takes a few "
       "minutes; see docs/dds.md, \"Benchmark\".");

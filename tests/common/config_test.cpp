@@ -58,7 +58,7 @@ TEST(ConfigTest, LoadNamesAFileItCannotRead) {
   const std::string p = dir.file("missing.yaml");
   auto c = Config::load(p);
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.error().message, p + ": cannot read the configuration file");
+  EXPECT_EQ(c.error().message, p + ": cannot open: No such file or directory");
 }
 
 TEST(ConfigTest, AnEmptyPathIsAnEmptyConfiguration) {
@@ -188,7 +188,7 @@ TEST(ConfigTest, TextsReadsAListOrASingleValue) {
 
 TEST(ConfigTest, TextsNamesTheItemThatIsNotAValue) {
   const Config c = service();
-  EXPECT_EQ(c.texts("gestures").error().message, "svc.yaml:15: gestures: expected a list of values")
+  EXPECT_EQ(c.texts("gestures").error().message, "svc.yaml:15: gestures[1]: expected a value, not a list or mapping")
       << "the line of the item, not of the key";
   EXPECT_EQ(c.texts("confirmation").error().message.substr(0, 9), "svc.yaml:");
   EXPECT_NE(c.texts("confirmation").error().message.find(" confirmation: expected a list"), std::string::npos);

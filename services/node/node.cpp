@@ -123,6 +123,8 @@ Result<std::string> Node::register_type(dds::TopicDataType* type) {
   if (types_.count(name) != 0) return name;
   // Known Fast DDS 2.9.1 issue: announcing TypeObjects breaks interop with
   // Cyclone DDS and crashes the discovery server on sequences of structs.
+  // fastddsgen runs without -typeobject, so there are none to announce; this
+  // keeps it so should the generator's options ever change.
   support->auto_fill_type_information(false);
   support->auto_fill_type_object(false);
   if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK) {

@@ -15,17 +15,6 @@ namespace ip = afeis::interpreter;
 
 std::int64_t now_ms() { return now_ns() / 1000000; }
 
-msg::Disposition disposition_msg(ip::Disposition d) {
-  switch (d) {
-    case ip::Disposition::kAccepted: return msg::DISPOSITION_ACCEPTED;
-    case ip::Disposition::kIgnored: return msg::DISPOSITION_IGNORED;
-    case ip::Disposition::kUndone: return msg::DISPOSITION_UNDONE;
-    case ip::Disposition::kAborted: return msg::DISPOSITION_ABORTED;
-    case ip::Disposition::kRejected: return msg::DISPOSITION_REJECTED;
-  }
-  return msg::DISPOSITION_IGNORED;
-}
-
 class InterpreterService : public Service {
  public:
   explicit InterpreterService(InterpreterCore core) : core_(std::move(core)) {}
@@ -96,7 +85,7 @@ class InterpreterService : public Service {
       m.stamp_ns(now_ns());
       m.index(s.index);
       m.gesture(s.gesture);
-      m.disposition(disposition_msg(s.disposition));
+      m.disposition(to_msg(s.disposition));
       m.source_id(s.source);
       if (auto st = signals_out_->write(m); !st.ok()) {
         log_error(st.message() + " (signal " + std::to_string(s.index) + " " + s.gesture + ")");

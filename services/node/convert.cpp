@@ -97,6 +97,28 @@ std::string describe(const interpreter::Program& program) {
   return s.empty() ? "(empty)" : s;
 }
 
+msg::Disposition to_msg(interpreter::Disposition d) {
+  switch (d) {
+    case interpreter::Disposition::kAccepted: return msg::DISPOSITION_ACCEPTED;
+    case interpreter::Disposition::kIgnored: return msg::DISPOSITION_IGNORED;
+    case interpreter::Disposition::kUndone: return msg::DISPOSITION_UNDONE;
+    case interpreter::Disposition::kAborted: return msg::DISPOSITION_ABORTED;
+    case interpreter::Disposition::kRejected: return msg::DISPOSITION_REJECTED;
+  }
+  return msg::DISPOSITION_IGNORED;
+}
+
+interpreter::Disposition from_msg(msg::Disposition d) {
+  switch (d) {
+    case msg::DISPOSITION_ACCEPTED: return interpreter::Disposition::kAccepted;
+    case msg::DISPOSITION_IGNORED: return interpreter::Disposition::kIgnored;
+    case msg::DISPOSITION_UNDONE: return interpreter::Disposition::kUndone;
+    case msg::DISPOSITION_ABORTED: return interpreter::Disposition::kAborted;
+    case msg::DISPOSITION_REJECTED: return interpreter::Disposition::kRejected;
+  }
+  return interpreter::Disposition::kIgnored;
+}
+
 msg::AckKind to_msg(AckKind kind) {
   switch (kind) {
     case AckKind::kAccepted: return msg::ACK_ACCEPTED;

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "afeis/interpreter/interpreter.hpp"
 #include "afeis/interpreter/program.hpp"
 #include "afeis/msg/afeis.h"
 #include "afeis/vehicle/adapter.hpp"
@@ -17,6 +18,8 @@ interpreter::Program from_msg(const std::vector<msg::Command>& commands);
 void to_msg(const vehicle::Capabilities& capabilities, msg::VehicleCapabilities* out);
 vehicle::Capabilities from_msg(const msg::VehicleCapabilities& capabilities);
 
+msg::Disposition to_msg(interpreter::Disposition disposition);
+interpreter::Disposition from_msg(msg::Disposition disposition);
 msg::AckKind to_msg(AckKind kind);
 AckKind from_msg(msg::AckKind kind);
 msg::VehicleMode to_msg(VehicleMode mode);

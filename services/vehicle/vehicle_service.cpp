@@ -15,17 +15,6 @@ namespace {
 
 namespace ip = afeis::interpreter;
 
-ip::Disposition disposition_of(msg::Disposition d) {
-  switch (d) {
-    case msg::DISPOSITION_ACCEPTED: return ip::Disposition::kAccepted;
-    case msg::DISPOSITION_IGNORED: return ip::Disposition::kIgnored;
-    case msg::DISPOSITION_UNDONE: return ip::Disposition::kUndone;
-    case msg::DISPOSITION_ABORTED: return ip::Disposition::kAborted;
-    case msg::DISPOSITION_REJECTED: return ip::Disposition::kRejected;
-  }
-  return ip::Disposition::kIgnored;
-}
-
 class VehicleService : public Service {
  public:
   explicit VehicleService(VehicleCore core) : core_(std::move(core)) {}
@@ -61,7 +50,7 @@ class VehicleService : public Service {
                        now_ns());
     }));
     AFEIS_TRY(s, signals_in_->take([&](const msg::Signal& m, const auto&) {
-      core_.on_signal(disposition_of(m.disposition()), m.index(), m.gesture().to_string());
+      core_.on_signal(from_msg(m.disposition()), m.index(), m.gesture().to_string());
     }));
     const auto now = clock::now();
     const double dt = std::chrono::duration<double>(now - last_).count();

@@ -28,7 +28,7 @@ namespace afeis::app {
 namespace {
 
 namespace cnn = afeis::cnn;
-namespace rec = afeis::recognition;
+namespace rec = afeis::pipeline;
 
 // Training and evaluation seeds differ by default, so that `afeis eval`
 // without --seed measures data never used in training.

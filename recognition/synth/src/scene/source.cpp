@@ -16,9 +16,21 @@ SynthConfig config_for(const SourceOptions& o) {
   return c;
 }
 
+class SteadyPacingClock : public PacingClock {
+ public:
+  time_point now() const override { return std::chrono::steady_clock::now(); }
+  void sleep_until(time_point t) override { std::this_thread::sleep_until(t); }
+};
+
 }  // namespace
 
-SyntheticSource::SyntheticSource(Script script, const SourceOptions& options, const SynthConfig& config)
+std::shared_ptr<PacingClock> steady_pacing_clock() {
+  static const std::shared_ptr<PacingClock> clock = std::make_shared<SteadyPacingClock>();
+  return clock;
+}
+
+SyntheticSource::SyntheticSource(Script script, const SourceOptions& options, const SynthConfig& config,
+                                 std::shared_ptr<PacingClock> clock)
     : options_(options),
       renderer_(config),
       timeline_(std::move(script),
@@ -29,7 +41,8 @@ SyntheticSource::SyntheticSource(Script script, const SourceOptions& options, co
                   return so;
                 }(),
                 renderer_.config()),
-      start_(std::chrono::steady_clock::now()) {}
+      clock_(std::move(clock)),
+      start_(clock_->now()) {}
 
 SyntheticSource::~SyntheticSource() = default;
 
@@ -38,12 +51,13 @@ Result<ReadStatus> SyntheticSource::read(cv::Mat3b* frame, std::int64_t* t_ms,
   const std::int64_t count = timeline_.frame_count();
   if (!options_.loop && next_ >= count) return ReadStatus::kEnd;
   if (options_.realtime) {
-    using Clock = std::chrono::steady_clock;
+    using Duration = PacingClock::time_point::duration;
     const double period_s = 1.0 / options_.fps;
     auto due = [&](std::int64_t n) {
-      return start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(static_cast<double>(n) * period_s));
+      return start_ +
+             std::chrono::duration_cast<Duration>(std::chrono::duration<double>(static_cast<double>(n) * period_s));
     };
-    Clock::time_point now = Clock::now();
+    const PacingClock::time_point now = clock_->now();
     // A live camera does not queue: skip frames whose successor is already due.
     const auto elapsed = std::chrono::duration<double>(now - start_).count();
     const auto latest = static_cast<std::int64_t>(std::floor(elapsed / period_s));
@@ -51,8 +65,8 @@ Result<ReadStatus> SyntheticSource::read(cv::Mat3b* frame, std::int64_t* t_ms,
     if (!options_.loop && next_ >= count) return ReadStatus::kEnd;
     if (now < due(next_)) {
       const auto until = std::min(due(next_), now + wait);
-      std::this_thread::sleep_until(until);
-      if (Clock::now() < due(next_)) return ReadStatus::kNotYet;
+      clock_->sleep_until(until);
+      if (clock_->now() < due(next_)) return ReadStatus::kNotYet;
     }
   }
   const int i = static_cast<int>(next_ % count);

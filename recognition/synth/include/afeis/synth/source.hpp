@@ -20,11 +20,29 @@ using camera::FrameSource;
 using camera::ReadStatus;
 using camera::SourceOptions;
 
+// The time a real-time source paces its frames by: the steady clock, or in
+// a test one that moves only when told, so that "the reader fell behind" is
+// a step of the clock and not a sleep.
+class PacingClock {
+ public:
+  using time_point = std::chrono::steady_clock::time_point;
+  virtual ~PacingClock() = default;
+  virtual time_point now() const = 0;
+  // Returns when now() has reached `t` (at once if it has).
+  virtual void sleep_until(time_point t) = 0;
+};
+
+// std::chrono::steady_clock and std::this_thread::sleep_until; one, shared.
+std::shared_ptr<PacingClock> steady_pacing_clock();
+
 // The synthetic diver as a camera: renders a gesture script frame by frame.
 // Also knows the ground truth of the frame it returned last.
 class SyntheticSource : public FrameSource {
  public:
-  SyntheticSource(Script script, const SourceOptions& options, const SynthConfig& config);
+  // A real-time source (options.realtime) paces itself by `clock`, starting
+  // at its now() here.
+  SyntheticSource(Script script, const SourceOptions& options, const SynthConfig& config,
+                  std::shared_ptr<PacingClock> clock = steady_pacing_clock());
   ~SyntheticSource() override;
 
   Result<ReadStatus> read(cv::Mat3b* frame, std::int64_t* t_ms,
@@ -44,7 +62,8 @@ class SyntheticSource : public FrameSource {
   ScriptTimeline timeline_;
   FrameScratch scratch_;
   FrameTruth truth_;
-  std::chrono::steady_clock::time_point start_;
+  std::shared_ptr<PacingClock> clock_;
+  PacingClock::time_point start_;
   std::int64_t next_ = 0;  // next frame number, counted over loops
 };
 

@@ -17,11 +17,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
@@ -35,25 +33,19 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "eventually.hpp"
+#include "temp_dir.hpp"
+
 namespace {
 
 namespace dds = eprosima::fastdds::dds;
 namespace msg = afeis::msg;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
+using afeis::testing::eventually;
 using namespace std::chrono_literals;
 
 const std::string kProfiles = std::string(AFEIS_SOURCE_DIR) + "/deploy/afeis-profiles.xml";
-
-// Polls `done` every 20 ms until it holds or `timeout` passes.
-bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = Clock::now() + timeout;
-  while (!done()) {
-    if (Clock::now() >= end) return false;
-    std::this_thread::sleep_for(20ms);
-  }
-  return true;
-}
 
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -70,11 +62,7 @@ int private_domain() { return 100 + static_cast<int>(::getpid() % 100); }
 class Peer {
  public:
   // The peer inherits the environment: CYCLONEDDS_URI, when set, configures it.
-  explicit Peer(std::vector<std::string> args) {
-    const auto dir = std::filesystem::temp_directory_path();
-    const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter_++);
-    out_ = dir / ("afeis_cyclone_out_" + tag);
-    err_ = dir / ("afeis_cyclone_err_" + tag);
+  explicit Peer(std::vector<std::string> args) : out_(dir_.file("stdout")), err_(dir_.file("stderr")) {
     args.insert(args.begin(), AFEIS_CYCLONE_PEER);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -100,9 +88,6 @@ class Peer {
       ::kill(pid_, SIGKILL);
       ::waitpid(pid_, nullptr, 0);
     }
-    std::error_code ec;
-    std::filesystem::remove(out_, ec);
-    std::filesystem::remove(err_, ec);
   }
 
   bool started() const { return pid_ > 0; }
@@ -112,7 +97,7 @@ class Peer {
 
   // Waits for `text` in the peer's stdout (or stderr).
   bool wait_for_output(const std::string& text, std::chrono::milliseconds timeout, bool in_stderr = false) const {
-    return wait_until([&] { return (in_stderr ? err() : out()).find(text) != std::string::npos; }, timeout);
+    return eventually([&] { return (in_stderr ? err() : out()).find(text) != std::string::npos; }, timeout);
   }
 
   void send_signal(int sig) const {
@@ -125,7 +110,7 @@ class Peer {
     if (pid_ <= 0) return -1;
     int status = 0;
     pid_t r = 0;
-    wait_until(
+    eventually(
         [&] {
           r = ::waitpid(pid_, &status, WNOHANG);
           return r != 0;
@@ -137,9 +122,9 @@ class Peer {
   }
 
  private:
-  static inline int counter_ = 0;
+  afeis::testing::TempDir dir_{"cyclone"};
+  std::string out_, err_;  // in dir_
   pid_t pid_ = -1;
-  std::filesystem::path out_, err_;
 };
 
 // The AFEIS side: one Fast DDS participant from our profile file, the types
@@ -187,7 +172,7 @@ class FastDdsSide {
 
   // The peer's programs reader and acks/status writers matched ours.
   bool matched(std::chrono::milliseconds timeout) {
-    return wait_until(
+    return eventually(
         [&] {
           dds::PublicationMatchedStatus pm;
           dds::SubscriptionMatchedStatus sa, ss;
@@ -214,7 +199,7 @@ class FastDdsSide {
   // Waits for an ack of `kind` for `program_id`; its index in acks(), or -1.
   int wait_ack(const std::string& program_id, msg::AckKind kind, std::chrono::milliseconds timeout) {
     int found = -1;
-    wait_until(
+    eventually(
         [&] {
           const auto& all = acks();
           for (std::size_t i = 0; i < all.size(); ++i) {
@@ -236,7 +221,7 @@ class FastDdsSide {
   std::vector<msg::VehicleStatus> take_status(const std::string& vehicle_id, std::size_t enough,
                                               std::chrono::milliseconds timeout) {
     std::vector<msg::VehicleStatus> out;
-    wait_until(
+    eventually(
         [&] {
           msg::VehicleStatus s;
           dds::SampleInfo info;
@@ -353,7 +338,7 @@ TEST_F(CycloneInteropTest, CapabilitiesReachALateJoiner) {
   ASSERT_NE(reader, nullptr);
   msg::VehicleCapabilities caps;
   bool got = false;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(eventually(
       [&] {
         dds::SampleInfo info;
         while (!got && reader->take_next_sample(&caps, &info) == ReturnCode::RETCODE_OK) {
@@ -417,7 +402,7 @@ TEST_F(CycloneInteropTest, ProgramForItsIdIsAcceptedThenCompleted) {
 
   // Its status tells what it did: 2 m down, one photo.
   bool done = false;
-  wait_until(
+  eventually(
       [&] {
         for (const auto& s : side_->take_status(id_, 1, 300ms)) {
           done = s.program_id() == "fastdds/1" && s.mode() == msg::MODE_IDLE && s.snapshots() == 1 &&
@@ -437,11 +422,11 @@ TEST_F(CycloneInteropTest, ProgramForAnotherVehicleIsIgnored) {
   // The peer received it (it says so) and did not ack.
   EXPECT_TRUE(peer_->wait_for_output("program fastdds/other for other-" + id_ + ": not for " + id_, 5s))
       << peer_->log();
-  std::this_thread::sleep_for(1s);
-  EXPECT_EQ(side_->count_acks("fastdds/other"), 0);
-  // The channel works: a program for it, sent after, is acked.
+  // The channel works: a program for it, sent after, is acked. The peer's
+  // acks are one reliable instance, delivered in order: once this one is
+  // here, an ack of fastdds/other would be here too.
   ASSERT_TRUE(side_->publish(program(id_, "fastdds/mine", {command("UP", {1})})));
-  EXPECT_GE(side_->wait_ack("fastdds/mine", msg::ACK_COMPLETED, 5s), 0) << peer_->log();
+  ASSERT_GE(side_->wait_ack("fastdds/mine", msg::ACK_COMPLETED, 5s), 0) << peer_->log();
   EXPECT_EQ(side_->count_acks("fastdds/other"), 0);
   for (const auto& a : side_->acks()) EXPECT_EQ(a.vehicle_id(), id_);
 }
@@ -453,7 +438,10 @@ TEST_F(CycloneInteropTest, ProgramForAllRunsOnceOnly) {
   ASSERT_GE(side_->wait_ack("fastdds/all", msg::ACK_COMPLETED, 5s), 0) << peer_->log();
   ASSERT_TRUE(side_->publish(p));  // the same program id again
   EXPECT_TRUE(peer_->wait_for_output("program fastdds/all for *: seen before, ignored", 5s)) << peer_->log();
-  std::this_thread::sleep_for(500ms);
+  // A program sent after the repeat is acked after anything the repeat
+  // caused (the acks are one reliable instance, delivered in order).
+  ASSERT_TRUE(side_->publish(program("*", "fastdds/after", {command("SNAPSHOT")})));
+  ASSERT_GE(side_->wait_ack("fastdds/after", msg::ACK_COMPLETED, 5s), 0) << peer_->log();
   EXPECT_EQ(side_->count_acks("fastdds/all"), 2);  // ACCEPTED, COMPLETED
 }
 
@@ -465,12 +453,27 @@ TEST_F(CycloneInteropTest, AbortStopsTheRunningProgram) {
   const int aborted = side_->wait_ack("fastdds/long", msg::ACK_ABORTED, 3s);
   ASSERT_GE(aborted, 0) << peer_->log();
   EXPECT_NE(side_->acks()[static_cast<std::size_t>(aborted)].reason().to_string().find("fastdds/abort"), std::string::npos);
-  std::this_thread::sleep_for(1500ms);
+  // It holds where it stopped, running nothing.
+  msg::VehicleStatus held;
+  ASSERT_TRUE(eventually(
+      [&] {
+        for (const auto& s : side_->take_status(id_, 1, 0ms)) {
+          if (s.mode() == msg::MODE_HOLDING) held = s;
+        }
+        return held.mode() == msg::MODE_HOLDING;
+      },
+      2s))
+      << "no HOLDING status after the abort\n" << peer_->log();
+  EXPECT_EQ(held.command_index(), -1);
+  EXPECT_LT(held.depth(), 5.0);
+  // The next program is taken as the next one: had fastdds/long still run,
+  // the peer would ack it ABORTED ("replaced by"), had it finished,
+  // COMPLETED. Acks arrive in order (one reliable instance), so once the new
+  // one's ACCEPTED is here, any such ack of fastdds/long is too.
+  ASSERT_TRUE(side_->publish(program(id_, "fastdds/after", {command("SNAPSHOT")})));
+  ASSERT_GE(side_->wait_ack("fastdds/after", msg::ACK_ACCEPTED, 5s), 0) << peer_->log();
+  EXPECT_EQ(side_->count_acks("fastdds/long"), 2) << peer_->log();  // ACCEPTED, ABORTED
   EXPECT_LT(side_->wait_ack("fastdds/long", msg::ACK_COMPLETED, 0ms), 0);
-  const auto status = side_->take_status(id_, 1, 2s);
-  ASSERT_FALSE(status.empty());
-  EXPECT_EQ(status.back().mode(), msg::MODE_HOLDING);
-  EXPECT_LT(status.back().depth(), 5.0);
 }
 
 TEST_F(CycloneInteropTest, OutOfRangeArgumentIsRejected) {
@@ -497,7 +500,7 @@ TEST_F(CycloneInteropTest, KeyHashesAgree) {
   msg::VehicleStatus s;
   dds::SampleInfo info;
   bool got = false;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(eventually(
       [&] {
         while (!got && side_->status_reader()->take_next_sample(&s, &info) == ReturnCode::RETCODE_OK) {
           got = info.valid_data && s.vehicle_id() == id_;
@@ -515,7 +518,7 @@ TEST_F(CycloneInteropTest, KilledPeerIsNoticedThroughLiveliness) {
   ASSERT_NO_FATAL_FAILURE(start());
   dds::DataReader* reader = side_->status_reader();
   dds::LivelinessChangedStatus lc;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(eventually(
       [&] {
         reader->get_liveliness_changed_status(lc);
         return lc.alive_count == 1;
@@ -524,7 +527,7 @@ TEST_F(CycloneInteropTest, KilledPeerIsNoticedThroughLiveliness) {
       << "the peer's status writer never became alive";
   peer_->send_signal(SIGKILL);
   const auto t0 = Clock::now();
-  const bool lost = wait_until(
+  const bool lost = eventually(
       [&] {
         reader->get_liveliness_changed_status(lc);
         return lc.alive_count == 0;

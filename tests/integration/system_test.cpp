@@ -9,25 +9,24 @@
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <mutex>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/msg/afeisPubSubTypes.h"
 #include "convert.hpp"
+#include "eventually.hpp"
 #include "launch.hpp"
 #include "node.hpp"
 #include "observer.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::services {
 namespace {
 
-namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 const std::string kRoot = AFEIS_SOURCE_DIR;
@@ -44,9 +43,6 @@ class System {
     static int counter = 0;
     domain_ = 200 + static_cast<int>((getpid() * 7 + counter++) % 30);
     if (!discovery_server.empty()) setenv("ROS_DISCOVERY_SERVER", discovery_server.c_str(), 1);
-    state_dir_ = fs::temp_directory_path() / ("afeis-it-" + std::to_string(getpid()) + "-" + std::to_string(domain_));
-    fs::remove_all(state_dir_);
-    fs::create_directories(state_dir_);
     CommonOptions common;
     common.domain = domain_;
     common.profiles = kRoot + "/deploy/afeis-profiles.xml";
@@ -91,7 +87,6 @@ class System {
       std::cerr << "---- service output (domain " << domain_ << ") ----\n" << log_ << "----\n";
       for (const auto& line : observer_->summary()) std::cerr << "| " << line << "\n";
     }
-    fs::remove_all(state_dir_);
   }
 
   // `run` arguments of one afeis service; the state directory is ours.
@@ -105,7 +100,7 @@ class System {
     LaunchFile f;
     for (auto& s : services) {
       if (!s.run.empty() && (s.run[0] == "interpreter" || s.run[0] == "vehicle")) {
-        s.run.insert(s.run.end(), {"--state-dir", state_dir_.string()});
+        s.run.insert(s.run.end(), {"--state-dir", state_dir_.path()});
       }
       f.services.push_back(s);
     }
@@ -173,7 +168,7 @@ class System {
 
   Launcher& launcher() { return *launcher_; }
   Observer& observer() { return *observer_; }
-  const fs::path& state_dir() const { return state_dir_; }
+  const afeis::testing::TempDir& state_dir() const { return state_dir_; }
   int domain() const { return domain_; }
   std::string log() {
     std::lock_guard<std::mutex> lock(log_mutex_);
@@ -185,9 +180,14 @@ class System {
   }
 
  private:
+  // The camera: a frame every 15 ms for `hold`, each stamped when sent.
+  // Between frames it serves the observer, woken by its news; the frame
+  // clock is the camera's rate, not a wait for anything.
   void publish_for(int class_index, std::chrono::milliseconds hold) {
-    const auto end = std::chrono::steady_clock::now() + hold;
-    while (std::chrono::steady_clock::now() < end) {
+    using Clock = std::chrono::steady_clock;
+    auto next = Clock::now();
+    const auto end = next + hold;
+    while (next < end) {
       msg::GestureFrame f;
       f.source_id("test-camera");
       f.seq(++seq_);
@@ -195,13 +195,16 @@ class System {
       f.class_index(static_cast<int16_t>(class_index));
       f.confidence(class_index >= 0 ? 0.99f : 0.0f);
       frames_->write(f);
-      observer_->poll();
-      std::this_thread::sleep_for(15ms);
+      next += 15ms;
+      for (auto now = Clock::now(); now < next; now = Clock::now()) {
+        node_->wait(std::chrono::ceil<std::chrono::milliseconds>(next - now));
+        observer_->poll();
+      }
     }
   }
 
   int domain_ = 0;
-  fs::path state_dir_;
+  afeis::testing::TempDir state_dir_{"it"};  // the interpreter's and the vehicles' journals
   std::unique_ptr<Node> node_;
   std::unique_ptr<Observer> observer_;
   Writer<msg::GestureFrame>* frames_ = nullptr;
@@ -233,8 +236,7 @@ Finished run_until_exit(const CommonFlags& flags, const ServiceSpec& spec, std::
   LaunchFile f;
   f.services.push_back(spec);
   EXPECT_TRUE(launcher.start(f).ok());
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (launcher.running(spec.name) && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(100ms);
+  afeis::testing::eventually([&] { return !launcher.running(spec.name); }, timeout, 100ms);
   r.code = launcher.exit_code(spec.name);
   launcher.stop();
   std::lock_guard<std::mutex> lock(m);
@@ -291,10 +293,11 @@ TEST(SystemTest, ASignedProgramRunsOnTheVehicleAndEveryStageShowsIt) {
 }
 
 TEST(SystemTest, TheDemoRunsThePapersWorkedExampleFromTheSyntheticCamera) {
-  const fs::path report = fs::temp_directory_path() / ("afeis-demo-" + std::to_string(getpid()) + ".json");
+  const afeis::testing::TempDir dir("demo");
+  const std::string report = dir.file("report.json");
   ServiceSpec demo;
   demo.name = "demo";
-  demo.exec = {AFEIS_BINARY, "demo", "--headless", "--report", report.string(), "--timeout", "90"};
+  demo.exec = {AFEIS_BINARY, "demo", "--headless", "--report", report, "--timeout", "90"};
   const Finished r = run_until_exit(CommonFlags{}, demo, 100s);
   const std::string& out = r.out;
   EXPECT_EQ(r.code, 0) << out;
@@ -309,7 +312,6 @@ TEST(SystemTest, TheDemoRunsThePapersWorkedExampleFromTheSyntheticCamera) {
             0u)
       << json.str() << "\n" << out;
   EXPECT_NE(out.find("OK: the vehicle did exactly what the diver signed."), std::string::npos) << out;
-  fs::remove(report);
 }
 
 TEST(SystemTest, AConsoleStartedLateGetsTheCurrentState) {
@@ -380,21 +382,32 @@ TEST(SystemTest, AVehicleRestartedDoesNotRunAFinishedProgramAgain) {
   ASSERT_TRUE(sys.launcher().restart("vehicle-sim-1").ok());
   ASSERT_TRUE(sys.wait_until([](const Observer& o) { return o.vehicles().at("sim-1").alive; }, 10s));
   // The restarted vehicle gets the last program again (durability) and must
-  // not run it: no second ACCEPTED, depth back at 0 (a new simulation) stays 0.
-  std::this_thread::sleep_for(2500ms);
-  sys.observer().poll();
+  // not run it. It logs when it meets it and refuses it: the moment a rerun
+  // would have started has passed.
+  ASSERT_TRUE(sys.wait_until([&](const Observer&) {
+    return sys.log().find("program interpreter/1 has been run already; not again") != std::string::npos;
+  }, 10s)) << sys.log();
+  // A status it published after that: depth back at 0 (a new simulation)
+  // and still 0, nothing running.
+  const std::int64_t refused_ns = now_ns();
+  ASSERT_TRUE(sys.wait_until([&](const Observer& o) {
+    const auto& s = o.vehicles().at("sim-1").status;
+    return s && s->stamp_ns() > refused_ns;
+  }, 5s));
+  const msg::VehicleStatus& status = *sys.observer().vehicles().at("sim-1").status;
+  EXPECT_NEAR(status.depth(), 0.0, 1e-9);
+  EXPECT_EQ(status.mode(), msg::MODE_IDLE);
+  // It ran once, before the kill: one "program interpreter/1: DOWN 1" line
+  // from the vehicle, one ACCEPTED.
+  EXPECT_EQ(System::count(sys.log(), "program interpreter/1: DOWN 1"), 1) << sys.log();
   const auto& acks = sys.observer().programs().at("interpreter/1").acks.at("sim-1");
   EXPECT_EQ(acks, (std::vector<msg::AckKind>{msg::ACK_ACCEPTED, msg::ACK_COMPLETED}));
-  EXPECT_NEAR(sys.observer().vehicles().at("sim-1").status->depth(), 0.0, 1e-9);
-  EXPECT_NE(sys.log().find("has been run already"), std::string::npos) << sys.log();
 }
 
 TEST(SystemTest, TwoVehiclesShareOneGestureStreamAndEachRunsOnlyItsOwn) {
   System sys;
-  const std::string config = (sys.state_dir() / "interpreter.yaml").string();
-  {
-    std::ofstream(config) << "targets:\n  variable: 9\n  vehicles: [sim-1, sim-2]\n";
-  }
+  const std::string config =
+      sys.state_dir().write("interpreter.yaml", "targets:\n  variable: 9\n  vehicles: [sim-1, sim-2]\n");
   sys.start({System::vehicle("sim-1"), System::vehicle("sim-2"), System::interpreter("keymaps/field", config)});
   sys.wait_ready({"sim-1", "sim-2"});
   sys.sign("A 9 E 1 B");                   // target: vehicle 1 (sim-1)
@@ -455,11 +468,17 @@ TEST(SystemTest, AbortStopsTheVehicleAtOnceWhateverItIsDoing) {
     const auto& v = o.vehicles().at("sim-1");
     return v.aborted.size() == 1 && v.status && v.status->mode() == msg::MODE_HOLDING;
   }, 5s));
-  const double held = sys.observer().vehicles().at("sim-1").status->depth();
-  std::this_thread::sleep_for(1s);
-  sys.observer().poll();
-  EXPECT_NEAR(sys.observer().vehicles().at("sim-1").status->depth(), held, 1e-6);
-  EXPECT_LT(held, 8.0);
+  const msg::VehicleStatus held = *sys.observer().vehicles().at("sim-1").status;
+  // The vehicle's own status a second later (4 simulated seconds: 1.2 m at
+  // 0.3 m/s had it gone on) shows it where it stopped.
+  ASSERT_TRUE(sys.wait_until([&](const Observer& o) {
+    const auto& s = o.vehicles().at("sim-1").status;
+    return s && s->stamp_ns() >= held.stamp_ns() + 1'000'000'000;
+  }, 5s));
+  const msg::VehicleStatus& later = *sys.observer().vehicles().at("sim-1").status;
+  EXPECT_EQ(later.mode(), msg::MODE_HOLDING);
+  EXPECT_NEAR(later.depth(), held.depth(), 1e-6);
+  EXPECT_LT(held.depth(), 8.0);
   EXPECT_TRUE(sys.observer().vehicles().at("sim-1").completed.empty() ||
               sys.observer().vehicles().at("sim-1").completed.back() != "interpreter/1");
 }
@@ -485,10 +504,9 @@ TEST(SystemTest, AChangeInTheProfileFileTakesEffectWithoutRebuilding) {
   const auto durability = xml.find("TRANSIENT_LOCAL", at);
   ASSERT_NE(durability, std::string::npos);
   xml.replace(durability, std::string("TRANSIENT_LOCAL").size(), "VOLATILE");
-  const fs::path changed = sys.state_dir() / "profiles.xml";
-  std::ofstream(changed) << xml;
+  const std::string changed = sys.state_dir().write("profiles.xml", xml);
   const std::string as_shipped = run_console(sys.domain(), kRoot + "/deploy/afeis-profiles.xml");
-  const std::string as_changed = run_console(sys.domain(), changed.string());
+  const std::string as_changed = run_console(sys.domain(), changed);
   EXPECT_NE(as_shipped.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_shipped;
   EXPECT_EQ(as_changed.find("vehicle sim-1 (sim) accepts"), std::string::npos) << as_changed;
   EXPECT_NE(as_changed.find("vehicle sim-1: IDLE"), std::string::npos) << as_changed;  // status still flows

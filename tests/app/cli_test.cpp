@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -12,10 +11,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "run_afeis.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
 using afeis::testing::Outcome;
+using afeis::testing::TempDir;
 Outcome afeis(const std::string& args, const std::string& input = "") {
   return afeis::testing::run_afeis(args, input);
 }
@@ -68,19 +69,18 @@ TEST(CliTest, UnknownFlagAndMissingValueAreUsageErrors) {
 // The services check their flags and configuration before they touch DDS:
 // a mistake is a usage error naming the file, the line and the key.
 TEST(CliTest, ServicesNameABadFlagOrConfigurationAndExitTwo) {
-  const auto dir = std::filesystem::temp_directory_path() / ("afeis_cli_cfg_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "mode.yaml") << "id: x\nconfirmation:\n  mode: edgy\n";
-  std::ofstream(dir / "key.yaml") << "id: sim-1\nidd: x\n";
-  std::ofstream(dir / "range.yaml") << "sim:\n  speed: -1\n";
-  Outcome mode = afeis("interpreter --keymaps keymaps/field --config " + (dir / "mode.yaml").string());
+  const TempDir dir("cli_cfg");
+  const std::string mode_yaml = dir.write("mode.yaml", "id: x\nconfirmation:\n  mode: edgy\n");
+  const std::string key_yaml = dir.write("key.yaml", "id: sim-1\nidd: x\n");
+  const std::string range_yaml = dir.write("range.yaml", "sim:\n  speed: -1\n");
+  Outcome mode = afeis("interpreter --keymaps keymaps/field --config " + mode_yaml);
   EXPECT_EQ(mode.code, 2);
   EXPECT_NE(mode.out.find("mode.yaml:3: confirmation.mode: 'edgy' is not edge or window"), std::string::npos)
       << mode.out;
-  Outcome key = afeis("vehicle --config " + (dir / "key.yaml").string());
+  Outcome key = afeis("vehicle --config " + key_yaml);
   EXPECT_EQ(key.code, 2);
   EXPECT_NE(key.out.find("key.yaml:2: unknown key 'idd'"), std::string::npos) << key.out;
-  Outcome range = afeis("vehicle --config " + (dir / "range.yaml").string());
+  Outcome range = afeis("vehicle --config " + range_yaml);
   EXPECT_EQ(range.code, 2);
   EXPECT_NE(range.out.find("range.yaml:2: sim.speed: -1 is outside [0.01, 20]"), std::string::npos) << range.out;
   Outcome camera = afeis("recognizer --camera v4l3:x");
@@ -94,7 +94,6 @@ TEST(CliTest, ServicesNameABadFlagOrConfigurationAndExitTwo) {
   EXPECT_NE(domain.out.find("--domain"), std::string::npos) << domain.out;
   EXPECT_EQ(afeis("interpreter --keymaps keymaps/field --bogus").code, 2);
   EXPECT_EQ(afeis("interpreter").code, 2);  // no keymaps
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliTest, EverySubcommandHasHelp) {
@@ -152,9 +151,9 @@ std::string worked_example_frames() {
 }
 
 TEST(CliTest, DryrunFramesGoThroughTheConfirmationFilter) {
-  const auto path = std::filesystem::temp_directory_path() / "afeis_cli_worked.frames";
-  std::ofstream(path) << worked_example_frames();
-  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path.string());
+  const TempDir dir("cli_frames");
+  const std::string path = dir.write("worked.frames", worked_example_frames());
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find(kWorkedProgram), std::string::npos) << r.out;
   std::size_t signals = 0;
@@ -162,23 +161,21 @@ TEST(CliTest, DryrunFramesGoThroughTheConfirmationFilter) {
     ++signals;
   }
   EXPECT_EQ(signals, 20u) << r.out;  // one per held gesture, none for the transients
-  std::filesystem::remove(path);
 }
 
 TEST(CliTest, DryrunFramesRejectsABadLineNamingIt) {
-  const auto path = std::filesystem::temp_directory_path() / "afeis_cli_bad.frames";
-  std::ofstream(path) << "0 A 0.9\n33 A\n";
-  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path.string());
+  const TempDir dir("cli_frames");
+  const std::string path = dir.write("bad.frames", "0 A 0.9\n33 A\n");
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find(path.string() + ":2:"), std::string::npos) << r.out;
-  std::filesystem::remove(path);
+  EXPECT_NE(r.out.find(path + ":2:"), std::string::npos) << r.out;
 }
 
 TEST(CliTest, CalibrateWritesAConfigurationThatFindsTheGlove) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string img = (dir / "afeis_cli_glove.png").string();
-  const std::string out = (dir / "afeis_cli_glove.yaml").string();
-  const std::string preview = (dir / "afeis_cli_glove_preview.png").string();
+  const TempDir dir("cli_calibrate");
+  const std::string img = dir.file("glove.png");
+  const std::string out = dir.file("glove.yaml");
+  const std::string preview = dir.file("glove_preview.png");
   cv::Mat3b f(240, 320, cv::Vec3b(120, 90, 30));
   cv::ellipse(f, {160, 140}, {40, 60}, 0, 0, 360, cv::Scalar(30, 200, 40), cv::FILLED);  // green
   cv::imwrite(img, f);
@@ -193,7 +190,6 @@ TEST(CliTest, CalibrateWritesAConfigurationThatFindsTheGlove) {
   Outcome no_image = afeis("calibrate --image /no/such.png --out " + out);
   EXPECT_EQ(no_image.code, 2);
   EXPECT_NE(no_image.out.find("/no/such.png: cannot read"), std::string::npos) << no_image.out;
-  for (const std::string& p : {img, out, preview}) std::filesystem::remove(p);
 }
 
 }  // namespace

@@ -11,23 +11,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "run_afeis.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using afeis::testing::Outcome;
 using afeis::testing::run_afeis;
-
-// A fresh folder under the temporary directory, removed with the object.
-struct TempDir {
-  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / (name + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& leaf) const { return (path / leaf).string(); }
-  fs::path path;
-};
+using afeis::testing::TempDir;
 
 // The last line of `out`, eval's JSON summary.
 std::string last_line(const std::string& out) {
@@ -80,15 +71,15 @@ void expect_errors_written(const std::string& dir, double accuracy, int samples,
 }
 
 TEST(TrainCliTest, TrainsAndEvaluatesOnSyntheticFrames) {
-  const TempDir dir("afeis_train_synth_");
-  const std::string model = dir / "small.afm";
+  const TempDir dir("train_synth");
+  const std::string model = dir.file("small.afm");
   Outcome t = run_afeis("train --data synthetic --per-class 40 --epochs 3 --reject 40 --seed 5 --out " + model);
   ASSERT_EQ(t.code, 0) << t.out;
   EXPECT_TRUE(fs::exists(model));
   EXPECT_FALSE(cv::imread(model + ".curves.png").empty()) << t.out;
   EXPECT_FALSE(cv::imread(model + ".confusion.png").empty()) << t.out;
 
-  Outcome e = run_afeis("eval --model " + model + " --data synthetic --per-class 10 --errors " + (dir / "errors"));
+  Outcome e = run_afeis("eval --model " + model + " --data synthetic --per-class 10 --errors " + dir.file("errors"));
   ASSERT_EQ(e.code, 0) << e.out;
   const std::string json = last_line(e.out);
   EXPECT_NE(json.find("\"classes\":50,\"samples\":500}"), std::string::npos) << json;
@@ -96,24 +87,24 @@ TEST(TrainCliTest, TrainsAndEvaluatesOnSyntheticFrames) {
   // Three epochs on 40 frames a gesture learn something (chance is 2 %).
   EXPECT_GT(acc, 0.1) << e.out;
   EXPECT_LT(acc, 1.0) << e.out;
-  expect_errors_written(dir / "errors", acc, 500, /*with_source=*/true);
+  expect_errors_written(dir.file("errors"), acc, 500, /*with_source=*/true);
 }
 
 TEST(TrainCliTest, TrainsAndEvaluatesOnAnImageFolder) {
-  const TempDir dir("afeis_train_folder_");
-  const std::string frames = dir / "frames";
+  const TempDir dir("train_folder");
+  const std::string frames = dir.file("frames");
   Outcome d = run_afeis("synth dataset --out " + frames + " --per-class 6 --seed 9");
   ASSERT_EQ(d.code, 0) << d.out;
-  const std::string model = dir / "folder.afm";
+  const std::string model = dir.file("folder.afm");
   Outcome t = run_afeis("train --data " + frames + " --epochs 2 --validation 0.2 --out " + model);
   ASSERT_EQ(t.code, 0) << t.out;
   EXPECT_NE(t.out.find("reading 300 images of " + frames), std::string::npos) << t.out;
-  Outcome e = run_afeis("eval --model " + model + " --data " + frames + " --errors " + (dir / "errors"));
+  Outcome e = run_afeis("eval --model " + model + " --data " + frames + " --errors " + dir.file("errors"));
   ASSERT_EQ(e.code, 0) << e.out;
   const std::string json = last_line(e.out);
   EXPECT_NE(json.find("\"classes\":50,\"samples\":300}"), std::string::npos) << json;
   // The rows name the image files the errors came from.
-  expect_errors_written(dir / "errors", accuracy_of(json), 300, /*with_source=*/true);
+  expect_errors_written(dir.file("errors"), accuracy_of(json), 300, /*with_source=*/true);
 }
 
 TEST(TrainCliTest, ShippedModelNamesFreshFrames) {
@@ -125,17 +116,17 @@ TEST(TrainCliTest, ShippedModelNamesFreshFrames) {
 }
 
 TEST(TrainCliTest, BadModelOrDataIsNamed) {
-  const TempDir dir("afeis_train_bad_");
-  Outcome no_model = run_afeis("eval --model " + (dir / "none.afm") + " --data synthetic --per-class 1");
+  const TempDir dir("train_bad");
+  Outcome no_model = run_afeis("eval --model " + dir.file("none.afm") + " --data synthetic --per-class 1");
   EXPECT_EQ(no_model.code, 1) << no_model.out;
-  EXPECT_NE(no_model.out.find(dir / "none.afm"), std::string::npos) << no_model.out;
-  std::ofstream(dir / "junk.afm") << "not a model";
-  Outcome junk = run_afeis("eval --model " + (dir / "junk.afm") + " --data synthetic --per-class 1");
+  EXPECT_NE(no_model.out.find(dir.file("none.afm")), std::string::npos) << no_model.out;
+  dir.write("junk.afm", "not a model");
+  Outcome junk = run_afeis("eval --model " + dir.file("junk.afm") + " --data synthetic --per-class 1");
   EXPECT_EQ(junk.code, 1) << junk.out;
-  EXPECT_NE(junk.out.find(dir / "junk.afm"), std::string::npos) << junk.out;
-  Outcome no_data = run_afeis("train --data " + (dir / "nowhere") + " --out " + (dir / "m.afm"));
+  EXPECT_NE(junk.out.find(dir.file("junk.afm")), std::string::npos) << junk.out;
+  Outcome no_data = run_afeis("train --data " + dir.file("nowhere") + " --out " + dir.file("m.afm"));
   EXPECT_EQ(no_data.code, 1) << no_data.out;
-  EXPECT_NE(no_data.out.find(dir / "nowhere"), std::string::npos) << no_data.out;
+  EXPECT_NE(no_data.out.find(dir.file("nowhere")), std::string::npos) << no_data.out;
   Outcome no_out = run_afeis("train --data synthetic");
   EXPECT_EQ(no_out.code, 2) << no_out.out;
   EXPECT_NE(no_out.out.find("--out"), std::string::npos) << no_out.out;

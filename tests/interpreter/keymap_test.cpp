@@ -5,16 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "temp_dir.hpp"
 
 namespace afeis::interpreter {
 namespace {
 
 namespace fs = std::filesystem;
+using afeis::testing::TempDir;
 
 const std::string kSource = AFEIS_SOURCE_DIR;
 
@@ -40,36 +41,6 @@ std::vector<std::string> problems_of(const std::string& text, Keymap* out = null
   if (out) *out = km;
   return messages(d);
 }
-
-// A directory under the system temp dir, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> n{0};
-    path_ = (fs::temp_directory_path() /
-             ("afeis_keymap_test_" + std::to_string(::testing::UnitTest::GetInstance()
-                                                        ->random_seed()) +
-              "_" + std::to_string(n++) + "_" +
-              ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-                .string();
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::string& path() const { return path_; }
-  void write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ + "/" + name, std::ios::binary) << text;
-  }
-
- private:
-  std::string path_;
-};
 
 std::vector<std::string> shipped_vocabulary() {
   auto v = read_vocabulary(kSource + "/keymaps/vocabulary.txt");
@@ -508,7 +479,7 @@ TEST(KeymapTest, ReportsUnknownGestureAgainstVocabulary) {
 }
 
 TEST(KeymapTest, ReadsDirectorySortedByNameWithPathsAsGiven) {
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("1.ini", kSystem + "[fn]\n0=UP\n0=DOWN\n");
   dir.write("0.ini", kSystem + "bad line\n");
   dir.write("notes.txt", "not a keymap");
@@ -529,7 +500,7 @@ TEST(KeymapTest, ReadsDirectorySortedByNameWithPathsAsGiven) {
 }
 
 TEST(KeymapTest, ReportsDirectoryWithoutIniFiles) {
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("README.md", "nothing");
   std::vector<Diagnostic> d;
   read_keymap_set(dir.path(), nullptr, &d);
@@ -544,7 +515,7 @@ TEST(KeymapTest, ReportsUnreadableDirectory) {
   EXPECT_EQ(d[0].file, "/nonexistent/afeis/keymaps");
   EXPECT_EQ(d[0].line, 0);
 
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("0.ini", kSystem);
   std::vector<Diagnostic> d2;
   read_keymap_set(dir.path() + "/0.ini", nullptr, &d2);  // a file, not a directory
@@ -552,7 +523,7 @@ TEST(KeymapTest, ReportsUnreadableDirectory) {
 }
 
 TEST(KeymapTest, LoadKeymapSetListsEveryProblemOnePerLine) {
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("1.ini", kSystem + "[fn]\nQ7=UP\n");
   const std::vector<std::string> vocabulary = {"A", "B", "C", "D", "E"};
   const auto r = load_keymap_set(dir.path(), &vocabulary);
@@ -570,7 +541,7 @@ TEST(KeymapTest, LoadKeymapSetListsEveryProblemOnePerLine) {
 // ---- vocabulary --------------------------------------------------------
 
 TEST(KeymapTest, ReadsVocabularySkippingCommentsAndBlanks) {
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("v.txt", "\xEF\xBB\xBF# gestures\r\nA\r\n\r\n  fist  \n\t# indented comment\npalm");
   const auto v = read_vocabulary(dir.path() + "/v.txt");
   ASSERT_TRUE(v.ok()) << v.error().message;
@@ -578,7 +549,7 @@ TEST(KeymapTest, ReadsVocabularySkippingCommentsAndBlanks) {
 }
 
 TEST(KeymapTest, ReportsVocabularyDuplicateAndWhitespaceWithLines) {
-  TempDir dir;
+  const TempDir dir("keymap");
   dir.write("v.txt", "A\nB\nthumb up\nA\n");
   const auto v = read_vocabulary(dir.path() + "/v.txt");
   ASSERT_FALSE(v.ok());

@@ -10,18 +10,14 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "temp_dir.hpp"
+
 namespace afeis::camera {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("afeis_camera_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using afeis::testing::TempDir;
 
 cv::Mat3b numbered(int i, cv::Size size = {160, 120}) {
   cv::Mat3b m(size, cv::Vec3b(static_cast<std::uint8_t>(20 * i), 100, 200));
@@ -35,7 +31,8 @@ SourceOptions as_fast_as_possible() {
 }
 
 TEST(CameraTest, FolderGivesItsImagesInNameOrderThenEnds) {
-  const fs::path d = temp_dir("folder");
+  const TempDir dir("camera_folder");
+  const fs::path d = dir.path();
   for (int i : {2, 0, 1}) cv::imwrite((d / ("f" + std::to_string(i) + ".png")).string(), numbered(i));
   std::ofstream(d / "notes.txt") << "not an image";
   auto src = open_camera("folder:" + d.string(), as_fast_as_possible());
@@ -51,11 +48,11 @@ TEST(CameraTest, FolderGivesItsImagesInNameOrderThenEnds) {
   }
   EXPECT_EQ(*(*src)->read(&f, &t), ReadStatus::kEnd);
   EXPECT_EQ(*(*src)->read(&f, &t), ReadStatus::kEnd);
-  fs::remove_all(d);
 }
 
 TEST(CameraTest, FolderNamesAnUnreadableImageAndGoesOn) {
-  const fs::path d = temp_dir("badimage");
+  const TempDir dir("camera_badimage");
+  const fs::path d = dir.path();
   std::ofstream(d / "a.png") << "garbage";
   cv::imwrite((d / "b.png").string(), numbered(3));
   auto src = open_camera("folder:" + d.string(), as_fast_as_possible());
@@ -68,11 +65,11 @@ TEST(CameraTest, FolderNamesAnUnreadableImageAndGoesOn) {
   auto good = (*src)->read(&f, &t);
   ASSERT_TRUE(good.ok());
   EXPECT_EQ(*good, ReadStatus::kFrame);
-  fs::remove_all(d);
 }
 
 TEST(CameraTest, VideoFilePlaysToItsEnd) {
-  const fs::path d = temp_dir("video");
+  const TempDir dir("camera_video");
+  const fs::path d = dir.path();
   const std::string path = (d / "clip.avi").string();
   {
     cv::VideoWriter w(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(160, 120));
@@ -94,7 +91,6 @@ TEST(CameraTest, VideoFilePlaysToItsEnd) {
     ++frames;
   }
   EXPECT_EQ(frames, 10);
-  fs::remove_all(d);
 }
 
 TEST(CameraTest, GStreamerPipelineDeliversFramesThenReportsTheDrop) {

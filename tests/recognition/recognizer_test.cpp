@@ -14,6 +14,7 @@
 #include "afeis/synth/hand.hpp"
 #include "afeis/synth/hand_render.hpp"
 #include "afeis/synth/scene.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::pipeline {
 namespace {
@@ -49,8 +50,8 @@ TEST(SyntheticDatasetTest, SameIndexSamePixels) {
 
 TEST(FolderDatasetTest, ReadsSilhouettesOfAnySizeAndCameraFrames) {
   namespace fs = std::filesystem;
-  const fs::path d = fs::temp_directory_path() / ("afeis_folder_ds_" + std::to_string(::getpid()));
-  fs::remove_all(d);
+  const afeis::testing::TempDir dir("folder_dataset");
+  const fs::path d = dir.path();
   fs::create_directories(d / "palm");
   fs::create_directories(d / "fist");
   cv::Mat1b sil(50, 50, std::uint8_t{0});
@@ -76,7 +77,6 @@ TEST(FolderDatasetTest, ReadsSilhouettesOfAnySizeAndCameraFrames) {
   auto bad = FolderDataset::open(d.string(), segment::SegmentConfig{}, &names);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("wave: no class of the model"), std::string::npos);
-  fs::remove_all(d);
 }
 
 // A network whose answer is fixed by the biases of its last layer: the

@@ -4,10 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-
 #include <opencv2/imgproc.hpp>
+
+#include "temp_dir.hpp"
 
 namespace afeis::segment {
 namespace {
@@ -127,8 +126,8 @@ TEST(CalibrateTest, FailsWithoutAGlove) {
 }
 
 TEST(SegmentConfigTest, RoundTripsAndNamesBadKeys) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string path = (dir / "afeis_segment_test.yaml").string();
+  const afeis::testing::TempDir dir("segment");
+  const std::string path = dir.file("round_trip.yaml");
   SegmentConfig c;
   c.color.h_low = 170;
   c.color.h_high = 8;
@@ -142,24 +141,22 @@ TEST(SegmentConfigTest, RoundTripsAndNamesBadKeys) {
   EXPECT_EQ(back->close_kernel, 7);
   EXPECT_DOUBLE_EQ(back->min_area, 0.01);
 
-  const std::string bad = (dir / "afeis_segment_bad.yaml").string();
+  const std::string bad = dir.file("bad.yaml");
   cv::FileStorage fs(bad, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
   fs << "blur_kernel" << "five";
   fs.release();
   auto err = read_segment_config(bad);
   ASSERT_FALSE(err.ok());
   EXPECT_NE(err.error().message.find("blur_kernel"), std::string::npos) << err.error().message;
-  EXPECT_FALSE(read_segment_config((dir / "no_such.yaml").string()).ok());
-  std::filesystem::remove(path);
-  std::filesystem::remove(bad);
+  EXPECT_FALSE(read_segment_config(dir.file("no_such.yaml")).ok());
 }
 
 // A configuration written by hand: plain YAML; a misspelt key or a value out
 // of range is an error naming the file, the line and the key.
 TEST(SegmentConfig, HandWrittenYamlIsReadAndMistakesNameTheLine) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string path = (dir / "afeis_segment_hand.yaml").string();
-  auto write = [&path](const std::string& text) { std::ofstream(path) << text; };
+  const afeis::testing::TempDir dir("segment");
+  const std::string path = dir.file("hand.yaml");
+  auto write = [&dir](const std::string& text) { dir.write("hand.yaml", text); };
   write("# my glove\ncolor:\n  h_low: 100\n  h_high: 120\nclose_kernel: 9\n");
   auto ok = read_segment_config(path);
   ASSERT_TRUE(ok.ok()) << ok.error().message;
@@ -179,7 +176,6 @@ TEST(SegmentConfig, HandWrittenYamlIsReadAndMistakesNameTheLine) {
   ASSERT_FALSE(range.ok());
   EXPECT_NE(range.error().message.find(path + ":3"), std::string::npos) << range.error().message;
   EXPECT_NE(range.error().message.find("h_high"), std::string::npos) << range.error().message;
-  std::filesystem::remove(path);
 }
 
 }  // namespace

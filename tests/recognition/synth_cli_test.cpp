@@ -1,7 +1,6 @@
 // `afeis synth` run as a user runs it: exit codes, messages and the files
 // each tool claims to write.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -12,20 +11,15 @@
 #include <opencv2/videoio.hpp>
 
 #include "run_afeis.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-
 using afeis::testing::Outcome;
-Outcome afeis(const std::string& args) { return afeis::testing::run_afeis(args); }
+using afeis::testing::TempDir;
 
-fs::path temp(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("afeis_cli_synth_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
+Outcome afeis(const std::string& args) { return afeis::testing::run_afeis(args); }
 
 int lines(const fs::path& p) {
   std::ifstream in(p);
@@ -46,7 +40,8 @@ TEST(SynthCliTest, HelpListsTheTools) {
 }
 
 TEST(SynthCliTest, DatasetWritesImagesAndLabels) {
-  const fs::path dir = temp("dataset");
+  const TempDir tmp("synth_cli");
+  const fs::path dir = tmp.file("dataset");  // the tool makes it
   Outcome r = afeis("synth dataset --out '" + dir.string() + "' --per-class 1 --seed 4 --size 96x72");
   ASSERT_EQ(r.code, 0) << r.out;
   int images = 0;
@@ -58,29 +53,29 @@ TEST(SynthCliTest, DatasetWritesImagesAndLabels) {
   // Not a terminal: the progress is a plain line.
   EXPECT_NE(r.out.find("afeis synth dataset: 50/50 (100%)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("50 images"), std::string::npos) << r.out;
-  fs::remove_all(dir);
 }
 
 TEST(SynthCliTest, DatasetFlagsAreChecked) {
-  Outcome missing = afeis("synth dataset --out /tmp/x --seed 1");
+  const TempDir tmp("synth_cli");
+  const std::string x = tmp.file("x");  // never written: every call is refused
+  Outcome missing = afeis("synth dataset --out " + x + " --seed 1");
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.out.find("missing --per-class"), std::string::npos) << missing.out;
-  Outcome unknown = afeis("synth dataset --out /tmp/x --per-class 1 --seed 1 --colour red");
+  Outcome unknown = afeis("synth dataset --out " + x + " --per-class 1 --seed 1 --colour red");
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.out.find("unknown flag '--colour'"), std::string::npos) << unknown.out;
-  Outcome size = afeis("synth dataset --out /tmp/x --per-class 1 --seed 1 --size 640by480");
+  Outcome size = afeis("synth dataset --out " + x + " --per-class 1 --seed 1 --size 640by480");
   EXPECT_EQ(size.code, 2);
   EXPECT_NE(size.out.find("--size must be WIDTHxHEIGHT"), std::string::npos) << size.out;
-  Outcome value = afeis("synth dataset --out /tmp/x --seed 1 --per-class");
+  Outcome value = afeis("synth dataset --out " + x + " --seed 1 --per-class");
   EXPECT_EQ(value.code, 2);
+  EXPECT_FALSE(fs::exists(x));
 }
 
 TEST(SynthCliTest, VideoWritesTheScriptWithItsGroundTruth) {
-  const fs::path dir = temp("video");
-  fs::create_directories(dir);
-  const fs::path script = dir / "s.script";
-  std::ofstream(script) << "A 0.3\nB 0.3\n";
-  const fs::path avi = dir / "out.avi";
+  const TempDir dir("synth_cli");
+  const fs::path script = dir.write("s.script", "A 0.3\nB 0.3\n");
+  const fs::path avi = dir.file("out.avi");
   Outcome r = afeis("synth video --script '" + script.string() + "' --out '" + avi.string() +
                     "' --fps 10 --size 96x72 --seed 2 --hidden 0");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -91,15 +86,15 @@ TEST(SynthCliTest, VideoWritesTheScriptWithItsGroundTruth) {
   EXPECT_EQ(frames, 3 + 3 + 3);  // 0.3 s hold, 0.3 s transition, 0.3 s hold at 10 fps
   EXPECT_EQ(lines(avi.string() + ".truth.csv"), frames + 1);
   // A bad script is a usage error naming file and line.
-  std::ofstream(script) << "A\nbogus 1\n";
+  dir.write("s.script", "A\nbogus 1\n");
   Outcome bad = afeis("synth video --script '" + script.string() + "' --out '" + avi.string() + "'");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find(script.string() + ":2: unknown gesture 'bogus'"), std::string::npos) << bad.out;
-  fs::remove_all(dir);
 }
 
 TEST(SynthCliTest, ShippedScriptRendersAsFrames) {
-  const fs::path dir = temp("frames");
+  const TempDir tmp("synth_cli");
+  const fs::path dir = tmp.file("frames");  // the tool makes it, and frames.truth.csv beside it
   Outcome r = afeis("synth video --script recognition/synth/scripts/task1_down_photo.script --out '" +
                     dir.string() + "' --fps 5 --size 64x48");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -107,19 +102,17 @@ TEST(SynthCliTest, ShippedScriptRendersAsFrames) {
   for (const auto& e : fs::directory_iterator(dir)) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs + 1, lines(dir.string() + ".truth.csv"));
   EXPECT_GT(pngs, 8 * 4);  // 8 gestures of 0.8 s at 5 fps
-  fs::remove_all(dir);
-  fs::remove(dir.string() + ".truth.csv");
 }
 
 TEST(SynthCliTest, SheetDrawsTheFiftyGestures) {
-  const fs::path png = temp("sheet.png");
+  const TempDir tmp("synth_cli");
+  const fs::path png = tmp.file("sheet.png");
   Outcome r = afeis("synth sheet --out '" + png.string() + "' --thumb 48 --columns 10");
   ASSERT_EQ(r.code, 0) << r.out;
   const cv::Mat sheet = cv::imread(png.string());
   ASSERT_FALSE(sheet.empty());
   EXPECT_GE(sheet.cols, 10 * 48);
   EXPECT_GE(sheet.rows, 5 * 48);
-  fs::remove(png);
   EXPECT_EQ(afeis("synth sheet").code, 2);
 }
 

@@ -1,7 +1,6 @@
 // Dataset, video and frame-folder files: what they contain, and that the
 // dataset does not depend on the number of threads.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,17 +10,13 @@
 #include <opencv2/videoio.hpp>
 
 #include "afeis/synth/dataset.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::synth {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path temp(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("afeis_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
+using afeis::testing::TempDir;
 
 std::string read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -39,7 +34,8 @@ SynthConfig tiny() {
 }
 
 TEST(DatasetTest, WritesEveryGestureAndALabelLinePerImage) {
-  const fs::path dir = temp("dataset_a");
+  const TempDir tmp("dataset");
+  const fs::path dir = tmp.file("dataset_a");
   DatasetOptions o;
   o.out_dir = dir.string();
   o.per_class = 2;
@@ -74,11 +70,11 @@ TEST(DatasetTest, WritesEveryGestureAndALabelLinePerImage) {
     ++rows;
   }
   EXPECT_EQ(rows, 100);
-  fs::remove_all(dir);
 }
 
 TEST(DatasetTest, OutputIsTheSameWhateverTheThreadCount) {
-  const fs::path one = temp("dataset_t1"), two = temp("dataset_t3");
+  const TempDir tmp("dataset");
+  const fs::path one = tmp.file("dataset_t1"), two = tmp.file("dataset_t3");
   DatasetOptions o;
   o.per_class = 1;
   o.seed = 9;
@@ -98,18 +94,16 @@ TEST(DatasetTest, OutputIsTheSameWhateverTheThreadCount) {
   }
   EXPECT_EQ(compared, 50);
   // Another seed, other images.
-  const fs::path other = temp("dataset_s");
+  const fs::path other = tmp.file("dataset_s");
   o.out_dir = other.string();
   o.seed = 10;
   ASSERT_TRUE(write_dataset(o).ok());
   EXPECT_NE(read(one / "A" / "000000.png"), read(other / "A" / "000000.png"));
-  fs::remove_all(one);
-  fs::remove_all(two);
-  fs::remove_all(other);
 }
 
 TEST(DatasetTest, WritesJpegWhenAsked) {
-  const fs::path dir = temp("dataset_jpg");
+  const TempDir tmp("dataset");
+  const fs::path dir = tmp.file("dataset_jpg");
   DatasetOptions o;
   o.out_dir = dir.string();
   o.per_class = 1;
@@ -123,11 +117,11 @@ TEST(DatasetTest, WritesJpegWhenAsked) {
   auto bad = write_dataset(o);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message, "dataset: unknown image format 'gif' (png or jpg)");
-  fs::remove_all(dir);
 }
 
 TEST(DatasetTest, AnUnwritableDirectoryIsNamed) {
-  const fs::path file = temp("dataset_file");
+  const TempDir tmp("dataset");
+  const fs::path file = tmp.file("dataset_file");
   std::ofstream(file) << "not a directory";
   DatasetOptions o;
   o.out_dir = file.string();
@@ -138,11 +132,11 @@ TEST(DatasetTest, AnUnwritableDirectoryIsNamed) {
   o.out_dir = (file.parent_path() / "x").string();
   o.per_class = 0;
   EXPECT_FALSE(write_dataset(o).ok());
-  fs::remove(file);
 }
 
 TEST(DatasetTest, ScriptBecomesAVideoWithItsGroundTruth) {
-  const fs::path dir = temp("video");
+  const TempDir tmp("dataset");
+  const fs::path dir = tmp.file("video");
   const fs::path avi = dir / "worked.avi";
   auto script = parse_script("A 0.4\nB 0.4\n", "two.script");
   ASSERT_TRUE(script.ok());
@@ -167,11 +161,11 @@ TEST(DatasetTest, ScriptBecomesAVideoWithItsGroundTruth) {
   while (std::getline(truth, line)) ++rows, last = line;
   EXPECT_EQ(rows, *frames);
   EXPECT_EQ(last, "32,1067,B,1");
-  fs::remove_all(dir);
 }
 
 TEST(DatasetTest, ScriptBecomesAFolderOfFrames) {
-  const fs::path dir = temp("frames");
+  const TempDir tmp("dataset");
+  const fs::path dir = tmp.file("frames");
   auto script = parse_script("palm 0.2 0\n", "one.script");
   ASSERT_TRUE(script.ok());
   auto frames = write_script_frames(*script, ScriptOptions{}, tiny(), dir.string(), (dir.string() + ".csv"));
@@ -180,8 +174,6 @@ TEST(DatasetTest, ScriptBecomesAFolderOfFrames) {
   for (int i = 0; i < 6; ++i) EXPECT_FALSE(cv::imread((dir / ("00000" + std::to_string(i) + ".png")).string()).empty());
   EXPECT_FALSE(fs::exists(dir / "000006.png"));
   EXPECT_TRUE(fs::exists(dir.string() + ".csv"));
-  fs::remove_all(dir);
-  fs::remove(dir.string() + ".csv");
 }
 
 }  // namespace

@@ -3,12 +3,11 @@
 #pragma once
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <string>
+
+#include "temp_dir.hpp"
 
 namespace afeis::testing {
 
@@ -19,10 +18,10 @@ struct Outcome {
 
 // `afeis ARGS` (AFEIS_BINARY, from AFEIS_SOURCE_DIR) with standard input from `input`.
 inline Outcome run_afeis(const std::string& args, const std::string& input = "") {
-  const auto in = std::filesystem::temp_directory_path() / ("afeis_cli_in_" + std::to_string(::getpid()));
-  std::ofstream(in) << input;
+  const TempDir dir("cli");
+  const std::string in = dir.write("stdin", input);
   const std::string cmd = std::string("cd '") + AFEIS_SOURCE_DIR + "' && '" + AFEIS_BINARY + "' " + args +
-                          " < '" + in.string() + "' 2>&1";
+                          " < '" + in + "' 2>&1";
   Outcome r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (p != nullptr) {
@@ -31,7 +30,6 @@ inline Outcome run_afeis(const std::string& args, const std::string& input = "")
     const int status = ::pclose(p);
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  std::filesystem::remove(in);
   return r;
 }
 

@@ -1,8 +1,6 @@
 // The hand rasterizer: occlusion both ways, exact depths through the
 // pinhole, the glove's box, buffer reuse, determinism.
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -269,25 +267,6 @@ TEST(HandRenderTest, CanonicalMaskIsTheCentredGlove) {
   EXPECT_EQ(hi, 255.0);
   EXPECT_EQ(cv::countNonZero(canonical_mask(-1, cam)), 0);
   EXPECT_EQ(cv::countNonZero(canonical_mask(50, cam)), 0);
-}
-
-TEST(HandRenderTest, ReportsItsSpeed) {
-  // Not asserted (machines differ); the benchmark binary owns the numbers.
-  for (const cv::Size size : {cv::Size(320, 240), cv::Size(640, 480), cv::Size(1280, 720)}) {
-    const Camera cam = Camera().scaled(size.width, size.height);
-    HandBuffers b;
-    const auto& table = gesture_table();
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < static_cast<int>(table.size()); ++i) {
-      HandPose pose;
-      pose.shape = table[i].shape;
-      pose.wrist = table[i].wrist;
-      pose.wrist_position = Eigen::Vector3d(0.0, 0.0, 0.36);  // the glove about 20% of the frame
-      render_hand(adult_hand(), pose, cam, &b);
-    }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("render_hand %dx%d: %.3f ms\n", size.width, size.height, ms / static_cast<double>(table.size()));
-  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <opencv2/core.hpp>
@@ -13,6 +14,7 @@
 #include "afeis/cnn/export.hpp"
 #include "afeis/cnn/random.hpp"
 #include "afeis/cnn/shapes.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::cnn {
 namespace {
@@ -95,14 +97,12 @@ TEST(ExportTest, CvDnnAgreesOnPaddingStridesAndOverlappingPools) {
 
 TEST(ExportTest, FilesOnDiskLoadToo) {
   const Network net = random_network(default_architecture(5), 13);
-  const std::string dir = ::testing::TempDir();
-  const std::string cfg = dir + "cnn_export_test.cfg", weights = dir + "cnn_export_test.weights";
+  const afeis::testing::TempDir dir("cnn_export");
+  const std::string cfg = dir.file("net.cfg"), weights = dir.file("net.weights");
   ASSERT_TRUE(export_darknet(net, cfg, weights).ok());
   cv::dnn::Net cv_net = cv::dnn::readNetFromDarknet(cfg, weights);
   ASSERT_FALSE(cv_net.empty());
   expect_agreement(net, cv_net, 3);
-  std::remove(cfg.c_str());
-  std::remove(weights.c_str());
 }
 
 TEST(ExportTest, LayersDarknetCannotExpressAreRefused) {
@@ -114,7 +114,9 @@ TEST(ExportTest, LayersDarknetCannotExpressAreRefused) {
   ASSERT_FALSE(cfg.ok());
   EXPECT_EQ(cfg.error().message.rfind("layer 2 (relu): Darknet has ReLU only", 0), 0u);
   EXPECT_FALSE(darknet_weights(net).ok());
-  EXPECT_FALSE(export_darknet(net, ::testing::TempDir() + "x.cfg", ::testing::TempDir() + "x.w").ok());
+  const afeis::testing::TempDir dir("cnn_export");
+  EXPECT_FALSE(export_darknet(net, dir.file("x.cfg"), dir.file("x.w")).ok());
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.cfg")));
 }
 
 }  // namespace

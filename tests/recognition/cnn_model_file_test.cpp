@@ -9,6 +9,7 @@
 #include <string>
 
 #include "afeis/cnn/model_file.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::cnn {
 namespace {
@@ -21,8 +22,10 @@ Model small_model() {
   return Model{net.value(), {"fist", "open_palm", "V", "thumbs_up"}, 0.75f};
 }
 
+// A path in this test program's own temporary directory.
 std::string temp_path(const char* name) {
-  return (std::string(::testing::TempDir()) + "cnn_model_file_test_" + name);
+  static const afeis::testing::TempDir dir("cnn_model_file");
+  return dir.file(name);
 }
 
 std::vector<uint8_t> read_all(const std::string& path) {

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "faulty_file_system.hpp"
+#include "temp_dir.hpp"
 
 namespace afeis::vehicle {
 namespace {
@@ -23,16 +24,7 @@ namespace fs = std::filesystem;
 
 class JournalTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("afeis_journal_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name = "journal.txt") const { return (dir_ / name).string(); }
+  std::string path(const std::string& name = "journal.txt") const { return dir_.file(name); }
 
   static std::string read(const std::string& p) {
     std::ifstream in(p, std::ios::binary);
@@ -44,7 +36,7 @@ class JournalTest : public ::testing::Test {
     std::ofstream(p, std::ios::binary) << content;
   }
 
-  fs::path dir_;
+  afeis::testing::TempDir dir_{"journal"};
 };
 
 TEST_F(JournalTest, CreatesTheFileAndItsDirectories) {

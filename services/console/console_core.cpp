@@ -88,15 +88,26 @@ std::string ConsoleCore::describe_status(const msg::VehicleStatus& s) const {
   return line;
 }
 
+bool ConsoleCore::good_id(const std::string& id, const char* what, std::vector<std::string>* lines) {
+  const Status st = check_id(id, what);
+  if (st.ok()) return true;
+  if (bad_ids_.insert(id).second) lines->push_back("ignored: " + st.message());
+  return false;
+}
+
 std::vector<std::string> ConsoleCore::on_vocabulary(const msg::GestureVocabulary& v) {
+  std::vector<std::string> bad;
+  if (!good_id(v.source_id().to_string(), "a gesture/vocabulary sample's source_id", &bad)) return bad;
   vocabularies_[v.source_id().to_string()] = strings(v.classes());
   return {"camera " + v.source_id().to_string() + ": model " + v.model().to_string() + ", " +
           std::to_string(v.classes().size()) + " gestures"};
 }
 
 std::vector<std::string> ConsoleCore::on_frame(const msg::GestureFrame& f) {
-  ++frames_;
   const std::string source = f.source_id().to_string();
+  std::vector<std::string> bad;
+  if (!good_id(source, "a gesture/frames sample's source_id", &bad)) return bad;
+  ++frames_;
   std::string seen = "-";
   auto names = vocabularies_.find(source);
   if (f.class_index() >= 0) {
@@ -117,6 +128,8 @@ std::vector<std::string> ConsoleCore::on_frame(const msg::GestureFrame& f) {
 }
 
 std::vector<std::string> ConsoleCore::on_signal(const msg::Signal& s) {
+  std::vector<std::string> bad;
+  if (!good_id(s.interpreter_id().to_string(), "an afeis/signals sample's interpreter_id", &bad)) return bad;
   static const char* names[] = {"accepted", "ignored", "undone", "ABORT", "rejected"};
   signals_.push_back(s);
   return {"signal " + std::to_string(s.index()) + " of " + s.interpreter_id().to_string() + ": " +
@@ -125,6 +138,8 @@ std::vector<std::string> ConsoleCore::on_signal(const msg::Signal& s) {
 }
 
 std::vector<std::string> ConsoleCore::on_state(const msg::InterpreterState& s) {
+  std::vector<std::string> bad;
+  if (!good_id(s.interpreter_id().to_string(), "an afeis/state sample's interpreter_id", &bad)) return bad;
   states_[s.interpreter_id().to_string()] = s;
   std::string line = describe_state(s);
   std::string& last = last_state_line_[s.interpreter_id().to_string()];
@@ -135,6 +150,8 @@ std::vector<std::string> ConsoleCore::on_state(const msg::InterpreterState& s) {
 }
 
 std::vector<std::string> ConsoleCore::on_capabilities(const msg::VehicleCapabilities& c) {
+  std::vector<std::string> bad;
+  if (!good_id(c.vehicle_id().to_string(), "a vehicle/capabilities sample's vehicle_id", &bad)) return bad;
   VehicleView& v = vehicles_[c.vehicle_id().to_string()];
   v.id = c.vehicle_id().to_string();
   v.capabilities = from_msg(c);
@@ -144,6 +161,8 @@ std::vector<std::string> ConsoleCore::on_capabilities(const msg::VehicleCapabili
 }
 
 std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
+  std::vector<std::string> bad;
+  if (!good_id(s.vehicle_id().to_string(), "a vehicle/status sample's vehicle_id", &bad)) return bad;
   VehicleView& v = vehicles_[s.vehicle_id().to_string()];
   v.id = s.vehicle_id().to_string();
   const bool was_alive = v.alive;
@@ -157,6 +176,7 @@ std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
 }
 
 std::vector<std::string> ConsoleCore::on_liveliness(const std::string& vehicle_id, bool alive) {
+  if (vehicles_.count(vehicle_id) == 0) return {};  // a vehicle never shown
   VehicleView& v = vehicles_[vehicle_id];
   v.id = vehicle_id;
   std::vector<std::string> out;
@@ -165,8 +185,22 @@ std::vector<std::string> ConsoleCore::on_liveliness(const std::string& vehicle_i
   return out;
 }
 
+std::vector<std::string> ConsoleCore::on_writer_removed(const std::string& vehicle_id) {
+  auto it = vehicles_.find(vehicle_id);
+  if (it == vehicles_.end()) return {};
+  it->second.alive = false;
+  ++it->second.writers_removed;
+  return {"vehicle " + vehicle_id + ": gone (its status writer was removed)"};
+}
+
 std::vector<std::string> ConsoleCore::on_program(const msg::Program& p) {
   const std::string id = p.program_id().to_string();
+  std::vector<std::string> bad;
+  if (!good_id(p.interpreter_id().to_string(), "a vehicle/programs sample's interpreter_id", &bad)) return bad;
+  if (p.vehicle_id().to_string() != kAllVehicles &&
+      !good_id(p.vehicle_id().to_string(), "a vehicle/programs sample's vehicle_id", &bad)) {
+    return bad;
+  }
   ProgramView& pv = programs_[id];
   if (pv.program.program_id().size() != 0) return {};  // seen before (durability)
   pv.program = p;
@@ -177,6 +211,8 @@ std::vector<std::string> ConsoleCore::on_program(const msg::Program& p) {
 
 std::vector<std::string> ConsoleCore::on_ack(const msg::ProgramAck& a) {
   const std::string vid = a.vehicle_id().to_string(), pid = a.program_id().to_string();
+  std::vector<std::string> bad;
+  if (!good_id(vid, "a vehicle/acks sample's vehicle_id", &bad)) return bad;
   VehicleView& v = vehicles_[vid];
   v.id = vid;
   if (a.kind() == msg::ACK_FEEDBACK) {

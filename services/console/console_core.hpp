@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct VehicleView {
   bool alive = false;
   std::vector<std::string> completed, aborted, rejected;  // program ids, in ack order
   int feedback = 0;  // ACK_FEEDBACK acks seen
+  int writers_removed = 0;  // its status writer was removed (the process left or its lease ran out)
 };
 
 struct ProgramView {
@@ -42,6 +44,9 @@ class ConsoleCore {
   std::vector<std::string> on_status(const msg::VehicleStatus& s);
   // The vehicle's status writer lost (or regained) its liveliness.
   std::vector<std::string> on_liveliness(const std::string& vehicle_id, bool alive);
+  // The vehicle's status writer is gone for good (its process left or its
+  // lease ran out): not alive until a new writer of it writes a status.
+  std::vector<std::string> on_writer_removed(const std::string& vehicle_id);
   std::vector<std::string> on_program(const msg::Program& p);
   std::vector<std::string> on_ack(const msg::ProgramAck& a);
 
@@ -61,6 +66,8 @@ class ConsoleCore {
   std::vector<std::string> summary() const;
 
  private:
+  // False when `id` breaks the id rule; the first time, `lines` gets a line saying so.
+  bool good_id(const std::string& id, const char* what, std::vector<std::string>* lines);
   std::string describe_state(const msg::InterpreterState& s) const;
   std::string describe_status(const msg::VehicleStatus& s) const;
 
@@ -72,6 +79,7 @@ class ConsoleCore {
   std::map<std::string, std::string> last_seen_;         // camera → last gesture shown
   std::map<std::string, std::string> last_status_line_;  // vehicle → mode/program/command
   std::map<std::string, std::string> last_state_line_;   // interpreter → its last line
+  std::set<std::string> bad_ids_;  // said once each
   std::uint64_t frames_ = 0;
 };
 

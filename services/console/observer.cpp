@@ -51,9 +51,11 @@ std::vector<std::string> Observer::poll() {
     if (e.kind == ReaderEvent::Kind::kDeadlineMissed) continue;
     auto it = publication_vehicle_.find(e.publication);
     if (it == publication_vehicle_.end()) continue;
-    for (auto& line : on_liveliness(it->second, e.kind == ReaderEvent::Kind::kLivelinessGained)) {
-      out.push_back(std::move(line));
-    }
+    auto lines = e.kind == ReaderEvent::Kind::kWriterRemoved
+                     ? on_writer_removed(it->second)
+                     : on_liveliness(it->second, e.kind == ReaderEvent::Kind::kLivelinessGained);
+    for (auto& line : lines) out.push_back(std::move(line));
+    if (e.kind == ReaderEvent::Kind::kWriterRemoved) publication_vehicle_.erase(it);
   }
   take_into(programs_in_, [&](const auto& p, const auto&) { return on_program(p); }, &out);
   take_into(acks_in_, [&](const auto& a, const auto&) { return on_ack(a); }, &out);

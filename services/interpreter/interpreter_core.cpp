@@ -60,8 +60,16 @@ Status InterpreterCore::restore() {
   return Status::Ok();
 }
 
+bool InterpreterCore::good_id(const std::string& id, const char* what) {
+  const Status st = check_id(id, what);
+  if (st.ok()) return true;
+  if (warned_ids_.insert(id).second) log_warn(st.message() + "; its samples are ignored");
+  return false;
+}
+
 void InterpreterCore::on_vocabulary(const std::string& source, std::vector<std::string> names,
                                     const std::string& model) {
+  if (!good_id(source, "a gesture/vocabulary sample's source_id")) return;
   std::string unknown;
   for (const auto& n : names) {
     if (!interp_.keymaps().knows(n)) unknown += (unknown.empty() ? "" : ", ") + n;
@@ -75,6 +83,7 @@ void InterpreterCore::on_vocabulary(const std::string& source, std::vector<std::
 
 void InterpreterCore::on_capabilities(const std::string& vehicle_id, vehicle::Capabilities capabilities,
                                       const std::string& kind) {
+  if (!good_id(vehicle_id, "a vehicle/capabilities sample's vehicle_id")) return;
   log_info("vehicle " + vehicle_id + " (" + kind + "): " + std::to_string(capabilities.commands.size()) +
            " commands");
   vehicles_[vehicle_id].capabilities = std::move(capabilities);
@@ -82,6 +91,7 @@ void InterpreterCore::on_capabilities(const std::string& vehicle_id, vehicle::Ca
 }
 
 void InterpreterCore::on_status(const std::string& vehicle_id) {
+  if (!good_id(vehicle_id, "a vehicle/status sample's vehicle_id")) return;
   VehicleInfo& v = vehicles_[vehicle_id];
   if (!v.alive) {
     log_info("vehicle " + vehicle_id + " is alive");
@@ -91,6 +101,7 @@ void InterpreterCore::on_status(const std::string& vehicle_id) {
 }
 
 void InterpreterCore::on_vehicle_lost(const std::string& vehicle_id) {
+  if (vehicles_.count(vehicle_id) == 0) return;  // never seen: nothing to lose
   VehicleInfo& v = vehicles_[vehicle_id];
   if (v.alive) log_warn("vehicle " + vehicle_id + " is gone (liveliness lost)");
   v.alive = false;
@@ -99,6 +110,7 @@ void InterpreterCore::on_vehicle_lost(const std::string& vehicle_id) {
 
 void InterpreterCore::on_ack(const AckInput& a) {
   if (a.program_id.rfind(s_.id + "/", 0) != 0) return;  // another interpreter's
+  if (!good_id(a.vehicle_id, "a vehicle/acks sample's vehicle_id")) return;
   const std::string& vid = a.vehicle_id;
   const std::string& pid = a.program_id;
   switch (a.kind) {
@@ -122,6 +134,7 @@ std::int64_t InterpreterCore::source_now(const std::string& source, std::int64_t
 
 void InterpreterCore::on_frame(const FrameInput& f, std::int64_t now) {
   if (!s_.sources.empty() && s_.sources.count(f.source) == 0) return;
+  // Frames of a camera whose vocabulary was refused never get past the next check.
   auto names = class_names_.find(f.source);
   if (names == class_names_.end()) {
     if (warned_vocabulary_.insert(f.source).second) {
@@ -258,19 +271,30 @@ bool InterpreterCore::send_program(const ip::Program& program) {
     log_warn(last_error_);
     return false;
   }
-  publish(*t, false, program);
-  return true;
+  return publish(*t, false, program);
 }
 
-void InterpreterCore::publish(const std::string& vehicle_id, bool abort, const ip::Program& program) {
+bool InterpreterCore::publish(const std::string& vehicle_id, bool abort, const ip::Program& program) {
   const std::uint64_t seq = ++seq_;
-  // Journalled before it is sent, so a restart never reuses the id.
-  if (auto st = journal_.append("program " + std::to_string(seq)); !st.ok()) log_error(st.message());
+  // Journalled before it is sent, so a restart never reuses the id. A
+  // program whose id could not be journalled is not sent (after a restart
+  // its id could be handed out again, and a vehicle would take the new
+  // program for one it has run); an ABORT is sent all the same: stopping
+  // matters more, and this process never reuses the id.
+  if (auto st = journal_.append("program " + std::to_string(seq)); !st.ok()) {
+    if (!abort) {
+      set_error("program not sent (" + describe(program) + "): " + st.message(), signal_index_ - 1);
+      log_error(last_error_);
+      return false;
+    }
+    log_error(st.message() + " (the ABORT is sent all the same)");
+  }
   ProgramOutput p{vehicle_id, s_.id + "/" + std::to_string(seq), seq, abort, program};
   log_info(std::string(abort ? "ABORT" : "program") + " " + p.program_id + " → " +
            (vehicle_id == kAllVehicles ? "all vehicles" : vehicle_id) + (abort ? "" : ": " + describe(program)));
   programs_.push_back(std::move(p));
   changed_ = true;
+  return true;
 }
 
 void InterpreterCore::set_error(std::string message, std::int64_t index) {

@@ -127,8 +127,11 @@ class InterpreterCore {
   std::string target_text() const;
   Status check(const std::string& target_id, const interpreter::Program& program) const;
   bool send_program(const interpreter::Program& program);
-  void publish(const std::string& vehicle_id, bool abort, const interpreter::Program& program);
+  // Journals the program's id and queues it; false when the id could not be journalled.
+  bool publish(const std::string& vehicle_id, bool abort, const interpreter::Program& program);
   void set_error(std::string message, std::int64_t index);
+  // False (and a warning, once per id) when a sample names `id` badly.
+  bool good_id(const std::string& id, const char* what);
 
   InterpreterSettings s_;
   interpreter::Interpreter interp_;
@@ -136,6 +139,7 @@ class InterpreterCore {
 
   std::map<std::string, std::vector<std::string>> class_names_;  // per recognizer
   std::set<std::string> warned_vocabulary_;
+  std::set<std::string> warned_ids_;
   std::map<std::string, std::unique_ptr<interpreter::ConfirmationFilter>> filters_;
   std::map<std::string, std::pair<std::int64_t, std::int64_t>> last_frame_;  // source → (its t, our t) [ms]
   std::map<std::string, VehicleInfo> vehicles_;

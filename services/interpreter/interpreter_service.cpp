@@ -63,9 +63,12 @@ class InterpreterService : public Service {
       core_.on_status(m.vehicle_id().to_string());
     }));
     for (const auto& e : status_->events()) {
-      if (e.kind != ReaderEvent::Kind::kLivelinessLost) continue;
+      // A vehicle is alive again only when it writes a status (on_status), never on an event.
+      if (e.kind != ReaderEvent::Kind::kLivelinessLost && e.kind != ReaderEvent::Kind::kWriterRemoved) continue;
       auto it = publication_vehicle_.find(e.publication);
-      if (it != publication_vehicle_.end()) core_.on_vehicle_lost(it->second);
+      if (it == publication_vehicle_.end()) continue;
+      core_.on_vehicle_lost(it->second);
+      if (e.kind == ReaderEvent::Kind::kWriterRemoved) publication_vehicle_.erase(it);
     }
     AFEIS_TRY(a, acks_->take([&](const msg::ProgramAck& m, const auto&) {
       core_.on_ack({m.vehicle_id().to_string(), m.program_id().to_string(), from_msg(m.kind()), m.reason().to_string()});

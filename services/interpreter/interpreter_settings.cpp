@@ -4,6 +4,7 @@
 
 #include "afeis/common/config.hpp"
 #include "afeis/common/journal.hpp"
+#include "ids.hpp"
 
 namespace afeis::services {
 
@@ -76,6 +77,7 @@ Status read_targets(const Config& c, InterpreterSettings* s) {
   AFEIS_TRY(vehicles, targets->texts("vehicles"));
   s->target_variable = static_cast<int>(*variable);
   s->vehicles = *vehicles;
+  for (const auto& v : s->vehicles) AFEIS_CHECK(check_id(v, targets->where("vehicles")));
   if (s->target_variable >= 0 && s->vehicles.empty()) {
     return Error{targets->where("vehicles") + ": a target variable needs the list of vehicles it numbers"};
   }
@@ -105,6 +107,8 @@ Result<InterpreterSettings> read_interpreter_settings(const Flags& flags) {
   s.options.timeout_ms = static_cast<std::int64_t>(*timeout * 1000.0);
   s.merge_ms = *merge;
   s.sources.insert(sources->begin(), sources->end());
+  AFEIS_CHECK(check_id(s.id, flags.has("id") ? std::string("--id") : c.where("id")));
+  for (const auto& source : s.sources) AFEIS_CHECK(check_id(source, c.where("sources")));
   AFEIS_CHECK(read_limits(c, &s.options.limits));
   AFEIS_CHECK(read_confirmation(c, &s.confirmation));
   AFEIS_CHECK(read_targets(c, &s));

@@ -49,9 +49,18 @@ void ReaderBase::on_liveliness_changed(dds::DataReader*, const dds::LivelinessCh
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ReaderEvent e;
-    e.kind = status.alive_count_change < 0 || status.not_alive_count_change > 0
-                 ? ReaderEvent::Kind::kLivelinessLost
-                 : ReaderEvent::Kind::kLivelinessGained;
+    // Fast DDS moves a writer between two counts: alive and not alive. A
+    // writer removed while not alive only leaves the not-alive count; that
+    // is not a return (it used to be read as one: a dead vehicle came "back").
+    if (status.alive_count_change > 0) {
+      e.kind = ReaderEvent::Kind::kLivelinessGained;
+    } else if (status.alive_count_change < 0) {
+      e.kind = ReaderEvent::Kind::kLivelinessLost;
+    } else if (status.not_alive_count_change < 0) {
+      e.kind = ReaderEvent::Kind::kWriterRemoved;
+    } else {
+      return;  // nothing that concerns us changed
+    }
     e.publication = status.last_publication_handle;
     events_.push_back(e);
   }

@@ -45,7 +45,13 @@ class Node;
 // an instance missed its deadline. `publication` / `instance` identify it;
 // readers map them to keys through the samples they took (ReaderBase::key_of).
 struct ReaderEvent {
-  enum class Kind { kLivelinessLost, kLivelinessGained, kDeadlineMissed };
+  enum class Kind {
+    kLivelinessLost,    // an alive writer stopped asserting its liveliness (or left while alive)
+    kLivelinessGained,  // a writer is alive: it wrote (or asserted) again
+    kWriterRemoved,     // a writer that was not alive is gone for good (its participant left
+                        // or its lease ran out): it does not come back; a new one is announced anew
+    kDeadlineMissed,
+  };
   Kind kind = Kind::kLivelinessLost;
   eprosima::fastdds::dds::InstanceHandle_t publication;  // liveliness
   eprosima::fastdds::dds::InstanceHandle_t instance;     // deadline

@@ -5,6 +5,7 @@
 #include "afeis/camera/camera.hpp"
 #include "afeis/common/config.hpp"
 #include "afeis/pipeline/recognizer.hpp"
+#include "ids.hpp"
 
 namespace afeis::services {
 
@@ -59,6 +60,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   s.wait_for_readers = static_cast<int>(*readers);
   s.lead_in_s = *lead_in;
   s.exit_at_end = *exit_at_end || flags.has("exit-at-end");
+  AFEIS_CHECK(check_id(s.id, flags.has("id") ? std::string("--id") : c.where("id")));
   if (s.camera.empty()) return Error{"no camera: give --camera SPEC or 'camera:' in the configuration"};
 
   AFEIS_TRY(m, cnn::load_model(s.model_path));

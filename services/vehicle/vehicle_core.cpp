@@ -49,6 +49,14 @@ void VehicleCore::start() {
 void VehicleCore::on_program(const ProgramInput& p, std::int64_t now) {
   const std::string& id = p.program_id;
   if (p.vehicle_id != s_.id && p.vehicle_id != kAllVehicles) return;
+  if (auto st = check_program_id(id, "program id"); !st.ok()) {
+    // Not journalled: the journal holds only ids that follow the rule.
+    if (reported_seen_.insert(id).second) {
+      log_warn(st.message() + "; refused");
+      ack(id, AckKind::kRejected, -1, st.message());
+    }
+    return;
+  }
   if (journal_.seen(id)) {
     if (reported_seen_.insert(id).second) log_info("program " + id + " has been run already; not again");
     return;

@@ -59,7 +59,9 @@ Result<VehicleSettings> read_vehicle_settings(const Flags& flags) {
     AFEIS_TRY(ts, flags.get_double("time-scale", 0.01, 1000));
     s.sim.time_scale = *ts;
   }
-  if (s.id.empty() || s.id == kAllVehicles) return Error{"vehicle id '" + s.id + "' is reserved or empty"};
+  const std::string id_from = flags.has("id") ? std::string("--id") : c.where("id");
+  if (s.id == kAllVehicles) return Error{id_from + ": '*' addresses every vehicle; a vehicle's own id is a name"};
+  AFEIS_CHECK(check_id(s.id, id_from));
   AFEIS_CHECK(check_adapter(s));
   return s;
 }

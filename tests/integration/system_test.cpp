@@ -404,6 +404,27 @@ TEST(SystemTest, AVehicleRestartedDoesNotRunAFinishedProgramAgain) {
   EXPECT_EQ(acks, (std::vector<msg::AckKind>{msg::ACK_ACCEPTED, msg::ACK_COMPLETED}));
 }
 
+TEST(SystemTest, AKilledVehicleIsGoneAndDoesNotComeBackByItself) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  ASSERT_TRUE(sys.launcher().kill("vehicle-sim-1", SIGKILL).ok());
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return !o.vehicles().at("sim-1").alive; }, 4s));
+  // Later its participant's lease runs out and Fast DDS removes its writer
+  // (this used to be read as the vehicle coming "back").
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return o.vehicles().at("sim-1").writers_removed > 0; }, 45s));
+  EXPECT_FALSE(sys.observer().vehicles().at("sim-1").alive);
+  // The interpreter does not count it as alive either: a program finds no vehicle.
+  sys.sign("A 1 A thumb_down 1 B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && it->second.last_error().size() > 0;
+  }, 10s));
+  EXPECT_NE(sys.state()->last_error().to_string().find("no vehicle is connected"), std::string::npos)
+      << sys.state()->last_error().to_string();
+  EXPECT_EQ(sys.state()->programs_sent(), 0u);
+}
+
 TEST(SystemTest, TwoVehiclesShareOneGestureStreamAndEachRunsOnlyItsOwn) {
   System sys;
   const std::string config =

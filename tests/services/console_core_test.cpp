@@ -13,6 +13,7 @@ msg::Program program(const std::string& id, const std::string& to, const std::st
   p.program_id(id);
   p.vehicle_id(to);
   p.kind(msg::PROGRAM_EXECUTE);
+  p.interpreter_id("i");
   interpreter::Command c{command, {interpreter::Value::of(arg)}};
   to_msg(interpreter::Program{c}, &p.commands());
   return p;
@@ -72,6 +73,30 @@ TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
   EXPECT_FALSE(c.vehicles().at("sim-1").alive);
   EXPECT_EQ(c.summary().back().find("[LOST]") != std::string::npos, true);
   EXPECT_EQ(c.on_liveliness("sim-1", true), std::vector<std::string>{"vehicle sim-1: back"});
+}
+
+TEST(ConsoleCoreTest, ADeadVehicleIsGoneAndOnlyItsNextStatusBringsItBack) {
+  ConsoleCore c;
+  msg::VehicleStatus s;
+  s.vehicle_id("sim-1");
+  s.mode(msg::MODE_IDLE);
+  c.on_status(s);
+  c.on_liveliness("sim-1", false);
+  EXPECT_EQ(c.on_writer_removed("sim-1"), std::vector<std::string>{"vehicle sim-1: gone (its status writer was removed)"});
+  EXPECT_FALSE(c.vehicles().at("sim-1").alive);
+  EXPECT_FALSE(c.on_status(s).empty());  // a new writer wrote: it is back
+  EXPECT_TRUE(c.vehicles().at("sim-1").alive);
+}
+
+TEST(ConsoleCoreTest, ASampleWithABadIdIsSaidOnceAndKeptOutOfThePicture) {
+  ConsoleCore c;
+  msg::VehicleStatus s;
+  s.vehicle_id("../../etc/evil");
+  const auto first = c.on_status(s);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].rfind("ignored: a vehicle/status sample's vehicle_id: '../../etc/evil'", 0), 0u) << first[0];
+  EXPECT_TRUE(c.on_status(s).empty());
+  EXPECT_TRUE(c.vehicles().empty());
 }
 
 }  // namespace

@@ -236,6 +236,20 @@ TEST_F(InterpreterCoreTest, AVehiclesRejectionOfOurProgramBecomesTheLastError) {
   EXPECT_EQ(core->state().last_error_index, -1);
 }
 
+TEST_F(InterpreterCoreTest, SamplesNamingAVehicleOrCameraBadlyAreIgnored) {
+  auto core = make();
+  core->on_vocabulary("../cam", names_, "test");  // its frames are never read
+  core->on_capabilities("../../etc/evil", vehicle::make_sim()->capabilities(), "sim");
+  core->on_status("../../etc/evil");
+  core->on_vocabulary("camera-1", names_, "test");
+  for (const auto& g : kWorkedExample) sign(*core, g);
+  EXPECT_TRUE(core->take_programs().empty());  // the only "vehicle" was refused
+  EXPECT_NE(core->state().last_error.find("no vehicle is connected"), std::string::npos) << core->state().last_error;
+  for (int i = 0; i < 15; ++i) frame(*core, "../cam", index_of("A"));
+  for (int i = 0; i < 9; ++i) frame(*core, "../cam", -1);
+  EXPECT_EQ(core->take_signals().size(), kWorkedExample.size());  // none from ../cam
+}
+
 TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {
   TempDir dir("interpreter_settings");
   {

@@ -160,13 +160,23 @@ TEST_F(VehicleCoreTest, AcceptedAndRejectedSignalsAreSignedBack) {
   EXPECT_EQ(acks[1].reason, "signal 5 B rejected");
 }
 
+TEST_F(VehicleCoreTest, AProgramWithABadIdIsRejectedOnceAndNotJournalled) {
+  auto core = make();
+  for (int i = 0; i < 2; ++i) core->on_program({"sim-1", "../x/1", false, kNow, program("DOWN", 1)}, kNow);
+  const auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kRejected);
+  EXPECT_NE(acks[0].reason.find("program id (its interpreter id): '../x'"), std::string::npos) << acks[0].reason;
+  EXPECT_EQ(core->status().mode, VehicleMode::kIdle);
+}
+
 TEST(VehicleSettingsTest, BadAdapterIdAndTimeScaleAreNamed) {
   auto a = settings({"--adapter", "warp"});
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.error().message.find("unknown adapter 'warp'"), std::string::npos);
   auto b = settings({"--id", "*"});
   ASSERT_FALSE(b.ok());
-  EXPECT_NE(b.error().message.find("vehicle id '*' is reserved"), std::string::npos);
+  EXPECT_NE(b.error().message.find("--id: '*' addresses every vehicle"), std::string::npos) << b.error().message;
   auto c = settings({"--time-scale", "fast"});
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().message.find("--time-scale"), std::string::npos) << c.error().message;

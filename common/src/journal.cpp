@@ -1,5 +1,5 @@
-// The line journal over a FileSystem: read and cut at open, then one write
-// and one sync per line.
+// The line journal over a FileSystem: read (only) at open, then one write and
+// one sync per line.
 #include "afeis/common/journal.hpp"
 
 #include <cstdlib>
@@ -40,34 +40,38 @@ Result<LineJournal> LineJournal::open(const std::string& path, FileSystem& fs) {
   FileGuard guard{fs, opened->file};
   auto read = fs.read_all(opened->file);
   if (!read.ok()) return Error{where + ": cannot read: " + read.error().message};
-  std::string& content = *read;
+  const std::string& content = *read;
   // Only lines ended by '\n' were written completely: a line is one write
   // followed by a sync, so a kill mid-write leaves at most a tail without
-  // '\n'. That append never returned success, so it never happened; cut it
-  // off so that the next line does not run on from it.
+  // '\n'. That append never returned success, so it never happened. It is
+  // cut off by the first append (torn_), not here: the owner may yet refuse
+  // the journal, and a refused journal must be left as it was found.
   const std::size_t last_newline = content.rfind('\n');
   const std::size_t complete = last_newline == std::string::npos ? 0 : last_newline + 1;
-  if (complete < content.size()) {
-    // fdatasync is enough here: a new size is metadata that reading the data
-    // back needs, which fdatasync(2) flushes.
-    Status cut = fs.truncate(opened->file, complete);
-    if (cut.ok()) cut = fs.sync_data(opened->file);
-    if (!cut.ok()) return Error{where + ": cannot cut off the unfinished last line: " + cut.message()};
-    content.resize(complete);
-  }
   LineJournal j;
   j.path_ = path;
-  for (std::size_t begin = 0; begin < content.size();) {
+  for (std::size_t begin = 0; begin < complete;) {
     const std::size_t end = content.find('\n', begin);
     j.lines_.push_back(content.substr(begin, end - begin));
     begin = end + 1;
+  }
+  if (complete < content.size()) {
+    TornLine t;
+    t.line = j.lines_.size() + 1;
+    t.bytes = content.size() - complete;
+    t.shown = shown_bytes(std::string_view(content).substr(complete));
+    t.message = where + ":" + std::to_string(t.line) + ": ignoring an unfinished last line of " +
+                std::to_string(t.bytes) + " bytes '" + t.shown +
+                "' (a write cut off by a kill: it never happened); it is cut off before the next line is appended";
+    j.torn_line_ = std::move(t);
+    j.torn_ = true;
   }
   // Makes the new file's directory entry durable, so a new journal survives
   // a crash. Best effort: the file itself is synced on every append.
   if (opened->created) fs.sync_directory(p.has_parent_path() ? p.parent_path().string() : ".");
   j.fs_ = &fs;
   j.file_ = guard.release();
-  j.size_ = content.size();
+  j.size_ = complete;
   return j;
 }
 
@@ -77,7 +81,8 @@ LineJournal::LineJournal(LineJournal&& o) noexcept
       file_(o.file_),
       size_(o.size_),
       torn_(o.torn_),
-      lines_(std::move(o.lines_)) {}
+      lines_(std::move(o.lines_)),
+      torn_line_(std::move(o.torn_line_)) {}
 
 LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
   if (this != &o) {
@@ -88,6 +93,7 @@ LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
     size_ = o.size_;
     torn_ = o.torn_;
     lines_ = std::move(o.lines_);
+    torn_line_ = std::move(o.torn_line_);
   }
   return *this;
 }
@@ -104,7 +110,10 @@ Status LineJournal::append(const std::string& line) {
   if (line.find('\n') != std::string::npos) return Error{where + ": a line may not hold a newline"};
   if (torn_) {
     // A write goes to the end of the file: the line would run on from the
-    // partial one, and size_ would no longer be where acknowledged lines end.
+    // unfinished one, and size_ would no longer be where acknowledged lines
+    // end. No sync of its own: the sync of the line below makes the new size
+    // durable, and until then a crash leaves the unfinished line, which the
+    // next open() ignores again.
     if (const Status t = fs_->truncate(file_, size_); !t.ok()) {
       return Error{where + ": cannot cut off an unfinished line before appending: " + t.message()};
     }
@@ -126,8 +135,26 @@ Status LineJournal::append(const std::string& line) {
 
 // Cuts the file back to its last line that was acknowledged. If this fails
 // too, the caller reports the first failure; the partial line is cut off
-// before the next append or by the next open().
+// before the next append, or ignored by the next open().
 void LineJournal::take_back() { torn_ = !fs_->truncate(file_, size_).ok(); }
+
+std::string shown_bytes(std::string_view bytes, std::size_t max) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char ch : bytes.substr(0, max)) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\\') {
+      out += "\\\\";
+    } else if (c >= ' ' && c < 0x7f) {
+      out += ch;
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+  }
+  return bytes.size() > max ? out + "..." : out;
+}
 
 std::string default_state_dir() {
   if (const char* s = std::getenv("AFEIS_STATE_DIR"); s != nullptr && *s != '\0') return s;

@@ -87,13 +87,13 @@ TEST(LineJournalTest, ReadsBackEveryLineAfterAReopen) {
   expect_on_disk(p, {"one", "", "three and more"});
 }
 
-TEST(LineJournalTest, ACutLastLineIsIgnoredAndCutOff) {
+TEST(LineJournalTest, ACutLastLineIsIgnoredAndCutOffByTheFirstAppend) {
   TempDir dir("journal");
   const std::string p = dir.write("signals", "one\ntwo\nthr");  // killed mid-write
   auto j = LineJournal::open(p);
   ASSERT_TRUE(j.ok()) << j.error().message;
   EXPECT_EQ(j->lines(), (Lines{"one", "two"}));
-  EXPECT_EQ(read_file(p), "one\ntwo\n") << "cut off at open, before any append";
+  EXPECT_EQ(read_file(p), "one\ntwo\nthr") << "open() only reads";
   ASSERT_TRUE(j->append("four").ok());
   expect_on_disk(p, {"one", "two", "four"});
 }
@@ -104,7 +104,71 @@ TEST(LineJournalTest, ACutOnlyLineLeavesAnEmptyJournal) {
   auto j = LineJournal::open(p);
   ASSERT_TRUE(j.ok()) << j.error().message;
   EXPECT_TRUE(j->lines().empty());
-  EXPECT_EQ(read_file(p), "");
+  EXPECT_EQ(read_file(p), "unfinish");
+  ASSERT_TRUE(j->append("one").ok());
+  expect_on_disk(p, {"one"});
+}
+
+TEST(LineJournalTest, OpeningChangesNothingInTheFile) {
+  // What the owner may yet refuse (a corrupt line, a bad number) must be
+  // there, byte for byte, for the person who looks at it afterwards.
+  TempDir dir("journal");
+  const std::string content = std::string("one\n\ngarbage \x01\xff\r\nsignal 12");
+  const std::string p = dir.write("signals", content);
+  FaultyFileSystem fs;  // only to count what reaches the disk
+  {
+    auto j = LineJournal::open(p, fs);
+    ASSERT_TRUE(j.ok()) << j.error().message;
+    EXPECT_EQ(j->lines(), (Lines{"one", "", "garbage \x01\xff\r"}));
+  }  // refused by its owner: closed without an append
+  EXPECT_EQ(fs.writes(), 0);
+  EXPECT_EQ(fs.truncates(), 0);
+  EXPECT_EQ(fs.syncs(), 0);
+  EXPECT_EQ(read_file(p), content);
+}
+
+TEST(LineJournalTest, ReportsTheUnfinishedLastLineItIgnores) {
+  TempDir dir("journal");
+  const std::string p = dir.write("signals", "one\ntwo\nsig\\\x01");
+  auto j = LineJournal::open(p);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->torn_line().has_value());
+  EXPECT_EQ(j->torn_line()->line, 3u);
+  EXPECT_EQ(j->torn_line()->bytes, 5u);
+  EXPECT_EQ(j->torn_line()->shown, "sig\\\\\\x01") << "escaped, so that a log line stays one line";
+  EXPECT_EQ(j->torn_line()->message,
+            "journal " + p +
+                ":3: ignoring an unfinished last line of 5 bytes 'sig\\\\\\x01' (a write cut off by a kill: it never "
+                "happened); it is cut off before the next line is appended");
+  ASSERT_TRUE(j->append("three").ok());
+  EXPECT_EQ(j->torn_line()->line, 3u) << "what open() found, still";
+}
+
+TEST(LineJournalTest, ALongUnfinishedLineIsShownCut) {
+  TempDir dir("journal");
+  const std::string p = dir.write("signals", "one\n" + std::string(100000, 'x'));
+  auto j = LineJournal::open(p);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->torn_line().has_value());
+  EXPECT_EQ(j->torn_line()->bytes, 100000u);
+  EXPECT_EQ(j->torn_line()->shown, std::string(60, 'x') + "...");
+}
+
+TEST(LineJournalTest, AJournalEndingInACompleteLineReportsNoUnfinishedOne) {
+  TempDir dir("journal");
+  auto j = LineJournal::open(dir.write("signals", "one\n"));
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_FALSE(j->torn_line().has_value());
+  auto empty = LineJournal::open(dir.file("new"));
+  ASSERT_TRUE(empty.ok()) << empty.error().message;
+  EXPECT_FALSE(empty->torn_line().has_value());
+}
+
+TEST(LineJournalTest, ShownBytesEscapesWhatAMessageCannotHold) {
+  EXPECT_EQ(shown_bytes("signal 10 A"), "signal 10 A");
+  EXPECT_EQ(shown_bytes(std::string("a\0b\tc\n\x7f\x80\\", 9)), "a\\x00b\\x09c\\x0a\\x7f\\x80\\\\");
+  EXPECT_EQ(shown_bytes("abcdef", 3), "abc...");
+  EXPECT_EQ(shown_bytes("abc", 3), "abc");
 }
 
 TEST(LineJournalTest, ALineWithANewlineIsRefused) {
@@ -238,7 +302,7 @@ TEST(LineJournalTest, APartialWriteIsTakenBack) {
   expect_on_disk(j.path(), {"zero", "one"});
 }
 
-TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextOpenCutsThePartialLineOff) {
+TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextOpenIgnoresThePartialLine) {
   TempDir dir("journal");
   FaultyFileSystem fs;
   std::string p;
@@ -253,7 +317,11 @@ TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextOpenCutsThePartialLineOff) {
   auto reopened = LineJournal::open(p);
   ASSERT_TRUE(reopened.ok()) << reopened.error().message;
   EXPECT_EQ(reopened->lines(), Lines{"zero"});
-  EXPECT_EQ(read_file(p), "zero\n");
+  ASSERT_TRUE(reopened->torn_line().has_value());
+  EXPECT_EQ(reopened->torn_line()->line, 2u);
+  EXPECT_EQ(reopened->torn_line()->shown, "unf");
+  ASSERT_TRUE(reopened->append("one").ok());
+  EXPECT_EQ(read_file(p), "zero\none\n");
 }
 
 TEST(LineJournalTest, WhenTheTakeBackFailsTooTheNextAppendStillLandsOnALineOfItsOwn) {
@@ -288,21 +356,31 @@ TEST(LineJournalTest, WhileThePartialLineCannotBeCutOffNothingIsAppended) {
   expect_on_disk(j.path(), {"zero", "two"});
 }
 
-TEST(LineJournalTest, AnUnfinishedLineThatCannotBeCutOffFailsTheOpen) {
+TEST(LineJournalTest, AnUnfinishedLastLineThatCannotBeCutOffFailsTheFirstAppendNotTheOpen) {
   TempDir dir("journal");
   FaultyFileSystem fs;
   const std::string p = dir.write("signals", "one\ntw");
   fs.fail_truncate();
   auto j = LineJournal::open(p, fs);
-  ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.error().message, "journal " + p + ": cannot cut off the unfinished last line: " + why(EIO));
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_EQ(fs.truncates(), 0) << "open() only reads";
+  EXPECT_EQ(j->append("two").message(),
+            "journal " + p + ": cannot cut off an unfinished line before appending: " + why(EIO));
+  EXPECT_EQ(fs.writes(), 0) << "'two' would have run on from 'tw'";
   EXPECT_EQ(read_file(p), "one\ntw");
 
-  fs.fail_sync();
-  j = LineJournal::open(p, fs);
-  ASSERT_FALSE(j.ok()) << "a cut that is not durable is no cut";
-  EXPECT_EQ(j.error().message, "journal " + p + ": cannot cut off the unfinished last line: " + why(EIO));
+  ASSERT_TRUE(j->append("three").ok()) << "the fault was one truncate";
+  expect_on_disk(p, {"one", "three"});
+}
 
+TEST(LineJournalTest, AFailedWriteAfterCuttingTheUnfinishedLineLeavesOnlyCompleteLines) {
+  TempDir dir("journal");
+  FaultyFileSystem fs;
+  const std::string p = dir.write("signals", "one\ntw");
+  auto j = LineJournal::open(p, fs);
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  fs.write_partly(2);
+  EXPECT_EQ(j->append("two").message(), "journal " + p + ": cannot write: " + why(EIO));
   expect_on_disk(p, {"one"});
 }
 

@@ -1,7 +1,8 @@
 // The program journal on real files in a fresh temporary directory: records
-// survive a reopen, a torn last line counts as not written, corruption is
-// named by file and line, and a record the disk failed to take (through
-// FaultyFileSystem) is neither remembered nor left on disk.
+// survive a reopen, a torn last line counts as not written and is reported
+// (and stays in the file until the next record), corruption is named by file
+// and line, and a record the disk failed to take (through FaultyFileSystem)
+// is neither remembered nor left on disk.
 #include "afeis/vehicle/journal.hpp"
 
 #include <gtest/gtest.h>
@@ -87,13 +88,13 @@ TEST_F(JournalTest, ReopenedJournalRemembersEverything) {
   EXPECT_EQ(again->unfinished(), (std::vector<std::string>{"a/2", "a/4"}));
 }
 
-TEST_F(JournalTest, ATornLastLineCountsAsNotWrittenAndIsCutOff) {
+TEST_F(JournalTest, ATornLastLineCountsAsNotWrittenAndIsCutOffByTheNextRecord) {
   write(path(), "accepted a/1\ndone a/1\naccepted a/2\ndone a/");  // killed mid-write
   auto j = ProgramJournal::open(path());
   ASSERT_TRUE(j.ok()) << j.error().message;
   EXPECT_TRUE(j->seen("a/2"));
   EXPECT_FALSE(j->done("a/2")) << "the torn record never returned success";
-  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\naccepted a/2\n");
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\naccepted a/2\ndone a/") << "open() only reads";
   ASSERT_TRUE(j->record_accepted("a/3").ok());
   EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\naccepted a/2\naccepted a/3\n")
       << "the next record starts on a line of its own";
@@ -107,7 +108,24 @@ TEST_F(JournalTest, ATornOnlyLineLeavesAnEmptyJournal) {
   auto j = ProgramJournal::open(path());
   ASSERT_TRUE(j.ok()) << j.error().message;
   EXPECT_FALSE(j->seen("a/"));
-  EXPECT_EQ(read(path()), "");
+  ASSERT_TRUE(j->record_accepted("a/1").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\n");
+}
+
+TEST_F(JournalTest, ReportsTheTornLastLineItIgnores) {
+  write(path(), "accepted a/1\ndone a/");
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_TRUE(j->torn_line().has_value());
+  EXPECT_EQ(j->torn_line()->message,
+            "journal " + path() +
+                ":2: ignoring an unfinished last line of 7 bytes 'done a/' (a write cut off by a kill: it never "
+                "happened); it is cut off before the next line is appended");
+
+  write(path(), "accepted a/1\n");
+  auto whole = ProgramJournal::open(path());
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  EXPECT_FALSE(whole->torn_line().has_value());
 }
 
 TEST_F(JournalTest, ACorruptLineIsNamedByFileAndLine) {
@@ -239,7 +257,9 @@ TEST_F(JournalTest, ATornRecordThatCannotBeTakenBackIsForgottenAtTheNextOpen) {
   ASSERT_TRUE(j.ok()) << j.error().message;
   EXPECT_FALSE(j->done("a/1"));
   EXPECT_EQ(j->unfinished(), std::vector<std::string>{"a/1"});
-  EXPECT_EQ(read(path()), "accepted a/1\n");
+  EXPECT_TRUE(j->torn_line().has_value());
+  ASSERT_TRUE(j->record_done("a/1").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\n");
 }
 
 TEST_F(JournalTest, ATornRecordThatCannotBeTakenBackDoesNotRunIntoTheNextOne) {
@@ -258,14 +278,18 @@ TEST_F(JournalTest, ATornRecordThatCannotBeTakenBackDoesNotRunIntoTheNextOne) {
   EXPECT_FALSE(reopened->seen("a/2"));
 }
 
-TEST_F(JournalTest, OpenSaysWhenTheTornLastLineCannotBeCutOff) {
+TEST_F(JournalTest, ATornLastLineThatCannotBeCutOffFailsTheNextRecordNotTheOpen) {
   write(path(), "accepted a/1\ndone a/");
   FaultyFileSystem fs;
   fs.fail_truncate();
   auto j = ProgramJournal::open(path(), fs);
-  ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.error().message, "journal " + path() + ": cannot cut off the unfinished last line: " + why(EIO));
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_EQ(j->record_done("a/1").message(),
+            "journal " + path() + ": cannot cut off an unfinished line before appending: " + why(EIO));
+  EXPECT_FALSE(j->done("a/1"));
   EXPECT_EQ(read(path()), "accepted a/1\ndone a/");
+  ASSERT_TRUE(j->record_done("a/1").ok());
+  EXPECT_EQ(read(path()), "accepted a/1\ndone a/1\n");
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// The program journal: read at open, one fsync'd line per record.
+// The program journal: read (only) at open, one fsync'd line per record.
 #include "afeis/vehicle/journal.hpp"
 
 #include <utility>

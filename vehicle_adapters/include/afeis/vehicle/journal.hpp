@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -24,13 +25,14 @@ namespace afeis::vehicle {
 class ProgramJournal {
  public:
   // Opens the journal at `path`, creating it (and its parent directories)
-  // when missing, and reads what it holds. Errors: the file cannot be
-  // created, read or written; a corrupt line (unknown word, missing or bad
-  // id, "done" before "accepted", an id accepted twice), named as
-  // "PATH:LINE: ...". A last line without '\n' is what a kill during a
-  // write leaves behind: it counts as not written, and is cut off the file
-  // so that the next record starts on a line of its own. The file is read
-  // and written through `fs`, which must outlive the journal.
+  // when missing, and reads what it holds; changes nothing in the file, so a
+  // journal refused here is left as it was. Errors: the file cannot be
+  // created or read; a corrupt line (unknown word, missing or bad id, "done"
+  // before "accepted", an id accepted twice), named as "PATH:LINE: ...". A
+  // last line without '\n' is what a kill during a write leaves behind: it
+  // counts as not written, is reported (torn_line()), and is cut off by the
+  // next record, so that the record starts on a line of its own. The file is
+  // read and written through `fs`, which must outlive the journal.
   static Result<ProgramJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
 
   ProgramJournal(ProgramJournal&&) noexcept = default;
@@ -55,6 +57,9 @@ class ProgramJournal {
   Status record_done(const std::string& program_id);
 
   const std::string& path() const { return lines_.path(); }
+  // The unfinished last line open() ignored, for the service to log; nullopt
+  // when there was none.
+  const std::optional<LineJournal::TornLine>& torn_line() const { return lines_.torn_line(); }
 
  private:
   explicit ProgramJournal(LineJournal lines) : lines_(std::move(lines)) {}

@@ -1,8 +1,8 @@
 // The program journal on real files in a fresh temporary directory: records
 // survive a reopen, a torn last line counts as not written and is reported
-// (and stays in the file until the next record), corruption is named by file
-// and line, and a record the disk failed to take (through FaultyFileSystem)
-// is neither remembered nor left on disk.
+// (and stays in the file until the next record), corruption is named by file,
+// line and field and leaves the file as it was, and a record the disk failed
+// to take (through FaultyFileSystem) is neither remembered nor left on disk.
 #include "afeis/vehicle/journal.hpp"
 
 #include <gtest/gtest.h>
@@ -128,6 +128,40 @@ TEST_F(JournalTest, ReportsTheTornLastLineItIgnores) {
   EXPECT_FALSE(whole->torn_line().has_value());
 }
 
+TEST_F(JournalTest, ARefusedJournalIsLeftByteForByteAsItWas) {
+  // A corrupt line, then a torn one: refused, and not a byte shorter, so the
+  // person who looks at it sees what the service saw.
+  const std::string content = "accepted a/1\naccepted a/2 \x01\ndone a/";
+  write(path(), content);
+  afeis::testing::FaultyFileSystem fs;
+  auto j = ProgramJournal::open(path(), fs);
+  ASSERT_FALSE(j.ok());
+  EXPECT_EQ(j.error().message, path() + ":2: corrupt line 'accepted a/2 \\x01': trailing ' \\x01' after the program id");
+  EXPECT_EQ(fs.writes() + fs.truncates() + fs.syncs(), 0);
+  EXPECT_EQ(read(path()), content);
+}
+
+TEST_F(JournalTest, AProgramIdIsCheckedAsAWholeField) {
+  write(path(), "accepted a/1 extra\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted a/1 extra': trailing ' extra' after the program id");
+  write(path(), "done a/1 \n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'done a/1 ': trailing ' ' after the program id");
+  write(path(), "accepted  a/1\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted  a/1', expected 'accepted ID' or 'done ID'");
+  write(path(), "accepted a/1\r\n");  // edited on another system
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted a/1\\x0d': the program id 'a/1\\x0d' is not 1 to 96 printable characters");
+  write(path(), "accepted " + std::string(97, 'x') + "\n");
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted " + std::string(51, 'x') + "...': the program id '" +
+                std::string(60, 'x') + "...' is not 1 to 96 printable characters");
+  write(path(), "accepted " + std::string(96, 'x') + "\n");
+  EXPECT_TRUE(ProgramJournal::open(path()).ok()) << "96, the IDL's string<96>, is the longest";
+}
+
 TEST_F(JournalTest, ACorruptLineIsNamedByFileAndLine) {
   write(path(), "accepted a/1\nacepted a/2\n");
   auto j = ProgramJournal::open(path());
@@ -141,7 +175,9 @@ TEST_F(JournalTest, ACorruptLineIsNamedByFileAndLine) {
   EXPECT_EQ(ProgramJournal::open(path()).error().message,
             path() + ":2: corrupt line '', expected 'accepted ID' or 'done ID'");
   write(path(), "accepted a b\n");
-  EXPECT_FALSE(ProgramJournal::open(path()).ok()) << "an id has no spaces";
+  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+            path() + ":1: corrupt line 'accepted a b': trailing ' b' after the program id")
+      << "an id has no spaces";
 }
 
 TEST_F(JournalTest, AnImpossibleOrderIsCorrupt) {

@@ -6,7 +6,8 @@
 namespace afeis::vehicle {
 namespace {
 
-constexpr std::size_t kMaxIdLength = 256;
+// The IDL's program_id is a string<96>: a longer id never came over DDS.
+constexpr std::size_t kMaxIdLength = 96;
 
 bool valid_id(const std::string& id) {
   if (id.empty() || id.size() > kMaxIdLength) return false;
@@ -16,11 +17,23 @@ bool valid_id(const std::string& id) {
   return true;
 }
 
-// A line as it can be shown in a message: at most 60 characters, odd bytes as '?'.
-std::string printable(const std::string& line) {
-  std::string out;
-  for (unsigned char c : line.substr(0, 60)) out += (c < ' ' || c >= 0x7f) ? '?' : static_cast<char>(c);
-  return line.size() > 60 ? out + "..." : out;
+std::string printable(const std::string& s) { return shown_bytes(s); }
+
+// One line as record_*() writes it, "WORD ID", into `word` and `id`; or what
+// is wrong with it, to follow "corrupt line 'LINE'" (", expected ..." when it
+// is no record at all, ": WHAT" when one field is wrong).
+Status parse_line(const std::string& line, std::string& word, std::string& id) {
+  const std::size_t space = line.find(' ');
+  word = line.substr(0, space);
+  const std::size_t end = space == std::string::npos ? space : line.find(' ', space + 1);
+  id = space == std::string::npos ? "" : line.substr(space + 1, end == std::string::npos ? end : end - space - 1);
+  if ((word != "accepted" && word != "done") || id.empty()) return Error{", expected 'accepted ID' or 'done ID'"};
+  if (end != std::string::npos) return Error{": trailing '" + printable(line.substr(end)) + "' after the program id"};
+  if (!valid_id(id)) {
+    return Error{": the program id '" + printable(id) + "' is not 1 to " + std::to_string(kMaxIdLength) +
+                 " printable characters"};
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -33,11 +46,9 @@ Result<ProgramJournal> ProgramJournal::open(const std::string& path, FileSystem&
   for (const std::string& line : journal.lines_.lines()) {
     ++line_no;
     const std::string at = path + ":" + std::to_string(line_no) + ": ";
-    const std::size_t space = line.find(' ');
-    const std::string word = line.substr(0, space);
-    const std::string id = space == std::string::npos ? "" : line.substr(space + 1);
-    if ((word != "accepted" && word != "done") || !valid_id(id)) {
-      return Error{at + "corrupt line '" + printable(line) + "', expected 'accepted ID' or 'done ID'"};
+    std::string word, id;
+    if (const Status parsed = parse_line(line, word, id); !parsed.ok()) {
+      return Error{at + "corrupt line '" + printable(line) + "'" + parsed.message()};
     }
     Status s = journal.apply(word, id);
     if (!s.ok()) return Error{at + s.message()};

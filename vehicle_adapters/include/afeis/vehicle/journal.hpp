@@ -6,7 +6,8 @@
 // Format, one event per line, each ended by '\n':
 //   accepted <program_id>
 //   done <program_id>
-// A program id is 1 to 256 printable characters without spaces.
+// A program id is 1 to 96 bytes without spaces or control characters (the
+// IDL's string<96>: no longer id comes over DDS).
 #pragma once
 
 #include <cstddef>
@@ -27,8 +28,9 @@ class ProgramJournal {
   // Opens the journal at `path`, creating it (and its parent directories)
   // when missing, and reads what it holds; changes nothing in the file, so a
   // journal refused here is left as it was. Errors: the file cannot be
-  // created or read; a corrupt line (unknown word, missing or bad id, "done"
-  // before "accepted", an id accepted twice), named as "PATH:LINE: ...". A
+  // created or read; a corrupt line, named as "PATH:LINE: corrupt line
+  // 'LINE': WHAT" (unknown word, missing or bad id, more after the id) or
+  // "PATH:LINE: WHAT" ("done" before "accepted", an id accepted twice). A
   // last line without '\n' is what a kill during a write leaves behind: it
   // counts as not written, is reported (torn_line()), and is cut off by the
   // next record, so that the record starts on a line of its own. The file is

@@ -7,6 +7,7 @@
 #include "convert.hpp"
 #include "ids.hpp"
 #include "log.hpp"
+#include "signal_journal.hpp"
 
 namespace afeis::services {
 
@@ -29,25 +30,16 @@ InterpreterCore::InterpreterCore(InterpreterSettings settings, LineJournal journ
 Status InterpreterCore::restore() {
   std::int64_t n = 0;
   for (std::size_t i = 0; i < journal_.lines().size(); ++i) {
-    const std::string& line = journal_.lines()[i];
-    const std::string where = journal_.path() + ":" + std::to_string(i + 1);
-    std::istringstream in(line);
-    std::string what;
-    in >> what;
-    if (what == "signal") {
-      std::int64_t t = 0;
-      std::string gesture;
-      if (!(in >> t >> gesture)) return Error{where + ": bad line '" + line + "'"};
-      interp_.tick(t);
-      interp_.feed(gesture, t);
+    auto entry = parse_signal_journal_line(journal_.lines()[i]);
+    if (!entry.ok()) return Error{journal_.path() + ":" + std::to_string(i + 1) + ": " + entry.error().message};
+    if (const auto* signal = std::get_if<SignalEntry>(&*entry)) {
+      interp_.tick(signal->t_ms);
+      interp_.feed(signal->gesture, signal->t_ms);
       ++signal_index_;
       ++n;
-    } else if (what == "program") {
-      unsigned long long seq = 0;
-      if (!(in >> seq)) return Error{where + ": bad line '" + line + "'"};
-      seq_ = std::max<std::uint64_t>(seq_, seq);
     } else {
-      return Error{where + ": unknown entry '" + what + "'"};
+      // At most kMaxProgramSeq, so the ++ of the next program cannot wrap.
+      seq_ = std::max<std::uint64_t>(seq_, std::get<ProgramEntry>(*entry).seq);
     }
   }
   if (n > 0) {

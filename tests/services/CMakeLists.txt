@@ -6,6 +6,8 @@ afeis_add_test(launch_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.cpp L
 # The services' cores and settings, without a participant.
 afeis_add_test(interpreter_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/interpreter_core_test.cpp
                LINKS afeis_interpreter_service afeis_vehicle_sim)
+afeis_add_test(signal_journal_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/signal_journal_test.cpp
+               LINKS afeis_interpreter_service)
 afeis_add_test(vehicle_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_core_test.cpp
                LINKS afeis_vehicle_service)
 afeis_add_test(console_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/console_core_test.cpp

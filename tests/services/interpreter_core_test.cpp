@@ -2,6 +2,11 @@
 // and state out, on the test's own clock.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <string>
+
 #include "afeis/common/journal.hpp"
 #include "afeis/vehicle/sim.hpp"
 #include "convert.hpp"
@@ -189,6 +194,80 @@ TEST_F(InterpreterCoreTest, ACorruptJournalLineIsNamedByFileAndLine) {
   const Status st = core.restore();
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("interpreter.signals:2: bad line 'program x'"), std::string::npos) << st.message();
+}
+
+// Restores a core from a journal holding `content`; the error, or "" when it
+// was restored. `programs_sent` gets the count of programs it restored.
+std::string restore_from(const std::string& content, std::uint64_t* programs_sent = nullptr) {
+  TempDir dir("interpreter_core_restore");
+  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
+  dir.write("interpreter.signals", content);
+  auto journal = LineJournal::open(s.journal_path());
+  if (!journal.ok()) return journal.error().message;
+  InterpreterCore core(std::move(s), std::move(*journal));
+  const Status st = core.restore();
+  if (programs_sent != nullptr) *programs_sent = core.state().programs_sent;
+  return st.ok() ? "" : st.message();
+}
+
+// The message `restore_from` gives, after the journal's path.
+std::string after_path(const std::string& message) {
+  const std::size_t at = message.find("interpreter.signals:");
+  return at == std::string::npos ? message : message.substr(at);
+}
+
+TEST_F(InterpreterCoreTest, ANegativeProgramNumberInTheJournalIsRefusedNotWrapped) {
+  std::uint64_t sent = 0;
+  EXPECT_EQ(after_path(restore_from("signal 1000 A\nprogram -5\n", &sent)),
+            "interpreter.signals:2: bad line 'program -5': the program sequence number '-5' is not a whole number "
+            "from 1 to 9007199254740991");
+  EXPECT_NE(sent, 18446744073709551611u) << "-5 read as unsigned: the next ids would wrap onto ids already run";
+}
+
+TEST_F(InterpreterCoreTest, AProgramNumberWhoseIncrementWouldWrapIsRefused) {
+  EXPECT_EQ(after_path(restore_from("program 18446744073709551615\n")),
+            "interpreter.signals:1: bad line 'program 18446744073709551615': the program sequence number "
+            "'18446744073709551615' is not a whole number from 1 to 9007199254740991");
+}
+
+TEST_F(InterpreterCoreTest, TheLargestProgramNumberIsRestoredAndTheNextIdFollowsIt) {
+  std::uint64_t sent = 0;
+  EXPECT_EQ(restore_from("program 3\nprogram 9007199254740991\nprogram 7\n", &sent), "");
+  EXPECT_EQ(sent, 9007199254740991u);
+}
+
+TEST_F(InterpreterCoreTest, ANegativeSignalTimeInTheJournalIsRefused) {
+  EXPECT_EQ(after_path(restore_from("signal -5 A\n")),
+            "interpreter.signals:1: bad line 'signal -5 A': the signal time '-5' is not a whole number of ms from 0 "
+            "to 253402300799999 (since the Unix epoch, up to the year 9999)");
+}
+
+TEST_F(InterpreterCoreTest, AJournalLineWithTrailingGarbageIsRefused) {
+  EXPECT_EQ(after_path(restore_from("signal 1000 A\nprogram 3 x\n")),
+            "interpreter.signals:2: bad line 'program 3 x': trailing ' x' after the program sequence number");
+  EXPECT_EQ(after_path(restore_from("signal 1000 A B\n")),
+            "interpreter.signals:1: bad line 'signal 1000 A B': trailing ' B' after the gesture");
+  EXPECT_EQ(after_path(restore_from("program 3x\n")),
+            "interpreter.signals:1: bad line 'program 3x': the program sequence number '3x' is not a whole number "
+            "from 1 to 9007199254740991");
+}
+
+TEST_F(InterpreterCoreTest, ARefusedJournalIsLeftByteForByteAsItWas) {
+  // A bad number, then a torn line: restore() refuses it, and the file is
+  // what it was, so the person who looks at it sees what the service saw.
+  TempDir dir("interpreter_core_refused");
+  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
+  const std::string content = "signal 1000 A\nprogram -5\nsignal 2000 1\nsig";
+  dir.write("interpreter.signals", content);
+  {
+    auto journal = LineJournal::open(s.journal_path());
+    ASSERT_TRUE(journal.ok()) << journal.error().message;
+    InterpreterCore core(std::move(s), std::move(*journal));
+    EXPECT_FALSE(core.restore().ok());
+  }
+  std::ifstream in(dir.file("interpreter.signals"), std::ios::binary);
+  const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, content);
 }
 
 TEST_F(InterpreterCoreTest, TheTargetVariablePicksOneVehicle) {

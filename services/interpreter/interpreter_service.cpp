@@ -161,6 +161,7 @@ int run_interpreter(const std::vector<std::string>& args) {
       [](InterpreterSettings&& s, const CommonOptions&) -> Result<std::unique_ptr<Service>> {
         if (s.fresh) std::remove(s.journal_path().c_str());
         AFEIS_TRY(journal, LineJournal::open(s.journal_path()));
+        if (journal->torn_line()) log_warn(journal->torn_line()->message);
         InterpreterCore core(std::move(s), std::move(*journal));
         AFEIS_CHECK(core.restore());
         return std::unique_ptr<Service>(std::make_unique<InterpreterService>(std::move(core)));

@@ -133,6 +133,7 @@ int run_vehicle(const std::vector<std::string>& args) {
         AFEIS_TRY(adapter, make_adapter(s));
         if (s.fresh) std::remove(s.journal_path().c_str());
         AFEIS_TRY(journal, vehicle::ProgramJournal::open(s.journal_path()));
+        if (journal->torn_line()) log_warn(journal->torn_line()->message);
         VehicleCore core(std::move(s), std::move(*adapter), std::move(*journal));
         return std::unique_ptr<Service>(std::make_unique<VehicleService>(std::move(core)));
       }};

@@ -136,7 +136,8 @@ TEST_F(JournalTest, ARefusedJournalIsLeftByteForByteAsItWas) {
   afeis::testing::FaultyFileSystem fs;
   auto j = ProgramJournal::open(path(), fs);
   ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.error().message, path() + ":2: corrupt line 'accepted a/2 \\x01': trailing ' \\x01' after the program id");
+  EXPECT_EQ(j.error().message,
+            path() + ":2: corrupt line 'accepted a/2 \\x01': trailing ' \\x01' after the program id");
   EXPECT_EQ(fs.writes() + fs.truncates() + fs.syncs(), 0);
   EXPECT_EQ(read(path()), content);
 }
@@ -153,7 +154,8 @@ TEST_F(JournalTest, AProgramIdIsCheckedAsAWholeField) {
             path() + ":1: corrupt line 'accepted  a/1', expected 'accepted ID' or 'done ID'");
   write(path(), "accepted a/1\r\n");  // edited on another system
   EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'accepted a/1\\x0d': the program id 'a/1\\x0d' is not 1 to 96 printable characters");
+            path() + ":1: corrupt line 'accepted a/1\\x0d': the program id 'a/1\\x0d' is not 1 to 96 printable "
+                     "characters");
   write(path(), "accepted " + std::string(97, 'x') + "\n");
   EXPECT_EQ(ProgramJournal::open(path()).error().message,
             path() + ":1: corrupt line 'accepted " + std::string(51, 'x') + "...': the program id '" +

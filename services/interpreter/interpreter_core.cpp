@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "convert.hpp"
 #include "ids.hpp"
@@ -172,7 +171,7 @@ void InterpreterCore::accept(const std::string& gesture, const std::string& sour
   last_gesture_ = gesture;
   last_source_ = source;
   last_accept_ms_ = now;
-  if (auto st = journal_.append("signal " + std::to_string(now) + " " + gesture); !st.ok()) {
+  if (auto st = journal_.append(signal_line(now, gesture)); !st.ok()) {
     log_error(st.message() + " (the signal is used but would not survive a restart)");
   }
   const std::int64_t index = signal_index_++;
@@ -267,13 +266,19 @@ bool InterpreterCore::send_program(const ip::Program& program) {
 }
 
 bool InterpreterCore::publish(const std::string& vehicle_id, bool abort, const ip::Program& program) {
+  if (seq_ >= kMaxProgramSeq) {  // restore() refuses more; never wrap onto ids vehicles have run
+    set_error("program not sent: " + std::to_string(kMaxProgramSeq) + " programs sent, the most ids can count",
+              signal_index_ - 1);
+    log_error(last_error_);
+    return false;
+  }
   const std::uint64_t seq = ++seq_;
   // Journalled before it is sent, so a restart never reuses the id. A
   // program whose id could not be journalled is not sent (after a restart
   // its id could be handed out again, and a vehicle would take the new
   // program for one it has run); an ABORT is sent all the same: stopping
   // matters more, and this process never reuses the id.
-  if (auto st = journal_.append("program " + std::to_string(seq)); !st.ok()) {
+  if (auto st = journal_.append(program_line(seq)); !st.ok()) {
     if (!abort) {
       set_error("program not sent (" + describe(program) + "): " + st.message(), signal_index_ - 1);
       log_error(last_error_);

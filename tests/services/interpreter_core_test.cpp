@@ -13,6 +13,7 @@
 #include "ids.hpp"
 #include "interpreter_core.hpp"
 #include "interpreter_settings.hpp"
+#include "faulty_file_system.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis::services {
@@ -327,6 +328,27 @@ TEST_F(InterpreterCoreTest, SamplesNamingAVehicleOrCameraBadlyAreIgnored) {
   for (int i = 0; i < 15; ++i) frame(*core, "../cam", index_of("A"));
   for (int i = 0; i < 9; ++i) frame(*core, "../cam", -1);
   EXPECT_EQ(core->take_signals().size(), kWorkedExample.size());  // none from ../cam
+}
+
+TEST_F(InterpreterCoreTest, AProgramWhoseIdCannotBeJournalledIsNotSent) {
+  afeis::testing::FaultyFileSystem disk;
+  names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
+  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
+  auto journal = LineJournal::open(s.journal_path(), disk);
+  ASSERT_TRUE(journal.ok());
+  InterpreterCore core(std::move(s), std::move(*journal));
+  ASSERT_TRUE(core.restore().ok());
+  core.on_vocabulary("camera-1", names_, "test");
+  connect(core);
+  // Every signal's line is written; the program's line (the 21st write) fails.
+  disk.fail_write(static_cast<int>(kWorkedExample.size()) + 1, ENOSPC);
+  for (const auto& g : kWorkedExample) sign(core, g);
+  EXPECT_TRUE(core.take_programs().empty());
+  EXPECT_NE(core.state().last_error.find("program not sent"), std::string::npos) << core.state().last_error;
+  EXPECT_NE(core.state().last_error.find("No space left on device"), std::string::npos) << core.state().last_error;
+  const auto signals = core.take_signals();
+  ASSERT_EQ(signals.size(), kWorkedExample.size());
+  EXPECT_EQ(signals.back().disposition, ip::Disposition::kRejected);
 }
 
 TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {

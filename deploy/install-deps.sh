@@ -16,6 +16,8 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libyaml-cpp-dev
   # Camera streams through GStreamer: RTP/UDP, H.264 (BlueROV2), test sources.
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad gstreamer1.0-libav
+  # The BlueROV2 sender of the camera tests: gst-launch-1.0, and x264enc (ugly).
+  gstreamer1.0-tools gstreamer1.0-plugins-ugly
   # DDS: Fast DDS 2.9, its IDL generator and tools (discovery server).
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # Cyclone DDS 0.10 and its idlc: the C vehicle of the interop test (tests/peers/).

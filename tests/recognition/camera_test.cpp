@@ -3,13 +3,23 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <netinet/in.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "eventually.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis::camera {
@@ -17,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using afeis::testing::eventually;
 using afeis::testing::TempDir;
 
 cv::Mat3b numbered(int i, cv::Size size = {160, 120}) {
@@ -50,21 +61,47 @@ TEST(CameraTest, FolderGivesItsImagesInNameOrderThenEnds) {
   EXPECT_EQ(*(*src)->read(&f, &t), ReadStatus::kEnd);
 }
 
-TEST(CameraTest, FolderNamesAnUnreadableImageAndGoesOn) {
+TEST(CameraTest, FolderSkipsAnUndecodableImageWithAWarningAndGoesOn) {
   const TempDir dir("camera_badimage");
   const fs::path d = dir.path();
   std::ofstream(d / "a.png") << "garbage";
   cv::imwrite((d / "b.png").string(), numbered(3));
-  auto src = open_camera("folder:" + d.string(), as_fast_as_possible());
+  std::ofstream(d / "c.png") << "more garbage";
+  std::ofstream(d / "d.jpg") << "and more";
+  cv::imwrite((d / "e.png").string(), numbered(4));
+  SourceOptions options = as_fast_as_possible();
+  std::vector<std::string> warnings;
+  options.on_warning = [&warnings](const std::string& m) { warnings.push_back(m); };
+  auto src = open_camera("folder:" + d.string(), options);
   ASSERT_TRUE(src.ok());
   cv::Mat3b f;
   std::int64_t t;
-  auto bad = (*src)->read(&f, &t);
-  ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find("a.png: cannot read the image"), std::string::npos);
-  auto good = (*src)->read(&f, &t);
-  ASSERT_TRUE(good.ok());
-  EXPECT_EQ(*good, ReadStatus::kFrame);
+  auto first = (*src)->read(&f, &t);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_EQ(*first, ReadStatus::kFrame);
+  EXPECT_EQ(f(0, 0)[0], 60) << "b.png, the image after the bad one";
+  EXPECT_EQ(t, 0);
+  auto second = (*src)->read(&f, &t);
+  ASSERT_TRUE(second.ok()) << second.error().message;
+  EXPECT_EQ(f(0, 0)[0], 80) << "e.png, after two more bad ones";
+  EXPECT_EQ(*(*src)->read(&f, &t), ReadStatus::kEnd);
+  // One warning a second: the first names a.png, the two after it are held back.
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "folder:" + d.string() + ": skipped a.png: cannot decode the image");
+}
+
+TEST(CameraTest, AFolderOfOnlyUndecodableImagesThatLoopsIsAnError) {
+  const TempDir dir("camera_allbad");
+  std::ofstream(fs::path(dir.path()) / "a.png") << "garbage";
+  SourceOptions options = as_fast_as_possible();
+  options.loop = true;
+  auto src = open_camera("folder:" + dir.path(), options);
+  ASSERT_TRUE(src.ok());
+  cv::Mat3b f;
+  std::int64_t t;
+  auto r = (*src)->read(&f, &t);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "folder:" + dir.path() + ": no image decodes");
 }
 
 TEST(CameraTest, VideoFilePlaysToItsEnd) {
@@ -102,7 +139,10 @@ TEST(CameraTest, GStreamerPipelineDeliversFramesThenReportsTheDrop) {
   std::int64_t t;
   int frames = 0;
   Result<ReadStatus> r = ReadStatus::kNotYet;
-  while ((r = (*src)->read(&f, &t)).ok() && *r == ReadStatus::kFrame) {
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  while ((r = (*src)->read(&f, &t, 100ms)).ok() && *r != ReadStatus::kEnd &&
+         std::chrono::steady_clock::now() < until) {
+    if (*r == ReadStatus::kNotYet) continue;
     EXPECT_EQ(f.size(), cv::Size(320, 240));
     ++frames;
   }
@@ -123,6 +163,155 @@ TEST(CameraTest, BadSpecsAreClearErrors) {
   EXPECT_NE(port.error().message.find("bluerov:PORT"), std::string::npos);
   EXPECT_FALSE(open_camera("folder:/no/such/dir", SourceOptions{}).ok());
   EXPECT_NE(bluerov_pipeline(5600).find("udpsrc port=5600"), std::string::npos);
+}
+
+TEST(CameraTest, AResilientFolderSkipsACorruptImageAndReachesItsEnd) {
+  const TempDir dir("camera_corrupt");
+  const fs::path d = dir.path();
+  cv::imwrite((d / "a.png").string(), numbered(1));
+  std::ofstream(d / "b.png") << "garbage";
+  cv::imwrite((d / "c.png").string(), numbered(3));
+  const std::string spec = "folder:" + d.string();
+  std::vector<std::string> faults;
+  ResilientSource src(
+      spec, [spec] { return open_camera(spec, as_fast_as_possible()); }, Backoff{1ms, 1ms},
+      [&faults](const std::string& m) { faults.push_back(m); });
+  cv::Mat3b f;
+  std::int64_t t;
+  int frames = 0;
+  Result<ReadStatus> r = ReadStatus::kNotYet;
+  const auto until = std::chrono::steady_clock::now() + 2s;
+  while (std::chrono::steady_clock::now() < until && (r = src.read(&f, &t, 5ms)).ok() && *r != ReadStatus::kEnd) {
+    if (*r == ReadStatus::kFrame) ++frames;
+  }
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(*r, ReadStatus::kEnd) << "the folder started over at every corrupt image";
+  EXPECT_EQ(frames, 2);
+  EXPECT_EQ(src.reopen_count(), 0) << "one bad image is not a camera that is gone";
+}
+
+TEST(CameraTest, AMissingVideoFileSaysNoSuchFileAndOpenCVStaysQuiet) {
+  const TempDir dir("camera_missing");
+  const fs::path d = dir.path();
+  std::ofstream(d / "junk.avi") << "not a video at all";
+  fs::create_directory(d / "folder.mp4");
+  ::testing::internal::CaptureStderr();
+  auto missing = open_camera("file:" + (d / "nope.avi").string(), SourceOptions{});
+  auto bare = open_camera((d / "nope.mp4").string(), SourceOptions{});
+  auto folder = open_camera((d / "folder.mp4").string(), SourceOptions{});
+  auto junk = open_camera("file:" + (d / "junk.avi").string(), SourceOptions{});
+  const std::string noise = ::testing::internal::GetCapturedStderr();
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "file:" + (d / "nope.avi").string() + ": no such file");
+  ASSERT_FALSE(bare.ok());
+  EXPECT_EQ(bare.error().message, (d / "nope.mp4").string() + ": no such file");
+  ASSERT_FALSE(folder.ok());
+  EXPECT_EQ(folder.error().message, (d / "folder.mp4").string() + ": not a regular file");
+  ASSERT_FALSE(junk.ok());
+  EXPECT_NE(junk.error().message.find("junk.avi: cannot open"), std::string::npos) << junk.error().message;
+  EXPECT_EQ(noise, "") << "OpenCV's own messages before ours";
+}
+
+// A free UDP port on loopback (bound and released: nobody sends to it).
+int free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  EXPECT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(CameraTest, ABlueROVStreamWithNoSenderAnswersNotYetWithinTheWait) {
+  const int port = free_udp_port();
+  // Opened and read on a thread: a read that blocks must fail the test, not hang it.
+  auto done = std::make_shared<std::atomic<bool>>(false);
+  auto status = std::make_shared<Result<ReadStatus>>(ReadStatus::kEnd);
+  std::thread([port, done, status] {
+    auto src = open_camera("bluerov:" + std::to_string(port), SourceOptions{});
+    if (!src.ok()) {
+      *status = src.error();
+    } else {
+      cv::Mat3b f;
+      std::int64_t t;
+      *status = (*src)->read(&f, &t, 100ms);
+    }
+    *done = true;
+  }).detach();
+  ASSERT_TRUE(eventually([&] { return done->load(); }, 2s)) << "open or read blocked on a stream with no data";
+  ASSERT_TRUE(status->ok()) << status->error().message;
+  EXPECT_EQ(**status, ReadStatus::kNotYet);
+}
+
+// gst-launch-1.0 sending H.264 over RTP to 127.0.0.1:port, as BlueROV2 does
+// (a key frame and the parameter sets every second, so a late receiver
+// decodes); at most `seconds` long.
+class BlueRovSender {
+ public:
+  BlueRovSender(int port, int seconds) {
+    const std::string num = "num-buffers=" + std::to_string(15 * seconds);
+    const std::string dest = "port=" + std::to_string(port);
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::execlp("gst-launch-1.0", "gst-launch-1.0", "-q", "videotestsrc", "is-live=true", num.c_str(), "!",
+               "video/x-raw,width=320,height=240,framerate=15/1", "!", "x264enc", "tune=zerolatency",
+               "key-int-max=15", "!", "rtph264pay", "config-interval=1", "!", "udpsink", "host=127.0.0.1",
+               dest.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~BlueRovSender() { stop(); }
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+TEST(CameraTest, ABlueROVStreamThatStopsIsReportedOncePerQuietPeriodAndReadsStayBounded) {
+  const int port = free_udp_port();
+  BlueRovSender sender(port, 60);
+  std::vector<std::string> faults;
+  const std::string spec = "bluerov:" + std::to_string(port);
+  ResilientSource src(
+      spec, [spec] { return open_camera(spec, SourceOptions{}); }, Backoff{}, 
+      [&faults](const std::string& m) { faults.push_back(m); }, 500ms);
+  cv::Mat3b f;
+  std::int64_t t;
+  auto read_is_bounded = [&](ReadStatus* got) {
+    const auto before = std::chrono::steady_clock::now();
+    auto r = src.read(&f, &t, 50ms);
+    EXPECT_LT(std::chrono::steady_clock::now() - before, 1s) << "a read waited past its wait";
+    EXPECT_TRUE(r.ok());
+    *got = r.ok() ? *r : ReadStatus::kEnd;
+  };
+  int frames = 0;
+  ASSERT_TRUE(eventually([&] {
+    ReadStatus r;
+    read_is_bounded(&r);
+    frames += r == ReadStatus::kFrame;
+    return frames >= 5;
+  }, 30s, 0ms)) << "no frames from the sender";
+  EXPECT_EQ(f.size(), cv::Size(320, 240));
+  sender.stop();
+  faults.clear();
+  const auto stopped = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually([&] {
+    ReadStatus r;
+    read_is_bounded(&r);
+    return faults.size() >= 2;
+  }, 10s, 0ms)) << "the stall was never reported";
+  const auto elapsed = std::chrono::steady_clock::now() - stopped;
+  EXPECT_EQ(faults[0], spec + ": no frames for 0.5 s; waiting");
+  EXPECT_EQ(faults[1], spec + ": no frames for 1 s; waiting");
+  EXPECT_GE(elapsed, 900ms) << "reported per read, not once per quiet period";
 }
 
 // A camera that gives `frames` frames, then breaks.

@@ -23,7 +23,11 @@ namespace afeis::camera {
 //   gst:PIPELINE            a GStreamer pipeline ending in appsink
 //   bluerov:PORT            BlueROV2's camera: H.264 over RTP on UDP PORT (5600)
 //   folder:DIR              the images of DIR (.png .jpg .jpeg .bmp), sorted by name
-// Fails naming the spec: an unknown kind, a device or file that does not open.
+// Fails naming the spec: an unknown kind, a device or file that does not open
+// ("file:clip.avi: no such file"). A live camera (v4l2, a stream, gst,
+// bluerov) opens on its own thread: when that takes longer than 0.3 s the
+// source is returned still opening (reads answer kNotYet) and a failure to
+// open comes as an error from read().
 Result<std::unique_ptr<FrameSource>> open_camera(const std::string& spec, const SourceOptions& options);
 
 // The GStreamer pipeline behind `bluerov:PORT`.
@@ -41,13 +45,14 @@ struct Backoff {
 // A source that never fails: when the inner source breaks (or cannot be
 // opened) it reports the error through `on_fault` once per outage, answers
 // kNotYet, and reopens it with backoff. kEnd of the inner source is passed
-// on (a finished file is not a fault). For live cameras: an image folder
-// reports an unreadable image as an error and goes on with the next one, so
-// it is read directly.
+// on (a finished file is not a fault). A source that is open but gives no
+// frame is waited for, reported through `on_fault` once per `quiet`:
+// "bluerov:5600: no frames for 2 s; waiting".
 class ResilientSource : public FrameSource {
  public:
   ResilientSource(std::string name, SourceFactory factory, Backoff backoff,
-                  std::function<void(const std::string&)> on_fault);
+                  std::function<void(const std::string&)> on_fault,
+                  std::chrono::milliseconds quiet = std::chrono::seconds(2));
 
   Result<ReadStatus> read(cv::Mat3b* frame, std::int64_t* t_ms,
                           std::chrono::milliseconds wait = std::chrono::milliseconds(0)) override;
@@ -69,6 +74,9 @@ class ResilientSource : public FrameSource {
   std::chrono::milliseconds delay_;
   bool in_outage_ = false;
   int opens_ = 0;
+  std::chrono::milliseconds quiet_;
+  std::chrono::steady_clock::time_point last_frame_{};
+  int quiet_reported_ = 0;  // quiet periods reported since the last frame
   cv::Size last_size_;
   double last_fps_ = 0.0;
 };

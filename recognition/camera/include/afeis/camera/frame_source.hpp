@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -25,6 +26,10 @@ struct SourceOptions {
   bool realtime = true;
   bool loop = false;        // start over at the end (scripted sources)
   std::uint64_t seed = 1;   // synthetic sources: the scene and its nuisances
+  // Where a source reports what it skipped and went on without (a frame or
+  // an image that does not decode), at most once a second with a count of
+  // the others; none: nowhere.
+  std::function<void(const std::string&)> on_warning;
 };
 
 enum class ReadStatus {
@@ -39,7 +44,10 @@ class FrameSource {
   // The next frame, waiting at most `wait` for it. kFrame writes `frame`
   // (BGR, size()) and `t_ms`, the frame's capture time since the source was
   // opened [ms]. Fails (an Error) only when the source breaks (a camera that
-  // drops); "no frame yet" is kNotYet, not an error.
+  // drops, or cannot be opened): one frame that does not decode is skipped
+  // (reported through SourceOptions::on_warning), not an error. "No frame
+  // yet" is kNotYet, not an error. Never blocks past `wait` (live cameras
+  // are read on a thread of their own).
   virtual Result<ReadStatus> read(cv::Mat3b* frame, std::int64_t* t_ms,
                                   std::chrono::milliseconds wait = std::chrono::milliseconds(0)) = 0;
   virtual cv::Size size() const = 0;

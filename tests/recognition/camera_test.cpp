@@ -3,22 +3,16 @@
 
 #include <gtest/gtest.h>
 
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <netinet/in.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "bluerov_sender.hpp"
 #include "eventually.hpp"
 #include "temp_dir.hpp"
 
@@ -27,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using afeis::testing::BlueRovSender;
 using afeis::testing::eventually;
+using afeis::testing::free_udp_port;
 using afeis::testing::TempDir;
 
 cv::Mat3b numbered(int i, cv::Size size = {160, 120}) {
@@ -212,19 +208,6 @@ TEST(CameraTest, AMissingVideoFileSaysNoSuchFileAndOpenCVStaysQuiet) {
   EXPECT_EQ(noise, "") << "OpenCV's own messages before ours";
 }
 
-// A free UDP port on loopback (bound and released: nobody sends to it).
-int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  EXPECT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
-
 TEST(CameraTest, ABlueROVStreamWithNoSenderAnswersNotYetWithinTheWait) {
   const int port = free_udp_port();
   // Opened and read on a thread: a read that blocks must fail the test, not hang it.
@@ -246,42 +229,13 @@ TEST(CameraTest, ABlueROVStreamWithNoSenderAnswersNotYetWithinTheWait) {
   EXPECT_EQ(**status, ReadStatus::kNotYet);
 }
 
-// gst-launch-1.0 sending H.264 over RTP to 127.0.0.1:port, as BlueROV2 does
-// (a key frame and the parameter sets every second, so a late receiver
-// decodes); at most `seconds` long.
-class BlueRovSender {
- public:
-  BlueRovSender(int port, int seconds) {
-    const std::string num = "num-buffers=" + std::to_string(15 * seconds);
-    const std::string dest = "port=" + std::to_string(port);
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::execlp("gst-launch-1.0", "gst-launch-1.0", "-q", "videotestsrc", "is-live=true", num.c_str(), "!",
-               "video/x-raw,width=320,height=240,framerate=15/1", "!", "x264enc", "tune=zerolatency",
-               "key-int-max=15", "!", "rtph264pay", "config-interval=1", "!", "udpsink", "host=127.0.0.1",
-               dest.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  ~BlueRovSender() { stop(); }
-  void stop() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
-
 TEST(CameraTest, ABlueROVStreamThatStopsIsReportedOncePerQuietPeriodAndReadsStayBounded) {
   const int port = free_udp_port();
   BlueRovSender sender(port, 60);
   std::vector<std::string> faults;
   const std::string spec = "bluerov:" + std::to_string(port);
   ResilientSource src(
-      spec, [spec] { return open_camera(spec, SourceOptions{}); }, Backoff{}, 
+      spec, [spec] { return open_camera(spec, SourceOptions{}); }, Backoff{},
       [&faults](const std::string& m) { faults.push_back(m); }, 500ms);
   cv::Mat3b f;
   std::int64_t t;

@@ -9,7 +9,8 @@ namespace afeis::services {
 RecognizerCore::RecognizerCore(RecognizerSettings settings)
     : s_(std::move(settings)), recognizer_(*s_.model, s_.segmentation, s_.top_k) {
   const std::string spec = s_.camera;
-  const camera::SourceOptions options = s_.source;
+  camera::SourceOptions options = s_.source;
+  options.on_warning = [](const std::string& skipped) { log_warn(skipped); };
   source_ = std::make_unique<camera::ResilientSource>(
       spec, [spec, options] { return camera::open_camera(spec, options); }, camera::Backoff{},
       [](const std::string& fault) { log_warn(fault); });

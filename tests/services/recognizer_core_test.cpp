@@ -2,7 +2,10 @@
 // segmentation and the shipped model, report by report.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "recognizer_core.hpp"
 #include "recognizer_settings.hpp"
@@ -53,6 +56,25 @@ TEST(RecognizerCoreTest, ASyntheticDiversGesturesComeOutAsReportsUntilTheEnd) {
   EXPECT_GE(last_seq, 30u);  // 2.4 s at 15 fps
   EXPECT_TRUE(seen.count("A")) << "the diver's A was never recognised";
   EXPECT_TRUE(seen.count("B")) << "the diver's B was never recognised";
+}
+
+TEST(RecognizerCoreTest, AFolderCameraSkipsACorruptImageAndReachesItsEnd) {
+  TempDir dir("recognizer_core_folder");
+  const std::string good = dir.write("a.png", "");
+  const std::filesystem::path d = std::filesystem::path(good).parent_path();
+  ASSERT_TRUE(cv::imwrite((d / "a.png").string(), cv::Mat3b(120, 160, cv::Vec3b(40, 90, 160))));
+  dir.write("b.png", "not an image");
+  ASSERT_TRUE(cv::imwrite((d / "c.png").string(), cv::Mat3b(120, 160, cv::Vec3b(40, 90, 160))));
+  const std::string config = dir.write("r.yaml", "realtime: false\n");
+  auto s = settings({"--config", config, "--camera", "folder:" + d.string()});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  RecognizerCore core(std::move(*s));
+  for (int i = 0; i < 1000 && !core.ended(); ++i) {
+    auto r = core.next(std::chrono::milliseconds(10));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+  }
+  EXPECT_TRUE(core.ended()) << "the folder started over at its corrupt image";
+  EXPECT_EQ(core.frames(), 2u);
 }
 
 TEST(RecognizerSettingsTest, ABadCameraOrModelIsAUsageErrorNamingIt) {

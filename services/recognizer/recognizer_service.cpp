@@ -1,7 +1,9 @@
 // afeis recognizer: camera → segmentation → CNN → gesture/frames, and the
 // model's class names on gesture/vocabulary (docs/dds.md). The shell:
 // reports out; the work is the core's.
+#include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "recognizer_core.hpp"
@@ -34,17 +36,27 @@ class RecognizerService : public Service {
     return Status::Ok();
   }
 
-  // The camera read blocks (up to 100 ms): no wait for reader news.
+  // The camera read waits (at most 100 ms): no wait for reader news.
   std::chrono::milliseconds period() const override { return std::chrono::milliseconds(0); }
 
   Result<bool> turn() override {
     const RecognizerSettings& s = core_.settings();
     if (!started_) {
+      // Waits in short turns, so that a stop request is seen within one.
       if (frames_out_->matched() < s.wait_for_readers) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return true;
       }
-      if (s.lead_in_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(s.lead_in_s));
+      const auto now = std::chrono::steady_clock::now();
+      if (!lead_in_end_) {
+        lead_in_end_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(s.lead_in_s));
+      }
+      if (now < *lead_in_end_) {
+        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(*lead_in_end_ - now,
+                                                                                  std::chrono::milliseconds(50)));
+        return true;
+      }
       started_ = true;
       opened_ns_ = now_ns();
     }
@@ -56,7 +68,7 @@ class RecognizerService : public Service {
     if (!*report) {
       if (!core_.ended()) return true;
       if (s.exit_at_end) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // idle until stopped
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // idle until stopped (seen within 0.1 s)
       return true;
     }
     publish(**report);
@@ -100,6 +112,7 @@ class RecognizerService : public Service {
   Writer<msg::GestureFrame>* frames_out_ = nullptr;
   msg::GestureFrame out_;
   bool started_ = false;
+  std::optional<std::chrono::steady_clock::time_point> lead_in_end_;  // once readers are there
   bool write_failing_ = false;
   std::int64_t opened_ns_ = 0;
 };

@@ -8,3 +8,11 @@ target_compile_definitions(system_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis
 add_dependencies(system_test afeis)
 target_compile_definitions(system_test PRIVATE AFEIS_CYCLONE_PEER="$<TARGET_FILE:afeis-cyclone-vehicle>")
 add_dependencies(system_test afeis-cyclone-vehicle)
+
+# The real recognizer stopping on SIGTERM whatever its camera does (a BlueROV2
+# stream from gst-launch-1.0 on loopback that stops, or never starts).
+afeis_add_test(recognizer_stop_test
+  SOURCES recognizer_stop_test.cpp
+  LABELS integration)
+target_compile_definitions(recognizer_stop_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(recognizer_stop_test afeis)

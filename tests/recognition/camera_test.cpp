@@ -286,6 +286,29 @@ class FlakySource : public FrameSource {
   int left_;
 };
 
+TEST(CameraTest, ASlowFolderIsNotReportedAsQuietBetweenItsFrames) {
+  const TempDir dir("camera_slow");
+  cv::imwrite(dir.file("a.png"), numbered(1));
+  cv::imwrite(dir.file("b.png"), numbered(2));
+  SourceOptions slow;
+  slow.fps = 10;  // a frame every 100 ms, against a quiet period of 50 ms
+  const std::string spec = "folder:" + dir.path();
+  std::vector<std::string> faults;
+  ResilientSource src(
+      spec, [spec, slow] { return open_camera(spec, slow); }, Backoff{},
+      [&faults](const std::string& m) { faults.push_back(m); }, 50ms);
+  cv::Mat3b f;
+  std::int64_t t;
+  int frames = 0;
+  ASSERT_TRUE(eventually([&] {
+    auto r = src.read(&f, &t, 5ms);
+    frames += r.ok() && *r == ReadStatus::kFrame;
+    return r.ok() && *r == ReadStatus::kEnd;
+  }, 5s, 0ms));
+  EXPECT_EQ(frames, 2);
+  EXPECT_TRUE(faults.empty()) << faults[0];
+}
+
 TEST(CameraTest, ResilientSourceReportsAndReopensWithBackoff) {
   int attempts = 0;
   std::vector<std::string> faults;

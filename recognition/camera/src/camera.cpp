@@ -496,10 +496,15 @@ Result<ReadStatus> ResilientSource::read(cv::Mat3b* frame, std::int64_t* t_ms, s
   if (*r == ReadStatus::kFrame) {
     last_frame_ = Clock::now();
     quiet_reported_ = 0;
-  } else if (*r == ReadStatus::kNotYet && quiet_.count() > 0 &&
-             Clock::now() - last_frame_ >= quiet_ * (quiet_reported_ + 1)) {
-    ++quiet_reported_;
-    on_fault_(name_ + ": no frames for " + seconds_text(quiet_ * quiet_reported_) + " s; waiting");
+  } else if (*r == ReadStatus::kNotYet && quiet_.count() > 0) {
+    // A slow source (a folder at 0.2 fps) is quiet between its frames.
+    const double fps = inner_->fps();
+    const auto quiet = fps > 0 ? std::max(quiet_, std::chrono::milliseconds(static_cast<std::int64_t>(2000.0 / fps)))
+                               : quiet_;
+    if (Clock::now() - last_frame_ >= quiet * (quiet_reported_ + 1)) {
+      ++quiet_reported_;
+      on_fault_(name_ + ": no frames for " + seconds_text(quiet * quiet_reported_) + " s; waiting");
+    }
   }
   return r;
 }

@@ -46,7 +46,8 @@ struct Backoff {
 // opened) it reports the error through `on_fault` once per outage, answers
 // kNotYet, and reopens it with backoff. kEnd of the inner source is passed
 // on (a finished file is not a fault). A source that is open but gives no
-// frame is waited for, reported through `on_fault` once per `quiet`:
+// frame is waited for, reported through `on_fault` once per `quiet` (or
+// per two of its frame periods, if longer):
 // "bluerov:5600: no frames for 2 s; waiting".
 class ResilientSource : public FrameSource {
  public:

@@ -150,7 +150,11 @@ TEST(CameraTest, GStreamerPipelineDeliversFramesThenReportsTheDrop) {
 TEST(CameraTest, BadSpecsAreClearErrors) {
   auto v4l2 = open_camera("v4l2:/dev/video99", SourceOptions{});
   ASSERT_FALSE(v4l2.ok());
-  EXPECT_NE(v4l2.error().message.find("v4l2:/dev/video99: cannot open"), std::string::npos);
+  EXPECT_EQ(v4l2.error().message, "v4l2:/dev/video99: no such device");
+  auto regular = open_camera("v4l2:" + std::string(AFEIS_SOURCE_DIR) + "/CMakeLists.txt", SourceOptions{});
+  ASSERT_FALSE(regular.ok());
+  EXPECT_NE(regular.error().message.find("CMakeLists.txt: not a video device"), std::string::npos)
+      << regular.error().message;
   auto unknown = open_camera("telepathy:diver", SourceOptions{});
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("unknown kind"), std::string::npos);

@@ -111,6 +111,17 @@ Status check_video_file(const std::string& spec, const std::string& path) {
   return Status::Ok();
 }
 
+// A V4L2 device node that exists, or why not (naming `spec`): checked here, as
+// OpenCV's open runs on the capture's thread and may answer late.
+Status check_video_device(const std::string& spec, const std::string& path) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) return Error{spec + ": " + ec.message()};
+  if (!std::filesystem::exists(st)) return Error{spec + ": no such device"};
+  if (!std::filesystem::is_character_file(st)) return Error{spec + ": not a video device"};
+  return Status::Ok();
+}
+
 // A video file through cv::VideoCapture: a failed read is its end.
 class CaptureSource : public FrameSource {
  public:
@@ -435,8 +446,11 @@ std::string bluerov_pipeline(int port) {
 Result<std::unique_ptr<FrameSource>> open_camera(const std::string& spec, const SourceOptions& options) {
   if (starts_with(spec, "synthetic:")) return synth::open_source(spec, options);
   if (starts_with(spec, "folder:")) return open_folder(spec.substr(7), options);
-  if (starts_with(spec, "v4l2:")) return open_live(spec, spec.substr(5), cv::CAP_V4L2, options);
-  if (starts_with(spec, "/dev/video")) return open_live(spec, spec, cv::CAP_V4L2, options);
+  if (starts_with(spec, "v4l2:") || starts_with(spec, "/dev/video")) {
+    const std::string device = starts_with(spec, "v4l2:") ? spec.substr(5) : spec;
+    AFEIS_CHECK(check_video_device(spec, device));
+    return open_live(spec, device, cv::CAP_V4L2, options);
+  }
   if (starts_with(spec, "gst:")) return open_live(spec, spec.substr(4), cv::CAP_GSTREAMER, options);
   if (starts_with(spec, "bluerov:")) {
     char* end = nullptr;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -202,7 +203,11 @@ class LiveCapture : public FrameSource {
                                                    const SourceOptions& options,
                                                    std::chrono::milliseconds open_wait) {
     auto src = std::unique_ptr<LiveCapture>(new LiveCapture(spec, options));
-    std::thread(run, src->shared_, target, api, options, src->start_).detach();
+    try {
+      std::thread(run, src->shared_, target, api, options, src->start_).detach();
+    } catch (const std::system_error& e) {
+      return Error{spec + ": cannot start the thread that reads it (" + e.what() + ")"};
+    }
     std::unique_lock<std::mutex> lock(src->shared_->m);
     src->shared_->changed.wait_for(lock, open_wait, [&] { return src->shared_->state != State::kOpening; });
     if (src->shared_->state == State::kFailed) return Error{spec + ": " + src->shared_->error};

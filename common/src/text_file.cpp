@@ -1,6 +1,6 @@
 // The one reader of text inputs (stat, refuse what is not a regular file,
-// open without blocking, read, each failure the OS's reason) and the quoting
-// of input bytes in messages.
+// open without blocking, read, each failure the OS's reason), standard input
+// read alike, and the quoting of input bytes in messages.
 #include "afeis/common/text_file.hpp"
 
 #include <fcntl.h>
@@ -35,24 +35,46 @@ Error too_large() {
                " MiB, the most a text input may be"};
 }
 
-// The first `n` bytes of `input`, escaped.
-std::string escape_prefix(std::string_view input, std::size_t n) {
+// `input` escaped, at most `max_chars` characters of it (an escape is never
+// cut in half); `*whole` false when some of `input` was left out.
+std::string escape_prefix(std::string_view input, std::size_t max_chars, bool* whole) {
   static const char kHex[] = "0123456789abcdef";
   std::string out;
-  out.reserve(n);
-  for (std::size_t i = 0; i < n && i < input.size(); ++i) {
+  std::size_t i = 0;
+  for (; i < input.size(); ++i) {
     const auto c = static_cast<unsigned char>(input[i]);
+    char piece[4];
+    std::size_t len = 0;
     if (c == '\\') {
-      out += "\\\\";
+      piece[len++] = '\\';
+      piece[len++] = '\\';
     } else if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
+      piece[len++] = static_cast<char>(c);
     } else {
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
+      piece[len++] = '\\';
+      piece[len++] = 'x';
+      piece[len++] = kHex[c >> 4];
+      piece[len++] = kHex[c & 0xf];
     }
+    if (out.size() + len > max_chars) break;
+    out.append(piece, len);
   }
+  *whole = i == input.size();
   return out;
+}
+
+// Reads `fd` to its end; the error the OS's reason.
+Result<std::string> read_all(int fd) {
+  std::string bytes;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return os_error(errno);
+    if (n == 0) return bytes;
+    bytes.append(buf, static_cast<std::size_t>(n));
+    if (bytes.size() > kMaxTextFileBytes) return too_large();
+  }
 }
 
 }  // namespace
@@ -79,18 +101,19 @@ Result<std::string> read_text_file_or_reason(const std::string& path) {
   if (::fstat(fd, &st) != 0) return fail(os_error(errno));
   if (auto r = refuse(st); !r.ok()) return fail(r.error());
 
-  std::string bytes;
-  char buf[65536];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return fail(os_error(errno));
-    if (n == 0) break;
-    bytes.append(buf, static_cast<std::size_t>(n));
-    if (bytes.size() > kMaxTextFileBytes) return fail(too_large());  // it grew
+  auto bytes = read_all(fd);  // too large: the file grew since the stat
+  ::close(fd);                // read-only: nothing a failed close could lose
+  if (!bytes.ok()) return bytes.error();
+  return normalize_text(std::move(bytes.value()));
+}
+
+Result<std::string> read_text_input(int fd, std::string_view name, std::string_view what) {
+  auto bytes = read_all(fd);
+  if (!bytes.ok()) {
+    return Error{std::string(name) + ": cannot read the " + std::string(what) + ": " +
+                 bytes.error().message};
   }
-  ::close(fd);  // read-only: nothing a failed close could lose
-  return normalize_text(std::move(bytes));
+  return normalize_text(std::move(bytes.value()));
 }
 
 Result<std::string> read_text_file(const std::string& path, std::string_view what) {
@@ -113,15 +136,17 @@ std::string normalize_text(std::string bytes) {
   return bytes;
 }
 
-std::string escape_input(std::string_view input, std::size_t max_bytes) {
-  std::string out = escape_prefix(input, max_bytes);
-  if (input.size() > max_bytes) out += "...";
+std::string escape_input(std::string_view input, std::size_t max_chars) {
+  bool whole = true;
+  std::string out = escape_prefix(input, max_chars, &whole);
+  if (!whole) out += "...";
   return out;
 }
 
-std::string quote_input(std::string_view input, std::size_t max_bytes) {
-  std::string out = "'" + escape_prefix(input, max_bytes) + "'";
-  if (input.size() > max_bytes) out += "... (" + std::to_string(input.size()) + " bytes)";
+std::string quote_input(std::string_view input, std::size_t max_chars) {
+  bool whole = true;
+  std::string out = "'" + escape_prefix(input, max_chars, &whole) + "'";
+  if (!whole) out += "... (" + std::to_string(input.size()) + " bytes)";
   return out;
 }
 

@@ -89,6 +89,27 @@ TEST(TextFileTest, GivesTheReasonAloneToACallerThatNamesTheFile) {
   EXPECT_EQ(r.error().message, "No such file or directory");
 }
 
+// Standard input is read alike, whatever it is (a pipe here); `< DIR`
+// gives a descriptor whose read fails, and that is named.
+TEST(TextFileTest, ReadsADescriptorToItsEndOrNamesTheReason) {
+  int p[2];
+  ASSERT_EQ(::pipe(p), 0);
+  ASSERT_EQ(::write(p[1], "\xEF\xBB\xBF" "A 1\r\n", 8), 8);
+  ::close(p[1]);
+  auto r = read_text_input(p[0], "standard input", "program");
+  ::close(p[0]);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(*r, "A 1\n");
+
+  const TempDir dir("text");
+  const int d = ::open(dir.path().c_str(), O_RDONLY);
+  ASSERT_GE(d, 0);
+  auto e = read_text_input(d, "standard input", "program");
+  ::close(d);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().message, "standard input: cannot read the program: Is a directory");
+}
+
 TEST(TextFileTest, SkipsAByteOrderMarkAndTurnsCrlfIntoLf) {
   const TempDir dir("text");
   auto r = read_text_file(dir.write("bom.txt", "\xEF\xBB\xBF" "a\r\nb\rc\r\n\r\n"), "test file");
@@ -115,12 +136,12 @@ TEST(TextFileTest, CutsALongInputWithAnEllipsis) {
   EXPECT_EQ(quote_input(forty + "b"), "'" + forty + "'... (41 bytes)");
   EXPECT_EQ(escape_input(forty + "b"), forty + "...");
   EXPECT_EQ(quote_input("abcdef", 3), "'abc'... (6 bytes)");
-  // The limit counts input bytes: an escaped byte is never cut in half.
-  EXPECT_EQ(quote_input(std::string(50, '\xff')), "'" + [] {
-              std::string s;
-              for (int i = 0; i < 40; ++i) s += "\\xff";
-              return s;
-            }() + "'... (50 bytes)");
+  // The limit counts what is shown, and never cuts an escape in half.
+  std::string ten;
+  for (int i = 0; i < 10; ++i) ten += "\\xff";
+  EXPECT_EQ(quote_input(std::string(50, '\xff')), "'" + ten + "'... (50 bytes)");
+  EXPECT_EQ(quote_input("ab\xff", 5), "'ab'... (3 bytes)");
+  EXPECT_EQ(quote_input("ab\xff", 6), "'ab\\xff'");
 }
 
 }  // namespace

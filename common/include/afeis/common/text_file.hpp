@@ -31,6 +31,13 @@ Result<std::string> read_text_file(const std::string& path, std::string_view wha
 // list of `file: message`): the error is REASON alone.
 Result<std::string> read_text_file_or_reason(const std::string& path);
 
+// Reads descriptor `fd` (standard input: 0) to its end, of any type (a pipe,
+// a terminal), as normalize_text() returns it; `name` and `what` are for the
+// message. Blocks as the descriptor does. Error: `NAME: cannot read the
+// WHAT: REASON` ("Is a directory" for `< DIR`), or more than
+// kMaxTextFileBytes came; what was read is dropped.
+Result<std::string> read_text_input(int fd, std::string_view name, std::string_view what);
+
 // The text of a file's bytes as every reader sees it: one UTF-8 byte-order
 // mark at the start is skipped and each CRLF line end becomes LF. Other bytes
 // are left as they are (a reader reports the ones it does not accept).
@@ -38,12 +45,13 @@ std::string normalize_text(std::string bytes);
 
 // `input`, a piece of a text input, made safe for a message: printable ASCII
 // stays, a backslash becomes `\\`, any other byte (control, DEL, non-ASCII)
-// becomes `\xNN`; at most `max_bytes` bytes of `input` are shown, followed by
-// `...` when there were more. Plain ASCII whatever the input.
-std::string escape_input(std::string_view input, std::size_t max_bytes = 40);
+// becomes `\xNN`; cut to at most `max_chars` characters (never inside an
+// escape), followed by `...` when some of `input` was left out. Plain ASCII
+// whatever the input.
+std::string escape_input(std::string_view input, std::size_t max_chars = 40);
 
-// escape_input(input) in single quotes, the ellipsis outside them when cut:
-// `'Q7'`, `'\xff\xfe'`, `'AAAA...AAAA'... (1000 bytes)`.
-std::string quote_input(std::string_view input, std::size_t max_bytes = 40);
+// escape_input(input) in single quotes; when cut, the ellipsis and the size
+// of the whole outside them: `'Q7'`, `'\xff\xfe'`, `'AAAA...AAAA'... (1000 bytes)`.
+std::string quote_input(std::string_view input, std::size_t max_chars = 40);
 
 }  // namespace afeis

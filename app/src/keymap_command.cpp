@@ -13,7 +13,8 @@ static int run_keymap_check(const std::vector<std::string>& args) {
   Flags flags("afeis keymap check", "DIR [--vocabulary FILE]",
               "Validates the keymap set in DIR (files N.ini or N-name.ini; N is the slot that\n"
               "SET N loads) and prints every problem as file:line: message. Exit 0 when the\n"
-              "set is sound, 1 when it has problems, 2 for bad flags.");
+              "set is sound, 1 when it has problems, 2 for bad flags or when DIR, a file in it\n"
+              "or the vocabulary cannot be read.");
   flags.value("vocabulary", "FILE", "gesture names the recognizer knows, one per line")
       .positionals("DIR", 1);
   switch (flags.parse(args)) {
@@ -31,11 +32,17 @@ static int run_keymap_check(const std::vector<std::string>& args) {
   std::vector<ki::Diagnostic> problems;
   ki::KeymapSet set =
       ki::read_keymap_set(dir, flags.has("vocabulary") ? &vocabulary : nullptr, &problems);
-  for (const ki::Diagnostic& d : problems) std::cout << d.str() << "\n";
+  bool unreadable = false;
+  for (const ki::Diagnostic& d : problems) {
+    std::cout << d.str() << "\n";
+    unreadable = unreadable || d.unreadable;
+  }
   if (!problems.empty()) {
     std::cout << dir << ": " << problems.size() << (problems.size() == 1 ? " problem" : " problems")
               << "\n";
-    return kExitFailed;
+    // A file that could not be read is a bad input, like a bad flag: the set
+    // was not checked whole.
+    return unreadable ? kExitUsage : kExitFailed;
   }
   std::cout << dir << ": ok, " << set.slots.size() << (set.slots.size() == 1 ? " keymap" : " keymaps")
             << " (slots";

@@ -3,12 +3,16 @@
 // first. See keymap.hpp and keymaps/README.md for the rules.
 #include "afeis/interpreter/keymap.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <system_error>
+
+#include "afeis/common/text_file.hpp"
 
 namespace afeis::interpreter {
 namespace {
@@ -70,7 +74,8 @@ bool is_gesture_name(std::string_view s) {
                       [](char c) { return is_space(c) || c == '=' || c == '[' || c == ']'; });
 }
 
-std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
+// What a file holds, quoted for a message: escaped and cut (text_file.hpp).
+std::string in_quotes(std::string_view s) { return quote_input(s); }
 
 std::string base_name(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -103,7 +108,7 @@ void sort_by_line(std::vector<Diagnostic>* d, std::size_t from) {
 }
 
 // parse_keymap, also returning where each gesture name was written.
-Keymap parse(std::string_view text, const std::string& path, int slot,
+Keymap parse(std::string_view bytes, const std::string& path, int slot,
              std::vector<Diagnostic>* problems, std::vector<Occurrence>* occurrences) {
   const std::size_t first_problem = problems->size();
   auto report = [&](int line, std::string message) {
@@ -114,7 +119,10 @@ Keymap parse(std::string_view text, const std::string& path, int slot,
   km.slot = slot;
   km.path = path;
 
-  if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  // As read_text_file gives it, for a text that comes from memory (a test, a
+  // fuzzer); once more on a file's text changes nothing but a second BOM.
+  const std::string normalized = normalize_text(std::string(bytes));
+  const std::string_view text = normalized;
 
   std::array<int, kSystemSymbolCount> system_line{};  // 0: key not given
   std::map<std::string, int> fn_line;                 // gesture → line of its [fn] entry
@@ -151,7 +159,7 @@ Keymap parse(std::string_view text, const std::string& path, int slot,
       } else {
         section = Section::kUnknown;
         report(line_no,
-               "unknown section " + std::string(line) + " (expected [system], [fn] or [param])");
+               "unknown section " + escape_input(line) + " (expected [system], [fn] or [param])");
       }
       continue;
     }
@@ -352,9 +360,14 @@ std::optional<int> slot_of_file_name(std::string_view file_name) {
   return static_cast<int>(slot);
 }
 
-KeymapSet build_keymap_set(const std::vector<std::pair<std::string, std::string>>& files,
-                           const std::vector<std::string>* vocabulary,
-                           std::vector<Diagnostic>* problems) {
+namespace {
+
+// build_keymap_set; `whole` false when some file of the set could not be
+// read, so that the set-wide checks (slot 0) do not blame what is missing on
+// the files that were read.
+KeymapSet build(const std::vector<std::pair<std::string, std::string>>& files,
+                const std::vector<std::string>* vocabulary, std::vector<Diagnostic>* problems,
+                bool whole) {
   KeymapSet set;
   if (vocabulary) set.known_gestures.insert(vocabulary->begin(), vocabulary->end());
   std::map<int, std::string> slot_file;  // slot → base name of the file that has it
@@ -393,6 +406,7 @@ KeymapSet build_keymap_set(const std::vector<std::pair<std::string, std::string>
     set.slots.emplace(*slot, std::move(km));
   }
 
+  if (!whole) return set;
   if (files.empty()) {
     problems->push_back(Diagnostic{"", 0, "no keymap file (*.ini) given"});
   } else if (slot_file.count(0) == 0) {
@@ -402,27 +416,35 @@ KeymapSet build_keymap_set(const std::vector<std::pair<std::string, std::string>
   return set;
 }
 
+}  // namespace
+
+KeymapSet build_keymap_set(const std::vector<std::pair<std::string, std::string>>& files,
+                           const std::vector<std::string>* vocabulary,
+                           std::vector<Diagnostic>* problems) {
+  return build(files, vocabulary, problems, true);
+}
+
 KeymapSet read_keymap_set(const std::string& dir, const std::vector<std::string>* vocabulary,
                           std::vector<Diagnostic>* problems) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    problems->push_back(Diagnostic{
-        dir, 0, ec ? "cannot read keymap directory: " + ec.message() : "not a directory"});
+  auto unreadable_dir = [&](const std::string& reason) {
+    problems->push_back(Diagnostic{dir, 0, "cannot read the keymap directory: " + reason, true});
     return KeymapSet{};
-  }
+  };
+  struct stat st;
+  if (::stat(dir.c_str(), &st) != 0) return unreadable_dir(std::strerror(errno));
+  if (!S_ISDIR(st.st_mode)) return unreadable_dir(std::strerror(ENOTDIR));
+  // Every *.ini entry, whatever it is: one that is not a readable regular
+  // file is named below rather than silently left out.
   std::vector<std::string> names;
+  std::error_code ec;
   fs::directory_iterator it(dir, ec);
   const fs::directory_iterator end;
   for (; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    std::error_code type_ec;
-    if (ends_with_ini(name) && !it->is_directory(type_ec)) names.push_back(name);
+    if (ends_with_ini(name)) names.push_back(name);
   }
-  if (ec) {
-    problems->push_back(Diagnostic{dir, 0, "cannot read keymap directory: " + ec.message()});
-    return KeymapSet{};
-  }
+  if (ec) return unreadable_dir(ec.message());
   std::sort(names.begin(), names.end());
   if (names.empty()) {
     problems->push_back(Diagnostic{dir, 0, "no keymap file (*.ini) in this directory"});
@@ -431,19 +453,20 @@ KeymapSet read_keymap_set(const std::string& dir, const std::vector<std::string>
 
   const std::string prefix = !dir.empty() && dir.back() == '/' ? dir : dir + "/";
   std::vector<std::pair<std::string, std::string>> files;
+  bool unreadable = false;
   for (const std::string& name : names) {
     const std::string path = prefix + name;
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    if (in) text << in.rdbuf();
-    if (!in || in.bad()) {
-      problems->push_back(Diagnostic{path, 0, "cannot read keymap file"});
+    auto text = read_text_file_or_reason(path);
+    if (!text.ok()) {
+      problems->push_back(Diagnostic{path, 0, "cannot read the keymap file: " + text.error().message, true});
+      unreadable = true;
       continue;
     }
-    files.emplace_back(path, text.str());
+    files.emplace_back(path, std::move(text.value()));
   }
-  if (files.empty()) return KeymapSet{};  // every file was unreadable, each reported
-  return build_keymap_set(files, vocabulary, problems);
+  // The files that were read are checked all the same (every problem at
+  // once); what the set as a whole lacks may be in a file that was not.
+  return build(files, vocabulary, problems, !unreadable);
 }
 
 Result<KeymapSet> load_keymap_set(const std::string& dir,
@@ -460,8 +483,7 @@ Result<KeymapSet> load_keymap_set(const std::string& dir,
 }
 
 Result<std::vector<std::string>> read_vocabulary(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot read vocabulary file"};
+  AFEIS_TRY(text, read_text_file(path, "vocabulary file"));
   std::vector<std::string> names;
   std::map<std::string, int> line_of;
   std::string errors;
@@ -469,13 +491,13 @@ Result<std::vector<std::string>> read_vocabulary(const std::string& path) {
     if (!errors.empty()) errors += '\n';
     errors += path + ":" + std::to_string(line) + ": " + message;
   };
-  std::string raw;
+  const std::string_view all = *text;
   int line_no = 0;
-  while (std::getline(in, raw)) {
+  for (std::size_t pos = 0; pos < all.size();) {
+    const std::size_t nl = std::min(all.find('\n', pos), all.size());
+    std::string_view line = trim(all.substr(pos, nl - pos));
+    pos = nl + 1;
     ++line_no;
-    std::string_view line = raw;
-    if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
-    line = trim(line);
     if (line.empty() || line.front() == '#') continue;
     const std::string name(line);
     if (std::any_of(name.begin(), name.end(), is_space)) {
@@ -490,7 +512,6 @@ Result<std::vector<std::string>> read_vocabulary(const std::string& path) {
     }
     names.push_back(name);
   }
-  if (in.bad()) return Error{path + ": cannot read vocabulary file"};
   if (!errors.empty()) return Error{errors};
   return names;
 }

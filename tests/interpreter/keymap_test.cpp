@@ -2,13 +2,20 @@
 // reports (with its line), the allowed sharings, and the shipped keymap sets.
 #include "afeis/interpreter/keymap.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <string>
 #include <vector>
 
+#include "eventually.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis::interpreter {
@@ -483,11 +490,15 @@ TEST(KeymapTest, ReadsDirectorySortedByNameWithPathsAsGiven) {
   dir.write("1.ini", kSystem + "[fn]\n0=UP\n0=DOWN\n");
   dir.write("0.ini", kSystem + "bad line\n");
   dir.write("notes.txt", "not a keymap");
-  fs::create_directories(dir.path() + "/old.ini");  // a directory, left alone
+  // A directory named *.ini is named, not silently left out (were it
+  // 3-lights.ini, SET 3 would fail only under water); what cannot be read
+  // comes first, the files that were read are checked all the same.
+  fs::create_directories(dir.path() + "/old.ini");
   std::vector<Diagnostic> d;
   const KeymapSet set = read_keymap_set(dir.path(), nullptr, &d);
   EXPECT_EQ(messages(d),
             (std::vector<std::string>{
+                dir.path() + "/old.ini: cannot read the keymap file: Is a directory",
                 dir.path() + "/0.ini:7: expected [section] or key=value, got 'bad line'",
                 dir.path() + "/1.ini:9: gesture '0' is defined twice in [fn] (first at line 8)",
             }));
@@ -495,8 +506,9 @@ TEST(KeymapTest, ReadsDirectorySortedByNameWithPathsAsGiven) {
 
   std::vector<Diagnostic> d2;
   read_keymap_set(dir.path() + "/", nullptr, &d2);  // no doubled slash
-  ASSERT_FALSE(d2.empty());
-  EXPECT_EQ(d2[0].file, dir.path() + "/0.ini");
+  ASSERT_EQ(d2.size(), 3u);
+  EXPECT_EQ(d2[0].file, dir.path() + "/old.ini");
+  EXPECT_EQ(d2[1].file, dir.path() + "/0.ini");
 }
 
 TEST(KeymapTest, ReportsDirectoryWithoutIniFiles) {
@@ -519,7 +531,67 @@ TEST(KeymapTest, ReportsUnreadableDirectory) {
   dir.write("0.ini", kSystem);
   std::vector<Diagnostic> d2;
   read_keymap_set(dir.path() + "/0.ini", nullptr, &d2);  // a file, not a directory
-  EXPECT_EQ(messages(d2), (std::vector<std::string>{dir.path() + "/0.ini: not a directory"}));
+  EXPECT_EQ(messages(d2), (std::vector<std::string>{dir.path() +
+                                                    "/0.ini: cannot read the keymap directory: Not a directory"}));
+  EXPECT_TRUE(d2[0].unreadable);
+}
+
+TEST(KeymapTest, ReportsMissingDirectoryWithTheReason) {
+  std::vector<Diagnostic> d;
+  read_keymap_set("/nonexistent/afeis/keymaps", nullptr, &d);
+  EXPECT_EQ(messages(d), (std::vector<std::string>{
+                             "/nonexistent/afeis/keymaps: cannot read the keymap directory: No such file or directory"}));
+}
+
+// Whatever a *.ini entry of the set is, it is read as a text file or named
+// with the reason it cannot be: a directory, a FIFO (never opened for
+// reading: that would wait for a writer forever), a dangling link.
+TEST(KeymapTest, ReportsKeymapFileThatIsNotARegularFileWithoutOpeningIt) {
+  const TempDir dir("keymap");
+  dir.write("0.ini", kSystem);
+  fs::create_directories(dir.file("1.ini"));
+  ASSERT_EQ(::mkfifo(dir.file("2.ini").c_str(), 0644), 0);
+  fs::create_symlink(dir.file("nowhere"), dir.file("3.ini"));
+  std::vector<Diagnostic> d;
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    read_keymap_set(dir.path(), nullptr, &d);
+    done = true;
+  });
+  // A reader blocked on the FIFO is let go (it reads an empty file) and the
+  // test fails, rather than hanging.
+  const bool returned = afeis::testing::eventually([&] { return done.load(); }, std::chrono::seconds(5));
+  if (!returned) {
+    const int fd = ::open(dir.file("2.ini").c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  }
+  reader.join();
+  EXPECT_TRUE(returned) << "read_keymap_set opened the FIFO for reading";
+  EXPECT_EQ(messages(d), (std::vector<std::string>{
+                             dir.path() + "/1.ini: cannot read the keymap file: Is a directory",
+                             dir.path() + "/2.ini: cannot read the keymap file: not a regular file (a FIFO)",
+                             dir.path() + "/3.ini: cannot read the keymap file: No such file or directory",
+                         }));
+  for (const Diagnostic& x : d) EXPECT_TRUE(x.unreadable) << x.str();
+}
+
+// Bytes of a binary file reach a message escaped and cut, never raw.
+TEST(KeymapTest, QuotesInputBytesEscapedAndCutInMessages) {
+  EXPECT_EQ(problems_of(kSystem + "\x01\xff\xfe junk\n"),
+            (std::vector<std::string>{"k.ini:7: expected [section] or key=value, got '\\x01\\xff\\xfe junk'"}));
+  EXPECT_EQ(problems_of(kSystem + "[\x1b[31m]\n"),
+            (std::vector<std::string>{"k.ini:7: unknown section [\\x1b[31m] (expected [system], [fn] or [param])"}));
+  EXPECT_EQ(problems_of(kSystem + "[fn]\n" + std::string(100, 'Q') + "=UP DOWN\n"),
+            (std::vector<std::string>{"k.ini:8: a [fn] value is a command name ([A-Za-z_][A-Za-z0-9_]*), not "
+                                      "'UP DOWN'"}));
+  EXPECT_EQ(problems_of(kSystem + "[fn]\nQ=" + std::string(100, 'x') + "!\n"),
+            (std::vector<std::string>{"k.ini:8: a [fn] value is a command name ([A-Za-z_][A-Za-z0-9_]*), not '" +
+                                      std::string(40, 'x') + "'... (101 bytes)"}));
+  const TempDir dir("keymap");
+  dir.write("v.txt", "A\n\xff\xfe \x01\n");
+  const auto v = read_vocabulary(dir.file("v.txt"));
+  ASSERT_FALSE(v.ok());
+  EXPECT_EQ(v.error().message, dir.file("v.txt") + ":2: gesture name '\\xff\\xfe \\x01' contains white space");
 }
 
 TEST(KeymapTest, LoadKeymapSetListsEveryProblemOnePerLine) {
@@ -561,7 +633,12 @@ TEST(KeymapTest, ReportsVocabularyDuplicateAndWhitespaceWithLines) {
 TEST(KeymapTest, ReportsUnreadableVocabulary) {
   const auto v = read_vocabulary("/nonexistent/vocabulary.txt");
   ASSERT_FALSE(v.ok());
-  EXPECT_EQ(v.error().message, "/nonexistent/vocabulary.txt: cannot read vocabulary file");
+  EXPECT_EQ(v.error().message,
+            "/nonexistent/vocabulary.txt: cannot read the vocabulary file: No such file or directory");
+  const TempDir dir("keymap");
+  const auto d = read_vocabulary(dir.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message, dir.path() + ": cannot read the vocabulary file: Is a directory");
 }
 
 // ---- the shipped files -------------------------------------------------

@@ -86,6 +86,9 @@ struct Diagnostic {
   std::string file;
   int line = 0;
   std::string message;
+  // The file or directory could not be read at all (nothing of it was
+  // checked): `afeis keymap check` exits 2 for it, as for a bad argument.
+  bool unreadable = false;
   std::string str() const;
 };
 

@@ -206,23 +206,65 @@ std::string json_number(double v) {
   return std::string(buf, end);
 }
 
+// Valid UTF-8 whatever the bytes of `s` (a gesture name from a file or a
+// recognizer): `"` `\\` and every control character (U+0000-U+001F, U+007F)
+// escaped, each maximal ill-formed UTF-8 subsequence (a stray continuation
+// byte, a truncated, overlong or surrogate sequence, beyond U+10FFFF)
+// replaced by U+FFFD, as Unicode recommends (docs/grammar.md).
 std::string json_string(const std::string& s) {
+  static const char kReplacement[] = "\xEF\xBF\xBD";  // U+FFFD
   std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char esc[8];
-          std::snprintf(esc, sizeof esc, "\\u%04x", c);
-          out += esc;
-        } else {
-          out += static_cast<char>(c);
-        }
+  const std::size_t n = s.size();
+  auto byte = [&s](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = byte(i);
+    if (c < 0x80) {
+      switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\r': out += "\\r"; break;
+        case '\t': out += "\\t"; break;
+        default:
+          if (c < 0x20 || c == 0x7f) {
+            char esc[8];
+            std::snprintf(esc, sizeof esc, "\\u%04x", c);
+            out += esc;
+          } else {
+            out += static_cast<char>(c);
+          }
+      }
+      ++i;
+      continue;
+    }
+    // The length of the sequence `c` starts and the range of its second byte
+    // (Unicode Table 3-7); 0: `c` starts none.
+    std::size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;  // not overlong
+      if (c == 0xED) hi = 0x9F;  // not a surrogate
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;  // not overlong
+      if (c == 0xF4) hi = 0x8F;  // not beyond U+10FFFF
+    }
+    std::size_t good = len == 0 ? 0 : 1;  // bytes of the sequence that fit
+    while (good > 0 && good < len && i + good < n) {
+      const unsigned char b = byte(i + good);
+      const bool fits = good == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+      if (!fits) break;
+      ++good;
+    }
+    if (len != 0 && good == len) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      out += kReplacement;  // one for the maximal subpart, or for the lone byte
+      i += good == 0 ? 1 : good;
     }
   }
   return out + "\"";

@@ -1,6 +1,8 @@
 // What a gesture can be read as, given one keymap.
 #include "afeis/interpreter/lexer.hpp"
 
+#include "afeis/common/text_file.hpp"
+
 namespace afeis::interpreter {
 
 const char* to_string(SymbolKind k) {
@@ -56,7 +58,9 @@ std::vector<std::string> gestures_for(const Keymap& keymap, SymbolKind k) {
 
 std::string describe(const Keymap& keymap, const std::string& gesture) {
   const GestureMeaning* m = keymap.find(gesture);
-  if (m == nullptr || m->empty()) return "'" + gesture + "' (no meaning)";
+  // The name came from a recognizer or a file: escaped and cut, whatever its bytes.
+  const std::string name = quote_input(gesture);
+  if (m == nullptr || m->empty()) return name + " (no meaning)";
   std::string parts;
   auto add = [&parts](const std::string& p) { parts += (parts.empty() ? "" : " / ") + p; };
   for (int s = 0; s < kSystemSymbolCount; ++s) {
@@ -64,7 +68,7 @@ std::string describe(const Keymap& keymap, const std::string& gesture) {
   }
   if (m->fn) add(*m->fn);
   if (m->param) add(m->param->is_digit ? "digit " + std::to_string(m->param->digit) : m->param->name);
-  return "'" + gesture + "' (" + parts + ")";
+  return name + " (" + parts + ")";
 }
 
 }  // namespace afeis::interpreter

@@ -1,25 +1,45 @@
 // afeis dryrun: rehearse a program before the dive. Gesture names (or a
 // per-frame recognition stream through the confirmation filter) go through
 // the interpreter; each completed statement prints as one JSON line.
-#include <fstream>
+#include <charconv>
+#include <cmath>
 #include <iostream>
-#include <iterator>
+#include <optional>
 #include <sstream>
 
+#include "afeis/common/flags.hpp"
+#include "afeis/common/text_file.hpp"
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/interpreter.hpp"
 #include "commands.hpp"
-#include "afeis/common/flags.hpp"
 
 namespace afeis::app {
 namespace {
 
 namespace ki = afeis::interpreter;
 
+// The latest time a frame may have [ms]: ~31,700 years, far beyond any
+// clock, and far enough from the int64 limit that no sum of it overflows.
+constexpr std::int64_t kMaxFrameMs = 1000000000000000;  // 10^15
+
+// The whole of `word` as a number of type T, or nullopt (from_chars: no
+// sign '+', no space, no locale; out of T's range is no number).
+template <typename T>
+std::optional<T> number_of(const std::string& word) {
+  T v{};
+  const char* end = word.data() + word.size();
+  const auto [ptr, ec] = std::from_chars(word.data(), end, v);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return v;
+}
+
 // Reads `t_ms gesture confidence` lines ('-' for no hand; '#' comments).
+// t_ms: whole ms in [0, kMaxFrameMs], never less than the frame before (two
+// frames may share one ms); confidence: a number in [0, 1]. The first bad
+// line fails the whole file, naming file:line and the field.
 Result<std::vector<ki::Recognition>> read_frames(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot read the frame file"};
+  AFEIS_TRY(text, read_text_file(path, "frame file"));
+  std::istringstream in(*text);
   std::vector<ki::Recognition> frames;
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -29,20 +49,24 @@ Result<std::vector<ki::Recognition>> read_frames(const std::string& path) {
     if (!(words >> t)) continue;  // blank or comment
     const std::string where = path + ":" + std::to_string(n) + ": ";
     if (!(words >> gesture >> confidence) || (words >> extra)) {
-      return Error{where + "expected 't_ms gesture confidence', got '" + line + "'"};
+      return Error{where + "expected 't_ms gesture confidence', got " + quote_input(line)};
     }
     ki::Recognition r;
-    char* end = nullptr;
-    r.t_ms = std::strtoll(t.c_str(), &end, 10);
-    if (*end != '\0' || r.t_ms < 0) return Error{where + "bad time '" + t + "' (whole ms >= 0)"};
+    const auto t_ms = number_of<std::int64_t>(t);
+    if (!t_ms || *t_ms < 0 || *t_ms > kMaxFrameMs) {
+      return Error{where + "bad t_ms " + quote_input(t) + " (whole ms from 0 to " +
+                   std::to_string(kMaxFrameMs) + ")"};
+    }
+    r.t_ms = *t_ms;
     if (!frames.empty() && r.t_ms < frames.back().t_ms) {
-      return Error{where + "time " + t + " goes back (previous frame " +
+      return Error{where + "t_ms " + t + " goes back (previous frame " +
                    std::to_string(frames.back().t_ms) + ")"};
     }
-    r.confidence = std::strtod(confidence.c_str(), &end);
-    if (*end != '\0' || !(r.confidence >= 0.0 && r.confidence <= 1.0)) {
-      return Error{where + "bad confidence '" + confidence + "' (a number from 0 to 1)"};
+    const auto c = number_of<double>(confidence);
+    if (!c || !std::isfinite(*c) || *c < 0.0 || *c > 1.0) {
+      return Error{where + "bad confidence " + quote_input(confidence) + " (a number from 0 to 1)"};
     }
+    r.confidence = *c;
     if (gesture != "-") r.gesture = gesture;
     frames.push_back(std::move(r));
   }
@@ -94,7 +118,8 @@ int run_dryrun(const std::vector<std::string>& args) {
   Flags flags("afeis dryrun", "--keymaps DIR [--signals \"A 1 D ...\" | --frames FILE] [FLAGS]",
               "Rehearses a program before the dive. Reads whitespace-separated gesture names\n"
               "from --signals or standard input ('#' and '//' start comments), or with --frames\n"
-              "a per-frame stream 't_ms gesture confidence' ('-' for no hand) that goes through\n"
+              "a per-frame stream 't_ms gesture confidence' ('-' for no hand; t_ms whole ms\n"
+              "from 0 to 10^15, never going back; confidence from 0 to 1) that goes through\n"
               "the confirmation filter first. Prints one JSON object per line for each completed\n"
               "statement (program, define, set, keymap), abort and error; with --frames also\n"
               "each accepted signal. Exit 0 when the input ends between statements, 1 when it\n"
@@ -195,7 +220,10 @@ int run_dryrun(const std::vector<std::string>& args) {
     if (flags.has("signals")) {
       text = *flags.get("signals");
     } else {
-      text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+      // Read as every text file is; a pipe or a terminal is fine here.
+      auto in = read_text_input(0, "standard input", "program");
+      if (!in.ok()) return flags.usage_error(in.error().message);
+      text = std::move(in.value());
     }
     for (const std::string& gesture : ki::split_signals(text)) {
       print(interpreter.feed(gesture).events);
@@ -204,9 +232,9 @@ int run_dryrun(const std::vector<std::string>& args) {
 
   if (interpreter.in_statement()) {
     std::string pending;
-    for (const ki::Signal& s : interpreter.pending()) pending += " " + s.gesture;
+    for (const ki::Signal& s : interpreter.pending()) pending += " " + escape_input(s.gesture);
     std::string next;
-    for (const std::string& g : interpreter.expected_gestures()) next += " " + g;
+    for (const std::string& g : interpreter.expected_gestures()) next += " " + escape_input(g);
     std::cerr << "afeis dryrun: the input ended in the middle of a statement:" << pending
               << "\n  next may come:" << next << "\n";
     return kExitFailed;

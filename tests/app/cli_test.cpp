@@ -2,14 +2,24 @@
 // exit code and what it prints.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eventually.hpp"
 #include "run_afeis.hpp"
 #include "temp_dir.hpp"
 
@@ -190,6 +200,246 @@ TEST(CliTest, CalibrateWritesAConfigurationThatFindsTheGlove) {
   Outcome no_image = afeis("calibrate --image /no/such.png --out " + out);
   EXPECT_EQ(no_image.code, 2);
   EXPECT_NE(no_image.out.find("/no/such.png: cannot read"), std::string::npos) << no_image.out;
+}
+
+// ---- text inputs: every one read alike, every message and JSON line clean ----
+
+// While it lives, lets go of any reader that opened `fifo` for reading (it
+// opens the FIFO for writing and closes it: the reader sees an empty file),
+// so that a program that wrongly waits on a FIFO fails the test instead of
+// hanging it.
+class FifoReleaser {
+ public:
+  explicit FifoReleaser(std::string fifo) : fifo_(std::move(fifo)) {
+    ::mkfifo(fifo_.c_str(), 0644);
+    thread_ = std::thread([this] {
+      afeis::testing::eventually(
+          [this] {
+            if (stop_) return true;
+            const int fd = ::open(fifo_.c_str(), O_WRONLY | O_NONBLOCK);  // ENXIO: no reader
+            if (fd >= 0) {
+              released_ = true;
+              ::close(fd);
+            }
+            return false;
+          },
+          std::chrono::seconds(60), std::chrono::milliseconds(20));
+    });
+  }
+  ~FifoReleaser() {
+    stop_ = true;
+    thread_.join();
+  }
+  bool released() const { return released_; }
+
+ private:
+  std::string fifo_;
+  std::atomic<bool> stop_{false}, released_{false};
+  std::thread thread_;
+};
+
+// Every byte printable ASCII or a line end, and no line longer than `width`.
+::testing::AssertionResult is_clean_text(const std::string& out, std::size_t width = 300) {
+  std::size_t line = 0;
+  for (const char ch : out) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      line = 0;
+      continue;
+    }
+    if (c < 0x20 || c >= 0x7f) return ::testing::AssertionFailure() << "raw byte " << int(c);
+    if (++line > width) return ::testing::AssertionFailure() << "a line longer than " << width;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(CliTest, DryrunRefusesAFramesPathThatIsNotARegularFileNamingTheReason) {
+  const TempDir dir("cli_text");
+  const std::string loop = dir.file("loop");
+  std::filesystem::create_symlink(loop, loop);
+  const std::string missing = dir.file("missing.frames");
+  const std::string fifo = dir.file("fifo.frames");
+  const FifoReleaser releaser(fifo);
+  const std::pair<std::string, std::string> cases[] = {
+      {dir.path(), "Is a directory"},
+      {missing, "No such file or directory"},
+      {loop, "Too many levels of symbolic links"},
+      {fifo, "not a regular file (a FIFO)"},
+  };
+  for (const auto& [path, reason] : cases) {
+    Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+    EXPECT_EQ(r.code, 2) << path << ": " << r.out;
+    EXPECT_NE(r.out.find(path + ": cannot read the frame file: " + reason), std::string::npos) << r.out;
+  }
+  EXPECT_FALSE(releaser.released()) << "afeis opened the FIFO for reading";
+}
+
+TEST(CliTest, KeymapFilesDirectoriesAndVocabulariesThatCannotBeReadAreNamedWithTheReason) {
+  const TempDir dir("cli_text");
+  const std::string fifo_set = dir.file("fifo_set");
+  std::filesystem::create_directories(fifo_set);
+  const FifoReleaser releaser(fifo_set + "/0.ini");
+  const std::string dir_set = dir.file("dir_set");
+  std::filesystem::create_directories(dir_set + "/0.ini");
+  for (const std::string& command : {std::string("keymap check "), std::string("dryrun --signals A --keymaps ")}) {
+    Outcome fifo = afeis(command + fifo_set);
+    EXPECT_EQ(fifo.code, 2) << fifo.out;
+    EXPECT_NE(fifo.out.find(fifo_set + "/0.ini: cannot read the keymap file: not a regular file (a FIFO)"),
+              std::string::npos)
+        << fifo.out;
+    Outcome sub = afeis(command + dir_set);
+    EXPECT_EQ(sub.code, 2) << sub.out;
+    EXPECT_NE(sub.out.find(dir_set + "/0.ini: cannot read the keymap file: Is a directory"), std::string::npos)
+        << sub.out;
+    Outcome none = afeis(command + dir.file("no_set"));
+    EXPECT_EQ(none.code, 2) << none.out;
+    EXPECT_NE(none.out.find(dir.file("no_set") + ": cannot read the keymap directory: No such file or directory"),
+              std::string::npos)
+        << none.out;
+    Outcome vocabulary = afeis(command + "keymaps/paper --vocabulary " + dir.path());
+    EXPECT_EQ(vocabulary.code, 2) << vocabulary.out;
+    EXPECT_NE(vocabulary.out.find(dir.path() + ": cannot read the vocabulary file: Is a directory"),
+              std::string::npos)
+        << vocabulary.out;
+  }
+  EXPECT_FALSE(releaser.released()) << "afeis opened the FIFO for reading";
+}
+
+TEST(CliTest, TextFilesWithoutReadPermissionGetTheReason) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root reads every file";
+  const TempDir dir("cli_text");
+  const std::string path = dir.write("locked.frames", "0 A 0.9\n");
+  std::filesystem::permissions(path, std::filesystem::perms::none);
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(path + ": cannot read the frame file: Permission denied"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, DryrunSkipsAByteOrderMarkAndAcceptsCrlfInProgramsAndFrames) {
+  Outcome program = afeis("dryrun --keymaps keymaps/paper", std::string("\xEF\xBB\xBF") + kWorkedExample + "\r\n");
+  EXPECT_EQ(program.code, 0) << program.out;
+  EXPECT_NE(program.out.find(kWorkedProgram), std::string::npos) << program.out;
+
+  const TempDir dir("cli_text");
+  std::string frames = worked_example_frames();
+  for (std::size_t at = 0; (at = frames.find('\n', at)) != std::string::npos; at += 2) frames.insert(at, "\r");
+  const std::string path = dir.write("bom.frames", "\xEF\xBB\xBF" + frames);
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find(kWorkedProgram), std::string::npos) << r.out;
+}
+
+TEST(CliTest, DryrunFramesRejectsANumberOutOfRangeNamingTheLineAndField) {
+  const TempDir dir("cli_text");
+  const std::pair<std::string, std::string> cases[] = {
+      {"99999999999999999999 A 0.9", ":1: bad t_ms '99999999999999999999' (whole ms from 0 to 1000000000000000)"},
+      {"1000000000000001 A 0.9", ":1: bad t_ms '1000000000000001' (whole ms from 0 to 1000000000000000)"},
+      {"-1 A 0.9", ":1: bad t_ms '-1' (whole ms from 0 to 1000000000000000)"},
+      {"+5 A 0.9", ":1: bad t_ms '+5' (whole ms from 0 to 1000000000000000)"},
+      {"0 A nan", ":1: bad confidence 'nan' (a number from 0 to 1)"},
+      {"0 A inf", ":1: bad confidence 'inf' (a number from 0 to 1)"},
+      {"0 A 1e999", ":1: bad confidence '1e999' (a number from 0 to 1)"},
+      {"0 A 1.5", ":1: bad confidence '1.5' (a number from 0 to 1)"},
+      // A stream's clock does not run back; two frames in one ms may come.
+      {"10 A 0.9\n10 A 0.9\n5 A 0.9", ":3: t_ms 5 goes back (previous frame 10)"},
+  };
+  for (const auto& [text, message] : cases) {
+    const std::string path = dir.write("bad.frames", text + "\n");
+    Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+    EXPECT_EQ(r.code, 2) << text << ": " << r.out;
+    EXPECT_NE(r.out.find(path + message), std::string::npos) << text << ": " << r.out;
+  }
+}
+
+// Random bytes, in words of 2 to 8 with a byte >= 0x80 in each, so that no
+// word is a gesture of the paper's keymap: every word is an error line.
+std::string random_words(std::uint32_t seed, int words) {
+  std::mt19937 rng(seed);
+  std::string out;
+  for (int w = 0; w < words; ++w) {
+    const int n = 2 + static_cast<int>(rng() % 7);
+    std::string word;
+    for (int i = 0; i < n; ++i) {
+      char c;
+      do c = static_cast<char>(rng() & 0xff);
+      while (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || c == '#' || c == '/');
+      word += c;
+    }
+    word[rng() % word.size()] = static_cast<char>(0x80 | (rng() & 0x7f));
+    out += word + (w % 8 == 7 ? "\n" : " ");
+  }
+  return out;
+}
+
+// Checks with Python's strict decoder and parser that every line of `out`
+// is one JSON value in valid UTF-8; the count of lines goes to `lines`.
+::testing::AssertionResult every_line_is_json(const std::string& out, int* lines) {
+  const TempDir dir("cli_json");
+  const std::string path = dir.write("out.jsonl", out);
+  const std::string result = dir.file("count");
+  const std::string cmd = "python3 -c 'import json,sys\n"
+                          "t=open(sys.argv[1],\"rb\").read().decode(\"utf-8\")\n"
+                          "ls=t.split(\"\\n\")[:-1]\n"
+                          "[json.loads(l) for l in ls]\n"
+                          "open(sys.argv[2],\"w\").write(str(len(ls)))' '" +
+                          path + "' '" + result + "' 2>&1";
+  std::string err;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return ::testing::AssertionFailure() << "cannot run python3";
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) err.append(buf, n);
+  if (::pclose(p) != 0) return ::testing::AssertionFailure() << err;
+  std::ifstream in(result);
+  in >> *lines;
+  return ::testing::AssertionSuccess();
+}
+
+TEST(CliTest, DryrunPrintsValidJsonWhateverTheBytes) {
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    const std::string words = random_words(seed, 200);
+    Outcome r = afeis("dryrun --keymaps keymaps/paper", words);
+    EXPECT_EQ(r.code, 1) << r.out;  // every word an error
+    int lines = 0;
+    EXPECT_TRUE(every_line_is_json(r.out, &lines));
+    EXPECT_EQ(lines, 200);
+  }
+  // The gesture field of a frame file, and the signal lines it makes.
+  const TempDir dir("cli_text");
+  const std::string words = random_words(4, 10);
+  std::string frames;
+  std::int64_t t = 0;
+  std::size_t at = 0;
+  for (int w = 0; w < 10; ++w) {
+    const std::size_t end = words.find_first_of(" \n", at);
+    const std::string word = words.substr(at, end - at);
+    at = end + 1;
+    for (int i = 0; i < 10; ++i, t += 33) frames += std::to_string(t) + " " + word + " 0.9\n";
+    for (int i = 0; i < 10; ++i, t += 33) frames += std::to_string(t) + " - 0\n";
+  }
+  const std::string path = dir.write("random.frames", frames);
+  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+  EXPECT_EQ(r.code, 1) << r.out;
+  int lines = 0;
+  EXPECT_TRUE(every_line_is_json(r.out, &lines));
+  EXPECT_EQ(lines, 20);  // a signal and its error for each word
+}
+
+TEST(CliTest, MessagesShowTheBytesOfABinaryFileEscapedAndCut) {
+  const TempDir dir("cli_text");
+  std::string junk = "\x7f" "ELF\x02\x01\x01";
+  for (int i = 0; i < 300; ++i) junk += static_cast<char>((i * 37) & 0xff);
+  const std::string set = dir.file("binary_set");
+  dir.write("binary_set/0.ini", "[system]\nBEGIN=A\nEND=B\nCALL=C\nCMD_SEP=D\nPARAM_SEP=E\n" + junk + "\n");
+  Outcome check = afeis("keymap check " + set);
+  EXPECT_EQ(check.code, 1) << check.out;
+  EXPECT_TRUE(is_clean_text(check.out)) << check.out;
+  EXPECT_NE(check.out.find("\\x7fELF\\x02\\x01\\x01"), std::string::npos) << check.out;
+
+  const std::string frames = dir.write("binary.frames", "0 A 0.9\n" + junk + "\n");
+  Outcome dryrun = afeis("dryrun --keymaps keymaps/paper --frames " + frames);
+  EXPECT_EQ(dryrun.code, 2) << dryrun.out;
+  EXPECT_TRUE(is_clean_text(dryrun.out)) << dryrun.out;
+  EXPECT_NE(dryrun.out.find(frames + ":2: "), std::string::npos) << dryrun.out;
 }
 
 }  // namespace

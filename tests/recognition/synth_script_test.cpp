@@ -71,7 +71,29 @@ TEST(ScriptTest, ErrorsNameTheFileAndLine) {
   EXPECT_EQ(parse_error("# nothing\n- 1\n"), "t.script: no gestures");
   auto missing = read_script("/nonexistent/x.script");
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().message, "/nonexistent/x.script: cannot read the script");
+  EXPECT_EQ(missing.error().message, "/nonexistent/x.script: cannot read the script: No such file or directory");
+}
+
+TEST(ScriptTest, ReadsAScriptLikeEveryTextFileOrNamesTheReason) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  auto d = read_script(dir);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message, dir + ": cannot read the script: Is a directory");
+  auto device = read_script("/dev/null");
+  ASSERT_FALSE(device.ok());
+  EXPECT_EQ(device.error().message, "/dev/null: cannot read the script: not a regular file (a character device)");
+  // A byte-order mark and CRLF line ends, as in every text input.
+  const Script s = parse_ok("\xEF\xBB\xBF" "A 1 0.2\r\nB\r\n");
+  EXPECT_EQ(s.signals(), (std::vector<std::string>{"A", "B"}));
+}
+
+TEST(ScriptTest, ErrorsQuoteTheInputEscapedAndCut) {
+  EXPECT_EQ(parse_error("\x7f" "ELF\x01\xff\n"), "t.script:1: unknown gesture '\\x7fELF\\x01\\xff'");
+  EXPECT_EQ(parse_error("A \x1b[2J\n"), "t.script:1: bad hold time '\\x1b[2J' (seconds in (0, 60])");
+  EXPECT_EQ(parse_error(std::string(100, 'Q') + "\n"),
+            "t.script:1: unknown gesture '" + std::string(40, 'Q') + "'... (100 bytes)");
+  EXPECT_EQ(parse_error("A 1 0.3 \xc3\xa9\n"),
+            "t.script:1: expected 'GESTURE [HOLD [TRANSITION]]', got extra '\\xc3\\xa9'");
 }
 
 SynthConfig small() {

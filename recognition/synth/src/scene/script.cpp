@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
+#include "afeis/common/text_file.hpp"
 #include "afeis/synth/random.hpp"
 
 namespace afeis::synth {
@@ -56,11 +56,10 @@ Result<Script> parse_script(std::string_view text, const std::string& name) {
   Script script;
   script.name = name;
   double hold = kDefaultHoldSeconds, transition = kDefaultTransitionSeconds;
-  std::istringstream in{std::string(text)};
+  // As read_text_file gives it, for a text that comes from memory.
+  std::istringstream in{normalize_text(std::string(text))};
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     std::istringstream words(line);
     std::vector<std::string> w;
@@ -72,14 +71,14 @@ Result<Script> parse_script(std::string_view text, const std::string& name) {
       if (w.size() != 2) return Error{where + "expected '" + w[0] + " SECONDS'"};
       double v = 0.0;
       if (!parse_seconds(w[1], is_hold ? 0.0 : 0.0, is_hold ? 60.0 : 10.0, is_hold, &v)) {
-        return Error{where + "bad " + w[0] + " time '" + w[1] + "' (" +
+        return Error{where + "bad " + w[0] + " time " + quote_input(w[1]) + " (" +
                      (is_hold ? "seconds in (0, 60]" : "seconds in [0, 10]") + ")"};
       }
       (is_hold ? hold : transition) = v;
       continue;
     }
     if (w.size() > 3) {
-      return Error{where + "expected 'GESTURE [HOLD [TRANSITION]]', got extra '" + w[3] + "'"};
+      return Error{where + "expected 'GESTURE [HOLD [TRANSITION]]', got extra " + quote_input(w[3])};
     }
     ScriptStep step;
     step.gesture = w[0];
@@ -88,14 +87,14 @@ Result<Script> parse_script(std::string_view text, const std::string& name) {
     step.transition_s = transition;
     if (w[0] != "-") {
       const auto index = gesture_index(w[0]);
-      if (!index) return Error{where + "unknown gesture '" + w[0] + "'"};
+      if (!index) return Error{where + "unknown gesture " + quote_input(w[0])};
       step.gesture_index = *index;
     }
     if (w.size() >= 2 && !parse_seconds(w[1], 0.0, 60.0, true, &step.hold_s)) {
-      return Error{where + "bad hold time '" + w[1] + "' (seconds in (0, 60])"};
+      return Error{where + "bad hold time " + quote_input(w[1]) + " (seconds in (0, 60])"};
     }
     if (w.size() == 3 && !parse_seconds(w[2], 0.0, 10.0, false, &step.transition_s)) {
-      return Error{where + "bad transition time '" + w[2] + "' (seconds in [0, 10])"};
+      return Error{where + "bad transition time " + quote_input(w[2]) + " (seconds in [0, 10])"};
     }
     script.steps.push_back(std::move(step));
   }
@@ -104,11 +103,8 @@ Result<Script> parse_script(std::string_view text, const std::string& name) {
 }
 
 Result<Script> read_script(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot read the script"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_script(text.str(), path);
+  AFEIS_TRY(text, read_text_file(path, "script"));
+  return parse_script(*text, path);
 }
 
 std::string FrameTruth::label() const {

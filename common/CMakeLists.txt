@@ -5,6 +5,6 @@
 find_package(yaml-cpp REQUIRED)
 add_library(afeis_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/file_system.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/src/flags.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/journal.cpp
-            ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp)
+            ${CMAKE_CURRENT_SOURCE_DIR}/src/config.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/files.cpp)
 target_include_directories(afeis_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afeis_common PRIVATE yaml-cpp)

@@ -1,5 +1,7 @@
 #include "afeis/common/config.hpp"
 
+#include "afeis/common/files.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -70,13 +72,9 @@ Result<Config> Config::load(const std::string& path) {
     if (none.ok()) none->line_ = 0;  // no file, no line
     return none;
   }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{path + ": is a directory, not a file"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open: " + std::strerror(errno)};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+  // read_file: an ifstream's read error would pass for the end of the file.
+  AFEIS_TRY(text, read_file(path));
+  return parse(*text, path);
 }
 
 std::string Config::line() const {

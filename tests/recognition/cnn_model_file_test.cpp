@@ -181,5 +181,14 @@ TEST(ModelFileTest, MissingFileIsNamed) {
   EXPECT_EQ(m.error().message.rfind("/nonexistent/dir/model.afm: cannot open", 0), 0u);
 }
 
+// A directory where the model should be: an error naming it, not the
+// exception an ifstream throws when it reads one.
+TEST(ModelFileTest, ADirectoryIsNamedNotThrown) {
+  const afeis::testing::TempDir dir("cnn_model_file");
+  auto m = load_model(dir.path());
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().message, dir.path() + ": is a directory, not a file");
+}
+
 }  // namespace
 }  // namespace afeis::cnn

@@ -151,6 +151,15 @@ TEST(SegmentConfigTest, RoundTripsAndNamesBadKeys) {
   EXPECT_FALSE(read_segment_config(dir.file("no_such.yaml")).ok());
 }
 
+// A directory given as the configuration: an error, not an empty file read
+// as the default configuration.
+TEST(SegmentConfig, ADirectoryIsAnErrorNotTheDefaults) {
+  const afeis::testing::TempDir dir("segment");
+  auto c = read_segment_config(dir.path());
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().message, dir.path() + ": is a directory, not a file");
+}
+
 // A configuration written by hand: plain YAML; a misspelt key or a value out
 // of range is an error naming the file, the line and the key.
 TEST(SegmentConfig, HandWrittenYamlIsReadAndMistakesNameTheLine) {

@@ -71,7 +71,16 @@ TEST(ScriptTest, ErrorsNameTheFileAndLine) {
   EXPECT_EQ(parse_error("# nothing\n- 1\n"), "t.script: no gestures");
   auto missing = read_script("/nonexistent/x.script");
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().message, "/nonexistent/x.script: cannot read the script");
+  EXPECT_EQ(missing.error().message, "/nonexistent/x.script: cannot open: No such file or directory");
+}
+
+// A directory given as the script: named as one, not read as an empty
+// script ("no gestures").
+TEST(ScriptTest, ADirectoryIsNamedAsOne) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  auto script = read_script(dir);
+  ASSERT_FALSE(script.ok());
+  EXPECT_EQ(script.error().message, dir + ": is a directory, not a file");
 }
 
 SynthConfig small() {

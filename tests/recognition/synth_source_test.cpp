@@ -45,7 +45,7 @@ TEST(SourceTest, UnknownSpecsAndBadScriptsAreNamed) {
   EXPECT_EQ(unknown.error().message, "unknown camera source 'v4l3:/dev/video0' (known: synthetic:SCRIPT)");
   auto missing = open_source("synthetic:/nonexistent.script", small(false, 30));
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().message, "/nonexistent.script: cannot read the script");
+  EXPECT_EQ(missing.error().message, "/nonexistent.script: cannot open: No such file or directory");
   const TempDir dir("synth_source");
   const std::string bad = dir.write("bad.script", "A\nnot_a_gesture\n");
   auto parsed = open_source("synthetic:" + bad, small(false, 30));

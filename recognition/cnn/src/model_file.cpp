@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "afeis/common/files.hpp"
+
 namespace afeis::cnn {
 namespace {
 
@@ -285,10 +287,9 @@ Status save_model(const Model& model, const std::string& path) {
 }
 
 Result<Model> load_model(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return Error{path + ": cannot open (" + std::strerror(errno) + ")"};
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) return Error{path + ": read failed"};
+  // Not through an ifstream: reading a directory with one throws.
+  AFEIS_TRY(text, read_file(path));
+  const std::vector<uint8_t> bytes(text->begin(), text->end());
   return decode_model(bytes, path);
 }
 

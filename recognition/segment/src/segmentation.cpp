@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/common/config.hpp"
+#include "afeis/common/files.hpp"
 
 namespace afeis::segment {
 namespace {
@@ -251,11 +252,10 @@ Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi_in) {
 }
 
 Result<SegmentConfig> read_segment_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot read the segmentation configuration"};
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
+  // read_file: an ifstream reads a directory as an empty file, which would
+  // pass for the default configuration.
+  AFEIS_TRY(text, read_file(path));
+  std::string yaml = std::move(*text);
   // Files written by OpenCV's FileStorage start with "%YAML:1.0", which is
   // no YAML directive: read it as a comment (line numbers stay).
   if (yaml.rfind("%YAML:", 0) == 0) yaml.insert(0, "#");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "afeis/common/files.hpp"
 #include "afeis/synth/random.hpp"
 
 namespace afeis::synth {
@@ -104,11 +105,9 @@ Result<Script> parse_script(std::string_view text, const std::string& name) {
 }
 
 Result<Script> read_script(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot read the script"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_script(text.str(), path);
+  // read_file: an ifstream reads a directory as an empty script.
+  AFEIS_TRY(text, read_file(path));
+  return parse_script(*text, path);
 }
 
 std::string FrameTruth::label() const {

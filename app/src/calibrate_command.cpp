@@ -7,7 +7,9 @@
 
 #include "afeis/segment/segmentation.hpp"
 #include "commands.hpp"
+#include "afeis/common/files.hpp"
 #include "afeis/common/flags.hpp"
+#include "image_files.hpp"
 
 namespace afeis::app {
 
@@ -47,8 +49,9 @@ int run_calibrate(const std::vector<std::string>& args) {
   }
   if (!flags.has("image") || !flags.has("out")) return flags.usage_error("--image and --out are required");
   const std::string image_path = *flags.get("image");
-  cv::Mat3b image = cv::imread(image_path, cv::IMREAD_COLOR);
-  if (image.empty()) return flags.usage_error(image_path + ": cannot read the image");
+  auto read = read_colour_image(image_path);
+  if (!read.ok()) return flags.usage_error("--image " + read.error().message);
+  const cv::Mat3b image = *read;
   cv::Rect roi;
   if (flags.has("roi")) {
     auto r = parse_roi(*flags.get("roi"));
@@ -58,8 +61,16 @@ int run_calibrate(const std::vector<std::string>& args) {
   seg::SegmentConfig config;
   if (flags.has("config")) {
     auto c = seg::read_segment_config(*flags.get("config"));
-    if (!c.ok()) return flags.usage_error(c.error().message);
+    if (!c.ok()) return flags.usage_error("--config " + c.error().message);
     config = c.value();
+  }
+  // Both outputs before anything is written: a bad --preview must not leave
+  // a configuration written and then fail.
+  if (Status s = check_output_file(*flags.get("out")); !s.ok()) return flags.usage_error("--out " + s.message());
+  if (flags.has("preview")) {
+    if (Status s = check_image_output(*flags.get("preview")); !s.ok()) {
+      return flags.usage_error("--preview " + s.message());
+    }
   }
   auto range = seg::calibrate(image, roi);
   if (!range.ok()) {
@@ -94,8 +105,8 @@ int run_calibrate(const std::vector<std::string>& args) {
     if (hand) cv::rectangle(mask3, hand->box, cv::Scalar(0, 0, 255), 2);
     cv::Mat preview;
     cv::hconcat(image, mask3, preview);
-    if (!cv::imwrite(*flags.get("preview"), preview)) {
-      std::cerr << "afeis calibrate: " << *flags.get("preview") << ": cannot write\n";
+    if (Status s = write_image(*flags.get("preview"), preview); !s.ok()) {
+      std::cerr << "afeis calibrate: " << s.message() << "\n";
       return kExitFailed;
     }
     std::cout << "wrote " << *flags.get("preview") << "\n";

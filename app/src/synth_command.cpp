@@ -13,7 +13,9 @@
 #include "afeis/synth/hand_render.hpp"
 #include "afeis/synth/script.hpp"
 #include "commands.hpp"
+#include "afeis/common/files.hpp"
 #include "afeis/common/flags.hpp"
+#include "image_files.hpp"
 
 namespace afeis::app {
 namespace {
@@ -118,6 +120,8 @@ int run_dataset(const std::vector<std::string>& args) {
   if (o.format != "png" && o.format != "jpg") {
     return flags.usage_error("--format must be 'png' or 'jpg', got '" + o.format + "'");
   }
+  // Before the first frame is drawn: an unusable --out is found now.
+  if (Status s = check_output_dir(o.out_dir); !s.ok()) return flags.usage_error("--out " + s.message());
   Progress progress("afeis synth dataset");
   o.progress = [&progress](std::int64_t done, std::int64_t total) { progress(done, total); };
   auto summary = sy::write_dataset(o);
@@ -169,6 +173,15 @@ int run_video(const std::vector<std::string>& args) {
   so.seed = static_cast<std::uint64_t>(*seed);
   so.hidden_probability = *hidden;
   const std::string out = *flags.get("out");
+  // Before the first frame is drawn: the video (or frame folder) and its
+  // ground truth beside it; the writer makes missing folders.
+  const bool avi = out.size() >= 4 && out.compare(out.size() - 4, 4, ".avi") == 0;
+  if (Status s = avi ? check_output_file(out, Folders::kCreated) : check_output_dir(out); !s.ok()) {
+    return flags.usage_error("--out " + s.message());
+  }
+  if (Status s = check_output_file(out + ".truth.csv", Folders::kCreated); !s.ok()) {
+    return flags.usage_error("--out " + s.message());
+  }
   auto frames = sy::write_script_frames(*script, so, *config, out);
   if (!frames.ok()) {
     std::cerr << "afeis synth video: " << frames.error().message << "\n";
@@ -195,15 +208,11 @@ int run_sheet(const std::vector<std::string>& args) {
   if (!thumb.ok()) return flags.usage_error(thumb.error().message);
   auto columns = flags.get_int("columns", 1, 50);
   if (!columns.ok()) return flags.usage_error(columns.error().message);
-  const cv::Mat3b sheet = sy::gesture_sheet(static_cast<int>(*thumb), static_cast<int>(*columns));
   const std::string out = *flags.get("out");
-  try {
-    if (!cv::imwrite(out, sheet)) {
-      std::cerr << "afeis synth sheet: " << out << ": cannot write the image\n";
-      return kExitFailed;
-    }
-  } catch (const cv::Exception& e) {
-    std::cerr << "afeis synth sheet: " << out << ": cannot write the image (" << e.what() << ")\n";
+  if (Status s = check_image_output(out); !s.ok()) return flags.usage_error("--out " + s.message());
+  const cv::Mat3b sheet = sy::gesture_sheet(static_cast<int>(*thumb), static_cast<int>(*columns));
+  if (Status s = write_image(out, sheet); !s.ok()) {
+    std::cerr << "afeis synth sheet: " << s.message() << "\n";
     return kExitFailed;
   }
   std::printf("%s: %dx%d\n", out.c_str(), sheet.cols, sheet.rows);

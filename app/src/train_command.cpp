@@ -12,6 +12,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,7 +23,9 @@
 #include "afeis/cnn/train.hpp"
 #include "afeis/pipeline/recognizer.hpp"
 #include "commands.hpp"
+#include "afeis/common/files.hpp"
 #include "afeis/common/flags.hpp"
+#include "image_files.hpp"
 
 namespace afeis::app {
 namespace {
@@ -87,7 +90,7 @@ Result<DataFlags> data_flags(const Flags& flags) {
   d.seed = static_cast<std::uint64_t>(*seed);
   if (flags.has("segmentation")) {
     auto c = segment::read_segment_config(*flags.get("segmentation"));
-    if (!c.ok()) return c.error();
+    if (!c.ok()) return Error{"--segmentation " + c.error().message};
     d.segmentation = c.value();
   }
   return d;
@@ -132,6 +135,7 @@ Result<int> write_errors(const cnn::Evaluation& e, const LoadedData& data,
   const auto* folder = dynamic_cast<const rec::FolderDataset*>(data.source.get());
   const cnn::Shape shape = data.samples.shape();
   std::ofstream csv(dir + "/errors.csv");
+  if (!csv) return Error{dir + "/errors.csv: cannot write"};
   csv << "index,true,predicted,confidence,image,source\n";
   int written = 0;
   for (std::size_t i = 0; i < e.labels.size(); ++i) {
@@ -144,13 +148,13 @@ Result<int> write_errors(const cnn::Evaluation& e, const LoadedData& data,
                              names[static_cast<std::size_t>(e.predicted[i])] + "_" + std::to_string(i);
     cv::Mat1b big;
     cv::resize(input * 255, big, cv::Size(), 4, 4, cv::INTER_NEAREST);
-    if (!cv::imwrite(stem + ".png", big)) return Error{stem + ".png: cannot write"};
+    AFEIS_CHECK(write_image(stem + ".png", big));
     std::string from;
     if (synthetic != nullptr) {
       auto frame = synthetic->frame(i);
       if (!frame.ok()) return frame.error();
       from = stem + "_frame.jpg";
-      if (!cv::imwrite(from, frame.value())) return Error{from + ": cannot write"};
+      AFEIS_CHECK(write_image(from, frame.value()));
     } else if (folder != nullptr) {
       from = folder->file(i);
     }
@@ -159,6 +163,7 @@ Result<int> write_errors(const cnn::Evaluation& e, const LoadedData& data,
         << ".png," << from << "\n";
     ++written;
   }
+  csv.close();
   if (!csv) return Error{dir + "/errors.csv: cannot write"};
   return written;
 }
@@ -337,6 +342,24 @@ int run_train(const std::vector<std::string>& args) {
   opt.learning_rate = static_cast<float>(*lr);
   opt.validation_fraction = static_cast<float>(*val);
   opt.seed = d->seed;
+  std::optional<std::tuple<int, int, int>> channels;
+  if (flags.has("channels")) {
+    int c1 = 0, c2 = 0, dense = 0;
+    char comma1 = 0, comma2 = 0;
+    std::istringstream in(*flags.get("channels"));
+    if (!(in >> c1 >> comma1 >> c2 >> comma2 >> dense) || comma1 != ',' || comma2 != ',' || c1 < 1 || c2 < 1 ||
+        dense < 1 || !(in >> std::ws).eof()) {
+      return flags.usage_error("--channels must be C1,C2,D (whole numbers > 0), got '" + *flags.get("channels") + "'");
+    }
+    channels.emplace(c1, c2, dense);
+  }
+  // Every output before the first frame is rendered: an unusable path is
+  // found now, not after the training.
+  const std::string curves = flags.get("curves").value_or(out + ".curves.png");
+  const std::string confusion = flags.get("confusion").value_or(out + ".confusion.png");
+  if (Status s = check_output_file(out); !s.ok()) return flags.usage_error("--out " + s.message());
+  if (Status s = check_image_output(curves); !s.ok()) return flags.usage_error("--curves " + s.message());
+  if (Status s = check_image_output(confusion); !s.ok()) return flags.usage_error("--confusion " + s.message());
 
   auto loaded = load_data(d.value(), nullptr, opt.threads);
   if (!loaded.ok()) {
@@ -369,14 +392,8 @@ int run_train(const std::vector<std::string>& args) {
   }
   const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : *data;
   cnn::Architecture arch = cnn::default_architecture(static_cast<int>(names.size()));
-  if (flags.has("channels")) {
-    int c1 = 0, c2 = 0, dense = 0;
-    char comma1 = 0, comma2 = 0;
-    std::istringstream in(*flags.get("channels"));
-    if (!(in >> c1 >> comma1 >> c2 >> comma2 >> dense) || comma1 != ',' || comma2 != ',' || c1 < 1 || c2 < 1 ||
-        dense < 1) {
-      return flags.usage_error("--channels must be C1,C2,D (whole numbers > 0), got '" + *flags.get("channels") + "'");
-    }
+  if (channels) {
+    const auto [c1, c2, dense] = *channels;
     // The same layers as the default, other widths.
     int seen = 0;
     for (cnn::LayerSpec& l : arch.layers) {
@@ -448,11 +465,21 @@ int run_train(const std::vector<std::string>& args) {
     std::cerr << "afeis train: " << saved.message() << "\n";
     return kExitFailed;
   }
-  const std::string curves = flags.get("curves").value_or(out + ".curves.png");
-  const std::string confusion = flags.get("confusion").value_or(out + ".confusion.png");
-  if (!cv::imwrite(curves, draw_curves(history.value()))) std::cerr << "afeis train: cannot write " << curves << "\n";
-  if (v.samples > 0 && !cv::imwrite(confusion, draw_confusion(v, names))) {
-    std::cerr << "afeis train: cannot write " << confusion << "\n";
+  // The model is written; a figure that cannot be still fails the run.
+  bool figures = true;
+  if (Status s = write_image(curves, draw_curves(history.value())); !s.ok()) {
+    std::cerr << "afeis train: " << s.message() << "\n";
+    figures = false;
+  }
+  if (v.samples > 0) {
+    if (Status s = write_image(confusion, draw_confusion(v, names)); !s.ok()) {
+      std::cerr << "afeis train: " << s.message() << "\n";
+      figures = false;
+    }
+  }
+  if (!figures) {
+    std::cerr << "afeis train: the model is in " << out << "\n";
+    return kExitFailed;
   }
   std::cout << "wrote " << out << ", " << curves << (v.samples > 0 ? ", " + confusion : "") << "\n";
   if (v.samples > 0) print_evaluation(v, names);
@@ -478,6 +505,12 @@ int run_eval(const std::vector<std::string>& args) {
   if (!d.ok()) return flags.usage_error(d.error().message);
   auto threads = flags.get_int("threads", 0, 256);
   if (!threads.ok()) return flags.usage_error(threads.error().message);
+  auto non_gestures = flags.get_int("non-gestures", 0, 10000000);
+  if (!non_gestures.ok()) return flags.usage_error(non_gestures.error().message);
+  // Before the frames are rendered and the model run: --errors is usable.
+  if (flags.has("errors")) {
+    if (Status s = check_output_dir(*flags.get("errors")); !s.ok()) return flags.usage_error("--errors " + s.message());
+  }
   const std::string model_path = flags.get("model").value_or(rec::default_model_path());
   auto model = cnn::load_model(model_path);
   if (!model.ok()) {
@@ -505,8 +538,6 @@ int run_eval(const std::vector<std::string>& args) {
     return kExitFailed;
   }
   std::cout << "model " << model_path << "\n";
-  auto non_gestures = flags.get_int("non-gestures", 0, 10000000);
-  if (!non_gestures.ok()) return flags.usage_error(non_gestures.error().message);
   if (*non_gestures > 0) {
     const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
                                         d->seed + 77, model->class_names, 0);

@@ -189,7 +189,7 @@ TEST(CliTest, CalibrateWritesAConfigurationThatFindsTheGlove) {
   EXPECT_NE(bad_roi.out.find("--roi must be x,y,w,h"), std::string::npos) << bad_roi.out;
   Outcome no_image = afeis("calibrate --image /no/such.png --out " + out);
   EXPECT_EQ(no_image.code, 2);
-  EXPECT_NE(no_image.out.find("/no/such.png: cannot read"), std::string::npos) << no_image.out;
+  EXPECT_NE(no_image.out.find("/no/such.png: cannot open: No such file or directory"), std::string::npos) << no_image.out;
 }
 
 }  // namespace

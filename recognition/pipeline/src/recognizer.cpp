@@ -165,7 +165,8 @@ Result<std::unique_ptr<FolderDataset>> FolderDataset::open(const std::string& di
   if (!fs::is_directory(dir, ec)) return Error{dir + ": not a directory of class folders"};
   std::vector<std::string> folders;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    if (it->is_directory()) folders.push_back(it->path().filename().string());
+    std::error_code kind;  // is_directory() without one throws
+    if (it->is_directory(kind)) folders.push_back(it->path().filename().string());
   }
   if (ec) return Error{dir + ": " + ec.message()};
   std::sort(folders.begin(), folders.end());
@@ -184,6 +185,8 @@ Result<std::unique_ptr<FolderDataset>> FolderDataset::open(const std::string& di
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
       if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") files.push_back(f->path().string());
     }
+    // A class folder that cannot be listed is an error, not a class without images.
+    if (ec) return Error{dir + "/" + folder + ": " + ec.message()};
     std::sort(files.begin(), files.end());
     for (std::string& f : files) {
       d->files_.push_back(std::move(f));
@@ -196,11 +199,19 @@ Result<std::unique_ptr<FolderDataset>> FolderDataset::open(const std::string& di
 
 Status FolderDataset::get(std::size_t index, std::uint8_t* pixels, int* label) const {
   const std::string& file = files_[index];
-  cv::Mat image = cv::imread(file, cv::IMREAD_UNCHANGED);
-  if (image.empty()) return Error{file + ": cannot read the image"};
-  if (image.depth() != CV_8U) image.convertTo(image, CV_8U, image.depth() == CV_16U ? 1.0 / 257 : 1.0);
-  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
-  auto input = image_to_input(image, segmentation_, size_);
+  // OpenCV throws for some files (an image of an odd kind); each is this
+  // file's error, not the end of the program.
+  cv::Mat image;
+  Result<std::optional<cv::Mat1b>> input = Error{""};
+  try {
+    image = cv::imread(file, cv::IMREAD_UNCHANGED);
+    if (image.empty()) return Error{file + ": cannot read the image"};
+    if (image.depth() != CV_8U) image.convertTo(image, CV_8U, image.depth() == CV_16U ? 1.0 / 257 : 1.0);
+    if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+    input = image_to_input(image, segmentation_, size_);
+  } catch (const cv::Exception& e) {
+    return Error{file + ": cannot read the image (" + e.err + ")"};
+  }
   if (!input.ok()) return Error{file + ": " + input.error().message};
   if (!input.value()) return Error{file + ": no hand found (check the glove colour range)"};
   copy_input(**input, pixels);

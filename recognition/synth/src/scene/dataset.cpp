@@ -39,7 +39,7 @@ Status write_image(const std::string& path, const cv::Mat& image) {
 Status make_dir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
+  if (ec || !fs::is_directory(dir, ec)) {
     return Error{dir.string() + ": cannot create the directory" + (ec ? " (" + ec.message() + ")" : "")};
   }
   return Status::Ok();

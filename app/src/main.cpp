@@ -1,4 +1,10 @@
 // afeis: one program, one subcommand per job.
+#include <signal.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -44,25 +50,74 @@ void print_help() {
   std::cout << "\n'afeis SUBCOMMAND --help' tells more.\n";
 }
 
+// SIGPIPE's handler: none is needed, the write that met the closed pipe
+// fails with EPIPE and that is reported (finish_output). A handler and not
+// SIG_IGN, because an ignored signal stays ignored in the programs `afeis
+// launch` starts, and a handled one is reset to the default by exec.
+extern "C" void on_sigpipe(int) {}
+
+void handle_sigpipe() {
+  struct sigaction sa {};
+  sa.sa_handler = on_sigpipe;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGPIPE, &sa, nullptr);
+}
+
+// The one check of the standard output, for every subcommand: what is still
+// buffered is written, and a write that failed (a full disk, a closed pipe)
+// turns a success into a failure (1), with the reason on stderr.
+int finish_output(const std::string& command, int code) {
+  // cout writes through stdout's buffer (synced with stdio): its flush is
+  // stdout's, and the errno of the first failing one is the reason.
+  errno = 0;
+  std::cout.flush();
+  int error = errno;
+  const bool stream_failed = !std::cout.good();
+  errno = 0;
+  const bool flush_failed = std::fflush(stdout) != 0;
+  if (error == 0) error = errno;
+  if (!flush_failed && !stream_failed && !std::ferror(stdout)) return code;
+  const std::string why = error != 0 ? std::strerror(error) : "a write failed earlier";
+  std::cerr << command << ": cannot write the standard output: " << why << "\n";
+  return code == afeis::kExitOk ? afeis::kExitFailed : code;
+}
+
+int run(const Subcommand& s, const std::vector<std::string>& args) {
+  const std::string command = std::string("afeis ") + s.name;
+  int code = afeis::kExitFailed;
+  // The last resort: every known failure is a value by now; what still
+  // throws is a bug, reported as one instead of an abort (exit 134).
+  try {
+    code = s.run(args);
+  } catch (const std::exception& e) {
+    std::cerr << command << ": internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << command << ": internal error: an unknown exception\n";
+  }
+  return finish_output(command, code);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  handle_sigpipe();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     print_help();
-    return afeis::kExitUsage;
+    return finish_output("afeis", afeis::kExitUsage);
   }
   const std::string& name = args[0];
   if (name == "--help" || name == "-h" || name == "help") {
     print_help();
-    return afeis::kExitOk;
+    return finish_output("afeis", afeis::kExitOk);
   }
   if (name == "--version") {
     std::cout << "afeis 0.1.0\n";
-    return afeis::kExitOk;
+    return finish_output("afeis", afeis::kExitOk);
   }
   for (const Subcommand& s : kSubcommands) {
-    if (name == s.name) return s.run({args.begin() + 1, args.end()});
+    if (name == s.name) return run(s, {args.begin() + 1, args.end()});
   }
   std::cerr << "afeis: unknown subcommand '" << name << "'\nsee 'afeis --help'\n";
   return afeis::kExitUsage;

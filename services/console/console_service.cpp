@@ -37,6 +37,10 @@ class ConsoleService : public Service {
       print_summary();
       next_summary_ = now + seconds(s_.summary_every_s);
     }
+    // Its output is the console's whole job: once it cannot be written (a
+    // full disk, the reader of its pipe gone) the console stops, and main
+    // reports why.
+    if (!std::cout) return Error{"the standard output cannot be written; stopping"};
     return !(s_.duration_s > 0 && now - start_ >= seconds(s_.duration_s));
   }
 

@@ -33,4 +33,23 @@ inline Outcome run_afeis(const std::string& args, const std::string& input = "")
   return r;
 }
 
+// `afeis ARGS` with its standard output sent to `stdout_to` (a file, or
+// /dev/full for a full disk): the outcome holds what went to stderr alone.
+inline Outcome run_afeis_stdout_to(const std::string& args, const std::string& stdout_to) {
+  const TempDir dir("cli");
+  const std::string in = dir.write("stdin", "");
+  // 2>&1 first: stderr joins the pipe before stdout leaves it.
+  const std::string cmd = std::string("cd '") + AFEIS_SOURCE_DIR + "' && '" + AFEIS_BINARY + "' " + args +
+                          " < '" + in + "' 2>&1 > '" + stdout_to + "'";
+  Outcome r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p != nullptr) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+    const int status = ::pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  return r;
+}
+
 }  // namespace afeis::testing

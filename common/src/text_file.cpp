@@ -30,9 +30,10 @@ Result<bool> refuse(const struct stat& st) {
   return Error{std::string("not a regular file (") + kind + ")"};
 }
 
-Error too_large() {
-  return Error{"larger than " + std::to_string(kMaxTextFileBytes >> 20) +
-               " MiB, the most a text input may be"};
+Error too_large(std::size_t max_bytes) {
+  return Error{"larger than " + std::to_string(max_bytes >> 20) + " MiB, the most " +
+               (max_bytes == kMaxTextFileBytes ? std::string("a text input") : std::string("such a file")) +
+               " may be"};
 }
 
 // `input` escaped, at most `max_chars` characters of it (an escape is never
@@ -64,7 +65,7 @@ std::string escape_prefix(std::string_view input, std::size_t max_chars, bool* w
 }
 
 // Reads `fd` to its end; the error the OS's reason.
-Result<std::string> read_all(int fd) {
+Result<std::string> read_all(int fd, std::size_t max_bytes = kMaxTextFileBytes) {
   std::string bytes;
   char buf[65536];
   for (;;) {
@@ -73,19 +74,19 @@ Result<std::string> read_all(int fd) {
     if (n < 0) return os_error(errno);
     if (n == 0) return bytes;
     bytes.append(buf, static_cast<std::size_t>(n));
-    if (bytes.size() > kMaxTextFileBytes) return too_large();
+    if (bytes.size() > max_bytes) return too_large(max_bytes);
   }
 }
 
 }  // namespace
 
-Result<std::string> read_text_file_or_reason(const std::string& path) {
+Result<std::string> read_regular_file(const std::string& path, std::size_t max_bytes) {
   // Asked before the open, so that a FIFO or a device is never opened for
   // reading (a FIFO's open blocks until a writer comes; a device's may act).
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) return os_error(errno);
   if (auto r = refuse(st); !r.ok()) return r.error();
-  if (static_cast<std::uint64_t>(st.st_size) > kMaxTextFileBytes) return too_large();
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) return too_large(max_bytes);
 
   // O_NONBLOCK: were the path replaced by a FIFO since the stat, the open
   // still returns at once; the fstat below then refuses it.
@@ -101,9 +102,13 @@ Result<std::string> read_text_file_or_reason(const std::string& path) {
   if (::fstat(fd, &st) != 0) return fail(os_error(errno));
   if (auto r = refuse(st); !r.ok()) return fail(r.error());
 
-  auto bytes = read_all(fd);  // too large: the file grew since the stat
-  ::close(fd);                // read-only: nothing a failed close could lose
-  if (!bytes.ok()) return bytes.error();
+  auto bytes = read_all(fd, max_bytes);  // too large: the file grew since the stat
+  ::close(fd);                           // read-only: nothing a failed close could lose
+  return bytes;
+}
+
+Result<std::string> read_text_file_or_reason(const std::string& path) {
+  AFEIS_TRY(bytes, read_regular_file(path, kMaxTextFileBytes));
   return normalize_text(std::move(bytes.value()));
 }
 

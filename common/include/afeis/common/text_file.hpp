@@ -27,6 +27,13 @@ inline constexpr std::size_t kMaxTextFileBytes = 64u << 20;
 // is larger than kMaxTextFileBytes.
 Result<std::string> read_text_file(const std::string& path, std::string_view what);
 
+// The bytes of `path`, as they are, at most `max_bytes` of them: the one
+// reader under read_text_file and read_file (afeis/common/files.hpp). Only a
+// regular file (or a link to one) is opened; anything else is refused before
+// it is opened. Error: REASON alone (strerror, "not a regular file (a FIFO)",
+// "larger than N MiB ...").
+Result<std::string> read_regular_file(const std::string& path, std::size_t max_bytes);
+
 // read_text_file for a caller that names the file itself (a keymap set's
 // list of `file: message`): the error is REASON alone.
 Result<std::string> read_text_file_or_reason(const std::string& path);

@@ -12,6 +12,11 @@ domain: 0                  # DDS domain of every `run:` service; --domain overri
 # profiles: deploy/afeis-profiles.xml   # the services' default already
 # log_level: info                       # error | warn | info | debug
 
+# A service that keeps failing is restarted at most 5 times in any 60 s, then
+# given up on (logged; the others go on; afeis launch then exits 3); an afeis
+# service that exits 2 (a bad flag or file) is given up on at once.
+restart_limit: {restarts: 5, within: 60}
+
 services:
   # First, so that it sees everything from the start.
   - name: console

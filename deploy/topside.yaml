@@ -8,6 +8,11 @@
 
 domain: 0                  # must match the vehicle's
 
+# A service that keeps failing is restarted at most 5 times in any 60 s, then
+# given up on (logged; the others go on; afeis launch then exits 3); an afeis
+# service that exits 2 (a bad flag or file) is given up on at once.
+restart_limit: {restarts: 5, within: 60}
+
 services:
   # Server id 0, on every interface, UDP port 11811. `fastdds` comes with
   # Fast DDS (deploy/install-deps.sh); it is looked up on PATH.

@@ -20,6 +20,11 @@ log_level: info            # error | warn | info | debug
 env:
   ROS_DISCOVERY_SERVER: "192.168.2.1:11811"
 
+# A service that keeps failing is restarted at most 5 times in any 60 s, then
+# given up on (logged; the others go on; afeis launch then exits 3); an afeis
+# service that exits 2 (a bad flag or file) is given up on at once.
+restart_limit: {restarts: 5, within: 60}
+
 services:
   # This robot's adapter, named in its config (this build hosts `sim`;
   # vehicle_adapters/README.md adds one). The adapter's faults show as

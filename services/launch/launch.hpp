@@ -25,6 +25,25 @@ enum class RestartPolicy {
   kAlways,     // start it again after any exit
 };
 
+// How often a service may be restarted automatically before the launcher
+// gives up on it: at most `restarts` restarts in any window of `within`. The
+// exit that would need one more ends the service's restarts for good.
+struct RestartLimit {
+  int restarts = 5;                             // [1, 1000]
+  std::chrono::milliseconds within{60000};      // [ms] (0.1 s to 1 day)
+  // Where it was set, for the give-up message ("f.yaml:9: restart_limit");
+  // empty for the default or one set in code.
+  std::string origin;
+};
+
+// The wait before an automatic restart: `first`, then twice the last one up
+// to `max`; a run that lasted `reset_after` or longer starts again at `first`.
+struct RestartBackoff {
+  std::chrono::milliseconds first{500};         // [ms]
+  std::chrono::milliseconds max{8000};          // [ms]
+  std::chrono::milliseconds reset_after{10000}; // [ms]
+};
+
 // One entry of `services:`. Exactly one of `run` and `exec` is non-empty.
 struct ServiceSpec {
   std::string name;               // letters, digits, '-', '_', '.'; unique in the file
@@ -33,6 +52,9 @@ struct ServiceSpec {
   std::vector<std::string> after;  // services started before this one (order only, no readiness)
   RestartPolicy restart = RestartPolicy::kNever;
   std::vector<std::pair<std::string, std::string>> env;  // added to the inherited environment
+  // Override the file's `restart_limit` and `restart_backoff`.
+  std::optional<RestartLimit> restart_limit;
+  std::optional<RestartBackoff> restart_backoff;
 };
 
 // A parsed launch file.
@@ -43,6 +65,10 @@ struct LaunchFile {
   std::optional<std::string> log_level;  // `log_level:`
   // `env:`, added to every service's environment; a service's own `env` wins.
   std::vector<std::pair<std::string, std::string>> env;
+  // `restart_limit:` and `restart_backoff:` for every service; unset: the
+  // LauncherOptions' ones.
+  std::optional<RestartLimit> restart_limit;
+  std::optional<RestartBackoff> restart_backoff;
   std::vector<ServiceSpec> services;  // in file order
 };
 
@@ -51,7 +77,8 @@ struct LaunchFile {
 // file that does not open, YAML syntax, an unknown key or one given twice, a
 // key without a value, a service without a name or with a taken one, both or
 // neither of run/exec, an `after` naming an unknown service or making a
-// cycle, a bad restart value or domain, a value of the wrong type
+// cycle, a bad restart value or domain, a restart_limit or restart_backoff
+// out of range, a value of the wrong type
 // ("launch.yaml:7: unknown key 'services[1].aftr' (known: ...)").
 Result<LaunchFile> load_launch_file(const std::string& path);
 
@@ -93,10 +120,12 @@ struct LauncherOptions {
   EventSink events;   // empty: print_event
   // Restart backoff: the first restart waits `backoff_initial`, each further
   // one twice as long up to `backoff_max`; a run that lasted `stable_after`
-  // or longer resets it.
+  // or longer resets it. A launch file's `restart_backoff` wins.
   std::chrono::milliseconds backoff_initial{500};
   std::chrono::milliseconds backoff_max{8000};
   std::chrono::milliseconds stable_after{10000};
+  // The restart limit of a service whose launch file sets none.
+  RestartLimit restart_limit;
   // The grace the destructor's stop() gives.
   std::chrono::milliseconds stop_grace{5000};
 };
@@ -110,6 +139,15 @@ struct LauncherOptions {
 // PR_SET_PDEATHSIG(SIGKILL): if the launcher's process dies without
 // stopping them, the kernel kills them. Their stdout and stderr are read
 // through pipes, line by line, and handed to the OutputSink.
+//
+// Restarts: a service is restarted per its policy after the backoff, for as
+// long as its restart limit allows. The launcher gives up on a service (logs
+// why, leaves it stopped, gave_up() turns true, the other services go on)
+// when an exit would need more restarts than the limit allows in its window,
+// when a restart's program does not execute that often, or at once when a
+// `run:` service exits with code 2: an afeis program exits 2 for a bad flag,
+// setting or input file, before it starts anything, so it would fail the
+// same way every time.
 //
 // A background thread started by the constructor forks every child (the
 // death signal is tied to the thread that forks), reads their output, reaps
@@ -152,16 +190,21 @@ class Launcher {
   std::optional<int> exit_code(const std::string& name) const;
   // How many times the service was started (restarts included).
   std::size_t starts(const std::string& name) const;
-  // Whether any service runs or waits to be restarted.
+  // Whether any service runs or waits to be restarted (including while a
+  // restart is being carried out).
   bool active() const;
+  // Whether the launcher gave up restarting the service (see the class
+  // comment) since the last start() or restart() of it.
+  bool gave_up(const std::string& name) const;
 
   // Sends `sig` to the service's process group. The exit that follows is
   // handled like any other: restarted if the policy says so. Fails for an
   // unknown name or a service that is not running.
   Status kill(const std::string& name, int sig);
   // Stops the service if it runs (SIGINT, SIGKILL after `grace`) and starts
-  // it again now, with a fresh backoff. Fails for an unknown name or when
-  // its program does not execute.
+  // it again now, with a fresh backoff and restart count (also one the
+  // launcher gave up on). Fails for an unknown name or when its program does
+  // not execute.
   Status restart(const std::string& name, std::chrono::milliseconds grace = std::chrono::seconds(5));
 
  private:
@@ -172,13 +215,20 @@ class Launcher {
 // This program's own executable (/proc/self/exe resolved), for Launcher.
 Result<std::string> current_executable();
 
+// The exit code of `afeis launch` when it gave up on a service (restart
+// limit, or a `run:` service that exited 2), whether it then ended by itself
+// or was stopped.
+inline constexpr int kExitServiceGaveUp = 3;
+
 // `afeis launch FILE [--domain N] [--profiles FILE] [--log-level L]
 // [--only a,b] [--grace S]`: starts the file's services and runs until
 // SIGINT, SIGTERM or SIGHUP, then stops them all (a second signal kills them
-// at once) and returns 0. Returns 2 for bad flags or a bad file (the message
+// at once). It also ends when no service is left running or due to restart.
+// Returns kExitServiceGaveUp (3) when it gave up on a
+// service along the way; else 2 for bad flags or a bad file (the message
 // names file and line), 1 when a service does not start, or when every
-// service has ended by itself (none left to restart) and one of them failed;
-// 0 when they all ended by themselves with exit code 0.
+// service has ended by itself and one of them failed; 0 when they all ended
+// by themselves with exit code 0, or after a stop signal.
 int run_launch(const std::vector<std::string>& args);
 
 }  // namespace afeis::services

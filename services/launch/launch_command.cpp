@@ -89,9 +89,13 @@ int run_launch(const std::vector<std::string>& args) {
               "it sends SIGINT to every service, waits --grace seconds and kills what is\n"
               "left (a second Ctrl-C kills at once). --domain, --profiles and --log-level\n"
               "are passed to every 'run:' service, overriding the file's settings.\n"
-              "Exit code: 0 after a stop signal, or when every service ended by itself\n"
-              "with code 0; 1 when a service does not start, or when every service ended\n"
-              "and one failed; 2 for bad flags or a bad file. See docs/launch.md.");
+              "A service is restarted at most 'restart_limit' times in its window (default\n"
+              "5 per 60 s); one more exit, or exit code 2 from a 'run:' service (a bad\n"
+              "flag or file), and the launcher gives up on it; the others go on.\n"
+              "Exit code: 3 when it gave up on a service; else 0 after a stop signal, or\n"
+              "when every service ended by itself with code 0; 1 when a service does not\n"
+              "start, or when every service ended and one failed; 2 for bad flags or a\n"
+              "bad file. See docs/launch.md.");
   flags.value("domain", "N", "DDS domain id for every afeis service (overrides the file's 'domain')")
       .value("profiles", "FILE", "Fast DDS XML profiles for every afeis service")
       .value("log-level", "LEVEL", "log level for every afeis service")
@@ -141,9 +145,22 @@ int run_launch(const std::vector<std::string>& args) {
     std::cerr << "afeis launch: " << started.message() << "\n";
     return kExitFailed;
   }
+  // The services the launcher gave up on, for the last message and the exit code.
+  auto given_up = [&launcher] {
+    std::string names;
+    for (const std::string& name : launcher.services()) {
+      if (launcher.gave_up(name)) names += (names.empty() ? "" : ", ") + name;
+    }
+    return names;
+  };
   int sig = 0;
   while ((sig = signals.wait(std::chrono::milliseconds(100))) == 0) {
     if (launcher.active()) continue;
+    if (const std::string names = given_up(); !names.empty()) {
+      print_event("every service has ended; gave up on " + names + " (exit code " +
+                  std::to_string(kExitServiceGaveUp) + ")");
+      return kExitServiceGaveUp;
+    }
     bool all_ok = true;
     for (const std::string& name : launcher.services()) all_ok = all_ok && launcher.exit_code(name) == 0;
     print_event(std::string("every service has ended") + (all_ok ? "" : "; one or more failed"));
@@ -161,6 +178,11 @@ int run_launch(const std::vector<std::string>& args) {
     for (const std::string& name : launcher.services()) launcher.kill(name, SIGKILL);
   }
   stopper.join();
+  if (const std::string names = given_up(); !names.empty()) {
+    print_event("all services stopped; gave up on " + names + " earlier (exit code " +
+                std::to_string(kExitServiceGaveUp) + ")");
+    return kExitServiceGaveUp;
+  }
   print_event("all services stopped");
   return kExitOk;
 }

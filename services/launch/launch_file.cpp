@@ -3,6 +3,9 @@
 // (`f.yaml:4: services[0].after[0]: unknown service 'a0'`).
 #include <algorithm>
 #include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -62,10 +65,49 @@ Result<std::vector<std::pair<std::string, std::string>>> environment(const Confi
   return out;
 }
 
+std::chrono::milliseconds to_ms(double seconds) {
+  return std::chrono::milliseconds(static_cast<std::int64_t>(std::llround(seconds * 1000)));
+}
+
+// `restart_limit: {restarts: N, within: S}`, both keys required.
+Result<std::optional<RestartLimit>> restart_limit(const Config& c) {
+  if (!c.has("restart_limit")) return std::optional<RestartLimit>();
+  AFEIS_TRY(m, c.section("restart_limit"));
+  AFEIS_CHECK(m->only({"restarts", "within"}));
+  AFEIS_CHECK(values_given(*m));
+  for (const char* key : {"restarts", "within"}) {
+    if (!m->has(key)) return Error{m->where() + ": needs '" + key + "', like {restarts: 5, within: 60}"};
+  }
+  RestartLimit limit;
+  AFEIS_TRY(restarts, m->integer("restarts", 1, 1000, 0));
+  limit.restarts = static_cast<int>(*restarts);
+  AFEIS_TRY(within, m->number("within", 0.1, 86400, 0));
+  limit.within = to_ms(*within);
+  limit.origin = c.where("restart_limit");
+  return std::optional<RestartLimit>(limit);
+}
+
+// `restart_backoff: {first: S, max: S, reset_after: S}`, each key optional.
+Result<std::optional<RestartBackoff>> restart_backoff(const Config& c) {
+  if (!c.has("restart_backoff")) return std::optional<RestartBackoff>();
+  AFEIS_TRY(m, c.section("restart_backoff"));
+  AFEIS_CHECK(m->only({"first", "max", "reset_after"}));
+  AFEIS_CHECK(values_given(*m));
+  RestartBackoff b;
+  AFEIS_TRY(first, m->number("first", 0.001, 3600, 0.5));
+  AFEIS_TRY(max, m->number("max", 0.001, 3600, std::max(8.0, *first)));
+  AFEIS_TRY(reset_after, m->number("reset_after", 0.001, 86400, 10));
+  if (*max < *first) return Error{m->where("max") + ": " + m->text("max", "").value() + " is less than first (" + m->text("first", "0.5").value() + ")"};
+  b.first = to_ms(*first);
+  b.max = to_ms(*max);
+  b.reset_after = to_ms(*reset_after);
+  return std::optional<RestartBackoff>(b);
+}
+
 // One entry of `services:`. Names, run/exec and `after` are checked across
 // the services by check_services().
 Result<ServiceSpec> read_service(const Config& c) {
-  AFEIS_CHECK(c.only({"name", "run", "exec", "after", "restart", "env"}));
+  AFEIS_CHECK(c.only({"name", "run", "exec", "after", "restart", "restart_limit", "restart_backoff", "env"}));
   AFEIS_CHECK(values_given(c));
   ServiceSpec spec;
   AFEIS_TRY(name, c.text("name", ""));
@@ -86,6 +128,10 @@ Result<ServiceSpec> read_service(const Config& c) {
     if (!policy) return Error{c.where("restart") + ": '" + *text + "' is not never, on-failure or always"};
     spec.restart = *policy;
   }
+  AFEIS_TRY(limit, restart_limit(c));
+  spec.restart_limit = *limit;
+  AFEIS_TRY(backoff, restart_backoff(c));
+  spec.restart_backoff = *backoff;
   AFEIS_TRY(env, environment(c));
   spec.env = std::move(*env);
   return spec;
@@ -191,7 +237,7 @@ Result<std::vector<std::size_t>> check_services(const LaunchFile& file, const Lo
 
 Result<LaunchFile> load_launch_file(const std::string& path) {
   AFEIS_TRY(root, Config::load(path));
-  AFEIS_CHECK(root->only({"domain", "profiles", "log_level", "env", "services"}));
+  AFEIS_CHECK(root->only({"domain", "profiles", "log_level", "env", "restart_limit", "restart_backoff", "services"}));
   AFEIS_CHECK(values_given(*root));
   LaunchFile file;
   file.path = path;
@@ -209,6 +255,10 @@ Result<LaunchFile> load_launch_file(const std::string& path) {
   }
   AFEIS_TRY(env, environment(*root));
   file.env = std::move(*env);
+  AFEIS_TRY(limit, restart_limit(*root));
+  file.restart_limit = *limit;
+  AFEIS_TRY(backoff, restart_backoff(*root));
+  file.restart_backoff = *backoff;
   if (!root->has("services")) return Error{root->where("services") + ": missing; a launch file lists its services"};
   AFEIS_TRY(items, root->items("services"));
   if (items->empty()) return Error{root->where("services") + ": expected one or more services"};

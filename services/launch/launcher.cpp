@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <future>
@@ -21,6 +22,7 @@
 #include <mutex>
 #include <thread>
 
+#include "afeis/common/flags.hpp"
 #include "launch.hpp"
 #include "launch_internal.hpp"
 
@@ -94,6 +96,18 @@ std::string describe_exit(const std::string& name, Ending end) {
 }
 
 int exit_value(Ending end) { return end.exited ? end.value : 128 + end.value; }
+
+// 1 → "1st", 2 → "2nd", 11 → "11th".
+std::string ordinal(std::size_t n) {
+  const std::size_t tens = n % 100;
+  const char* suffix = "th";
+  if (tens < 11 || tens > 13) {
+    if (n % 10 == 1) suffix = "st";
+    if (n % 10 == 2) suffix = "nd";
+    if (n % 10 == 3) suffix = "rd";
+  }
+  return std::to_string(n) + suffix;
+}
 
 // Signals the service's process group; the process alone if it left the group.
 int signal_service(pid_t pid, int sig) {
@@ -209,9 +223,14 @@ struct Service {
   std::optional<int> exit_code;
   std::size_t starts = 0;
   Clock::time_point started_at;
-  std::optional<Clock::time_point> restart_at;  // a pending automatic restart
+  std::optional<Clock::time_point> restart_at;  // a pending automatic restart, until its process runs
   milliseconds backoff{0};                      // the next automatic restart's delay
-  bool held = false;  // stopped by the launcher: no automatic restart
+  RestartBackoff backoff_policy;
+  RestartLimit limit;
+  std::deque<Clock::time_point> needed;  // when restarts were needed, within limit.within
+  bool held = false;        // stopped by the launcher: no automatic restart
+  bool restarting = false;  // restart() is stopping and starting it
+  bool gave_up = false;     // no more automatic restarts (restart limit, exit code 2)
 };
 
 // One pipe from a child; owned by the supervisor thread.
@@ -262,7 +281,16 @@ class Launcher::Impl {
       auto command = command_for(s.spec, file);
       if (!command.ok()) return command.error();
       s.command = std::move(command.value());
-      s.backoff = options_.backoff_initial;
+      s.backoff_policy = s.spec.restart_backoff.value_or(file.restart_backoff.value_or(
+          RestartBackoff{options_.backoff_initial, options_.backoff_max, options_.stable_after}));
+      s.backoff_policy.first = std::max(s.backoff_policy.first, milliseconds(1));
+      s.backoff_policy.max = std::max(s.backoff_policy.max, s.backoff_policy.first);
+      s.backoff = s.backoff_policy.first;
+      s.limit = s.spec.restart_limit.value_or(file.restart_limit.value_or(options_.restart_limit));
+      s.limit.restarts = std::max(s.limit.restarts, 1);
+      if (s.limit.origin.empty()) {
+        s.limit.origin = file.path.empty() ? "the default" : "the default; restart_limit in " + file.path + " sets it";
+      }
       services.push_back(std::move(s));
     }
     bool replaced = false;
@@ -353,8 +381,9 @@ class Launcher::Impl {
 
   bool active() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return std::any_of(services_.begin(), services_.end(),
-                       [](const Service& s) { return s.pid > 0 || s.restart_at.has_value(); });
+    return std::any_of(services_.begin(), services_.end(), [](const Service& s) {
+      return s.pid > 0 || s.restart_at.has_value() || s.restarting;
+    });
   }
 
   Status kill(const std::string& name, int sig) {
@@ -378,6 +407,7 @@ class Launcher::Impl {
       Service* s = find(name);
       if (s == nullptr) return Error{"no service '" + name + "'"};
       s->held = true;
+      s->restarting = true;
       s->restart_at.reset();
       if (s->pid > 0) {
         old = s->pid;
@@ -398,6 +428,11 @@ class Launcher::Impl {
           if (const Service* s = find(name); s != nullptr && s->pid == old) signal_service(old, SIGKILL);
         }
         if (!wait_until(Clock::now() + kKillWait, gone)) {
+          on_thread([&] {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (Service* s = find(name); s != nullptr) s->restarting = false;
+            return Status::Ok();
+          });
           return Error{"service '" + name + "' (pid " + std::to_string(old) + ") did not die after SIGKILL"};
         }
       }
@@ -408,12 +443,20 @@ class Launcher::Impl {
         std::lock_guard<std::mutex> lock(mutex_);
         Service* s = find(name);
         if (s == nullptr) return Error{"no service '" + name + "'"};
-        if (s->pid > 0) return Status::Ok();  // started again meanwhile
+        if (s->pid > 0) {  // started again meanwhile
+          s->restarting = false;
+          return Status::Ok();
+        }
         s->held = false;
-        s->backoff = options_.backoff_initial;
+        s->gave_up = false;
+        s->needed.clear();
+        s->backoff = s->backoff_policy.first;
         index = static_cast<std::size_t>(s - services_.data());
       }
-      return spawn(index);
+      Status started = spawn(index);
+      std::lock_guard<std::mutex> lock(mutex_);
+      services_[index].restarting = false;
+      return started;
     });
   }
 
@@ -638,7 +681,8 @@ class Launcher::Impl {
         const bool failed = !(end.exited && end.value == 0);
         const bool again = !s.held && (s.spec.restart == RestartPolicy::kAlways ||
                                        (s.spec.restart == RestartPolicy::kOnFailure && failed));
-        if (again) message += "; restarting in " + schedule_restart(s) + " s";
+        const bool will_not_start = !s.spec.run.empty() && end.exited && end.value == kExitUsage;
+        if (again) message += restart_or_give_up(s, will_not_start, " ");
       }
       event(message);
       while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
@@ -655,14 +699,42 @@ class Launcher::Impl {
     }
   }
 
+  // For a service whose policy asks for a restart (after an exit, or after
+  // a restart whose program did not execute): schedules it, or gives up on
+  // the service when `will_not_start` or when this is one more than its
+  // restart limit allows in the window. Returns what to add to the message
+  // about the exit; `space` goes before " for the Nth time". Called with
+  // mutex_ held.
+  std::string restart_or_give_up(Service& s, bool will_not_start, const std::string& space) {
+    if (will_not_start) {
+      s.gave_up = true;
+      s.restart_at.reset();
+      return "; giving up: an afeis program exits " + std::to_string(kExitUsage) +
+             " for a bad flag, setting or input file (its output above says which), so every restart would fail "
+             "the same way";
+    }
+    const Clock::time_point now = Clock::now();
+    while (!s.needed.empty() && now - s.needed.front() >= s.limit.within) s.needed.pop_front();
+    s.needed.push_back(now);
+    if (s.needed.size() > static_cast<std::size_t>(s.limit.restarts)) {
+      s.gave_up = true;
+      s.restart_at.reset();
+      const std::string window = seconds_text(s.limit.within) + " s";
+      return space + "for the " + ordinal(s.needed.size()) + " time within " + window +
+             "; giving up: restart limit " + std::to_string(s.limit.restarts) + " per " + window + " (" +
+             s.limit.origin + ")";
+    }
+    return "; restarting in " + schedule_restart(s) + " s";
+  }
+
   // Sets the service's next restart time; returns the delay as text.
   // Called with mutex_ held.
   std::string schedule_restart(Service& s) {
     const Clock::time_point now = Clock::now();
-    if (now - s.started_at >= options_.stable_after) s.backoff = options_.backoff_initial;
+    if (now - s.started_at >= s.backoff_policy.reset_after) s.backoff = s.backoff_policy.first;
     const milliseconds delay = s.backoff;
     s.restart_at = now + delay;
-    s.backoff = std::min(delay * 2, std::max(options_.backoff_max, options_.backoff_initial));
+    s.backoff = std::min(delay * 2, s.backoff_policy.max);
     return seconds_text(delay);
   }
 
@@ -673,10 +745,9 @@ class Launcher::Impl {
       const Clock::time_point now = Clock::now();
       for (std::size_t i = 0; i < services_.size(); ++i) {
         Service& s = services_[i];
-        if (s.restart_at && *s.restart_at <= now && !s.held && s.pid <= 0) {
-          s.restart_at.reset();
-          due.push_back(i);
-        }
+        // restart_at stays set until spawn() has a process: active() must
+        // not read false in between (`afeis launch` would end).
+        if (s.restart_at && *s.restart_at <= now && !s.held && s.pid <= 0) due.push_back(i);
       }
     }
     for (std::size_t i : due) {
@@ -685,7 +756,7 @@ class Launcher::Impl {
       std::string message;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        message = started.message() + "; restarting in " + schedule_restart(services_[i]) + " s";
+        message = started.message() + restart_or_give_up(services_[i], false, ", ");
       }
       changed_.notify_all();
       event(message);
@@ -807,6 +878,10 @@ std::size_t Launcher::starts(const std::string& name) const {
 }
 
 bool Launcher::active() const { return impl_->active(); }
+
+bool Launcher::gave_up(const std::string& name) const {
+  return impl_->with_service(name, false, [](const Service& s) { return s.gave_up; });
+}
 
 Status Launcher::kill(const std::string& name, int sig) { return impl_->kill(name, sig); }
 

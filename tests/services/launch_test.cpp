@@ -150,6 +150,8 @@ TEST(LaunchFileTest, ReadsEveryField) {
                                      "profiles: deploy/afeis-profiles.xml\n"
                                      "log_level: debug\n"
                                      "env: {ROS_DISCOVERY_SERVER: \"192.168.2.1:11811\"}\n"
+                                     "restart_limit: {restarts: 3, within: 30}\n"
+                                     "restart_backoff: {first: 0.25, max: 4, reset_after: 20}\n"
                                      "services:\n"
                                      "  - name: vehicle-sim-1\n"
                                      "    run: [vehicle, --adapter, sim, --id, sim-1]\n"
@@ -161,7 +163,10 @@ TEST(LaunchFileTest, ReadsEveryField) {
                                      "    exec: [fastdds, discovery, -i, \"0\", -p, 11811]\n"
                                      "    env: {KEY: value, OTHER: 2}\n"
                                      "    after: interpreter\n"
-                                     "    restart: always\n");
+                                     "    restart: always\n"
+                                     "    restart_limit:\n"
+                                     "      restarts: 10\n"
+                                     "      within: 0.5\n");
   auto file = load_launch_file(path);
   ASSERT_TRUE(file.ok()) << file.error().message;
   EXPECT_EQ(file->path, path);
@@ -183,6 +188,19 @@ TEST(LaunchFileTest, ReadsEveryField) {
   EXPECT_EQ(p.env, (std::vector<std::pair<std::string, std::string>>{{"KEY", "value"}, {"OTHER", "2"}}));
   EXPECT_EQ(p.after, std::vector<std::string>{"interpreter"});
   EXPECT_EQ(p.restart, RestartPolicy::kAlways);
+  ASSERT_TRUE(file->restart_limit.has_value());
+  EXPECT_EQ(file->restart_limit->restarts, 3);
+  EXPECT_EQ(file->restart_limit->within, 30s);
+  EXPECT_EQ(file->restart_limit->origin, path + ":6: restart_limit");
+  ASSERT_TRUE(file->restart_backoff.has_value());
+  EXPECT_EQ(file->restart_backoff->first, 250ms);
+  EXPECT_EQ(file->restart_backoff->max, 4s);
+  EXPECT_EQ(file->restart_backoff->reset_after, 20s);
+  EXPECT_FALSE(v.restart_limit.has_value());
+  ASSERT_TRUE(p.restart_limit.has_value());
+  EXPECT_EQ(p.restart_limit->restarts, 10);
+  EXPECT_EQ(p.restart_limit->within, 500ms);
+  EXPECT_EQ(p.restart_limit->origin, path + ":20: services[2].restart_limit");
 }
 
 TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
@@ -198,7 +216,7 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
       {"services:\n  - name: a\n   exec: x\n", f + ":3: end of sequence not found"},
       {"- name: a\n  exec: [x]\n", f + ":1: expected a mapping of keys to values"},
       {"domian: 1\nservices:\n  - {name: a, exec: [x]}\n",
-       f + ":1: unknown key 'domian' (known: domain, env, log_level, profiles, services)"},
+       f + ":1: unknown key 'domian' (known: domain, env, log_level, profiles, restart_backoff, restart_limit, services)"},
       {"domain: 1\ndomain: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":2: domain: given twice (first at line 1)"},
       {"? [a, b]\n: 1\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: a key must be a value, not a list or mapping"},
       {"domain:\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: domain: has no value"},
@@ -218,6 +236,18 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
       {"env: {'': 1}\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: env: a variable name is empty"},
       {"env:\n  A: [1, 2]\nservices:\n  - {name: a, exec: [x]}\n",
        f + ":2: env.A: expected a value, not a list or mapping"},
+      {"restart_limit: 5\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: restart_limit: expected a mapping of keys to values"},
+      {"restart_limit: {restarts: 5}\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: restart_limit: needs 'within', like {restarts: 5, within: 60}"},
+      {"restart_limit: {restarts: 0, within: 60}\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: restart_limit.restarts: 0 is outside [1, 1000]"},
+      {"restart_limit:\n  restarts: 5\n  within: 60\n  burst: 2\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":4: unknown key 'restart_limit.burst' (known: restarts, within)"},
+      {"restart_backoff: {first: 2, max: 1}\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: restart_backoff.max: 1 is less than first (2)"},
+      {"restart_backoff: {first: -1}\nservices:\n  - {name: a, exec: [x]}\n",
+       f + ":1: restart_backoff.first: -1 is outside [0.001, 3600]"},
       // The list of services.
       {"", f + ":1: services: missing; a launch file lists its services"},
       {"domain: 1\n", f + ":1: services: missing; a launch file lists its services"},
@@ -228,7 +258,7 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
        f + ":3: services[1]: expected a mapping of keys to values"},
       // One service.
       {"services:\n  - name: a\n    exec: [/bin/true]\n    aftr: [b]\n",
-       f + ":4: unknown key 'services[0].aftr' (known: after, env, exec, name, restart, run)"},
+       f + ":4: unknown key 'services[0].aftr' (known: after, env, exec, name, restart, restart_backoff, restart_limit, run)"},
       {"services:\n  - name: a\n    exec: [/bin/true]\n    exec: [/bin/false]\n",
        f + ":4: services[0].exec: given twice (first at line 3)"},
       {"services:\n  - name: a\n    run:\n", f + ":3: services[0].run: has no value"},
@@ -248,6 +278,10 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
        f + ":4: services[0].restart: expected a value, not a list or mapping"},
       {"services:\n  - name: a\n    exec: [/bin/true]\n    env: [A]\n",
        f + ":4: services[0].env: expected a mapping of keys to values"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart_limit: {restarts: 5, within: 0}\n",
+       f + ":4: services[0].restart_limit.within: 0 is outside [0.1, 86400]"},
+      {"services:\n  - name: a\n    exec: [/bin/true]\n    restart_backoff: {first: soon}\n",
+       f + ":4: services[0].restart_backoff.first: 'soon' is not a number"},
       // Across the services.
       {"services:\n  - name: a\n    exec: [/bin/true]\n  - exec: [/bin/true]\n", f + ":4: services[1]: has no 'name'"},
       {"services:\n  - name: a b\n    run: [console]\n",
@@ -494,6 +528,67 @@ TEST(LauncherTest, RestartsPerPolicyWithDoublingBackoff) {
   EXPECT_GE(launcher.starts("again"), 3u);
 }
 
+// active() is what `afeis launch` polls to decide that every service has
+// ended: it must not read false in the moment between a restart falling due
+// and the new process existing, however many restarts there are.
+TEST(LauncherTest, StaysActiveWhileAServiceIsBeingRestarted) {
+  TempDir dir("launch");
+  Capture capture;
+  LauncherOptions options = capture.options();
+  options.backoff_initial = 1ms;
+  options.backoff_max = 1ms;
+  options.restart_limit = RestartLimit{1000, 60s, ""};
+  Launcher launcher("/bin/false", {}, options);
+  LaunchFile file;
+  file.services = {exec_service("flaky", {"/bin/false"}, RestartPolicy::kOnFailure)};
+  ASSERT_TRUE(launcher.start(file).ok());
+  std::size_t inactive_seen = 0;
+  const Clock::time_point end = Clock::now() + 10s;
+  while (launcher.starts("flaky") < 150 && Clock::now() < end) {
+    if (!launcher.active()) ++inactive_seen;
+  }
+  EXPECT_GE(launcher.starts("flaky"), 150u);
+  EXPECT_EQ(inactive_seen, 0u) << "active() read false while flaky was due to restart";
+}
+
+// An afeis program exits 2 for a bad flag, setting or input file, before it
+// starts anything: restarting it would only fail again, so the launcher gives
+// up at once. Any other program's exit code 2 is a failure like any other.
+TEST(LauncherTest, GivesUpAtOnceOnARunServiceThatExitsTwo) {
+  TempDir dir("launch");
+  Capture capture;
+  LauncherOptions options = capture.options();
+  options.backoff_initial = 10ms;
+  // Stands in for the afeis program: refuses its flag as run_service does.
+  const std::string afeis = dir.script("afeis", "echo \"afeis $1: unknown flag '$2'\" >&2\nexit 2");
+  Launcher launcher(afeis, {}, options);
+  ServiceSpec vehicle;
+  vehicle.name = "vehicle";
+  vehicle.run = {"vehicle", "--bogus"};
+  vehicle.restart = RestartPolicy::kOnFailure;
+  LaunchFile file;
+  file.services = {vehicle, exec_service("other", {"/bin/sh", "-c", "exit 2"}, RestartPolicy::kOnFailure)};
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
+  EXPECT_TRUE(capture.has_line("vehicle", "afeis vehicle: unknown flag '--bogus'", true));
+  EXPECT_TRUE(capture.has_event(
+      "vehicle exited with code 2; giving up: an afeis program exits 2 for a bad flag, setting or input file (its "
+      "output above says which), so every restart would fail the same way"));
+  EXPECT_EQ(launcher.starts("vehicle"), 1u);
+  EXPECT_TRUE(launcher.gave_up("vehicle"));
+  // `other` is restarted up to the default limit, 5 per 60 s, then given up on too.
+  EXPECT_EQ(launcher.starts("other"), 6u);
+  EXPECT_TRUE(capture.has_event(
+      "other exited with code 2 for the 6th time within 60 s; giving up: restart limit 5 per 60 s (the default)"));
+  EXPECT_TRUE(launcher.gave_up("other"));
+
+  // restart() starts it afresh, the count of restarts too.
+  ASSERT_TRUE(launcher.restart("other").ok());
+  EXPECT_FALSE(launcher.gave_up("other"));
+  ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
+  EXPECT_EQ(launcher.starts("other"), 12u);
+}
+
 TEST(LauncherTest, KillThenRestartOneService) {
   TempDir dir("launch");
   Capture capture;
@@ -629,6 +724,33 @@ CommandRun run_command(const std::vector<std::string>& args) {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+// run_command(args) while `driver` runs on a thread of its own, for a test
+// that signals the launcher. SIGTERM and SIGINT are blocked here (and so in
+// the driver, which inherits the mask): what the driver sends waits for
+// run_launch's sigtimedwait instead of ending the test process. The driver
+// must end by itself (send the stop signal even when what it waits for does
+// not come), so that run_launch returns.
+CommandRun run_command_while(const std::vector<std::string>& args, const std::function<void()>& driver) {
+  sigset_t stop, old;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGTERM);
+  sigaddset(&stop, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop, &old);
+  std::thread thread(driver);
+  const CommandRun run = run_command(args);
+  thread.join();
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return run;
+}
+
+// The lines of a file (a marker a script appends to).
+std::size_t line_count(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
 TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
   TempDir dir("launch");
   // Each service touches its marker once it has printed what the test expects.
@@ -643,21 +765,15 @@ TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
       "  - name: b\n"
       "    exec: [" + dir.script("b.sh", "echo ready\ntouch '" + b_ready + "'\nwhile :; do sleep 0.05; done") + "]\n"
       "    after: [a]\n");
-  // Blocked here, the signal waits for run_launch's sigtimedwait instead of
-  // ending the test process; the sender thread inherits the mask.
-  sigset_t term, old;
-  sigemptyset(&term);
-  sigaddset(&term, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &term, &old);
   bool both_ready = false;
-  std::thread sender([&] {
-    // Sent even when they never get ready, so that run_launch returns.
+  Clock::time_point signalled;
+  const CommandRun run = run_command_while({path, "--grace", "1"}, [&] {
     both_ready = eventually([&] { return fs::exists(a_ready) && fs::exists(b_ready); }, kWait);
+    signalled = Clock::now();
     ::kill(::getpid(), SIGTERM);
   });
-  const CommandRun run = run_command({path, "--grace", "1"});
-  sender.join();
-  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  // Both exit on SIGINT at once: well within the second of grace.
+  EXPECT_LT(Clock::now() - signalled, 1s);
   EXPECT_TRUE(both_ready) << run.err;
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_TRUE(contains(run.out, "[a] hello from a\n")) << run.out;
@@ -665,6 +781,105 @@ TEST(LaunchCommandTest, StopsEverythingOnSigtermAndExitsZero) {
   EXPECT_TRUE(contains(run.out, "[b] ready\n")) << run.out;
   EXPECT_TRUE(contains(run.err, "[launch] got SIGTERM; stopping (again to kill at once)\n")) << run.err;
   EXPECT_TRUE(contains(run.err, "[launch] stopping b, a\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] all services stopped\n")) << run.err;
+}
+
+// The grace is a bound: a service that ignores SIGINT is killed when it is
+// over, and a second stop signal kills every service at once.
+TEST(LaunchCommandTest, KillsWhatIgnoresTheStopAfterTheGraceOrASecondSignal) {
+  TempDir dir("launch");
+  const std::string ready = dir.file("ready");
+  const std::string got_int = dir.file("got-int");
+  const std::string path = dir.write(
+      "set.yaml",
+      "services:\n"
+      "  - name: stubborn\n"
+      "    exec: [" + dir.script("stubborn.sh", "trap 'touch \"" + got_int + "\"' INT\ntouch '" + ready +
+                                                "'\nwhile :; do sleep 0.05; done") + "]\n");
+  Clock::time_point signalled;
+  CommandRun run = run_command_while({path, "--grace", "0.3"}, [&] {
+    eventually([&] { return fs::exists(ready); }, kWait);
+    signalled = Clock::now();
+    ::kill(::getpid(), SIGTERM);
+  });
+  const auto took = Clock::now() - signalled;
+  EXPECT_GE(took, 300ms);
+  EXPECT_LT(took, 2s);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] stubborn did not stop within 0.3 s; killing it\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] stubborn was killed by signal 9 (SIGKILL)\n")) << run.err;
+
+  // With a grace of an hour, the second SIGTERM is what ends it.
+  fs::remove(ready);
+  fs::remove(got_int);
+  run = run_command_while({path, "--grace", "3600"}, [&] {
+    eventually([&] { return fs::exists(ready); }, kWait);
+    ::kill(::getpid(), SIGTERM);
+    eventually([&] { return fs::exists(got_int); }, kWait);  // it has had the SIGINT, and ignored it
+    signalled = Clock::now();
+    ::kill(::getpid(), SIGTERM);
+  });
+  EXPECT_LT(Clock::now() - signalled, 2s);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] killing every service\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] stubborn was killed by signal 9 (SIGKILL)\n")) << run.err;
+}
+
+// A service that keeps failing is restarted with the backoff until its
+// restart limit is reached, then given up on, saying why and where the limit
+// is set; the launcher's exit code says it gave up.
+TEST(LaunchCommandTest, GivesUpOnAServiceThatKeepsFailingAndSaysWhy) {
+  TempDir dir("launch");
+  const std::string path = dir.write("set.yaml",
+                                     "restart_backoff: {first: 0.01, max: 0.04}\n"
+                                     "services:\n"
+                                     "  - name: own-limit\n"
+                                     "    exec: [/bin/sh, -c, 'echo run; exit 1']\n"
+                                     "    restart: on-failure\n"
+                                     "    restart_limit: {restarts: 3, within: 30}\n"
+                                     "  - name: default-limit\n"
+                                     "    exec: [/bin/sh, -c, 'kill -SEGV $$']\n"
+                                     "    restart: always\n");
+  const CommandRun run = run_command({path});
+  EXPECT_EQ(run.code, kExitServiceGaveUp) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] own-limit exited with code 1; restarting in 0.01 s\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] own-limit exited with code 1; restarting in 0.04 s\n")) << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] own-limit exited with code 1 for the 4th time within 30 s; giving up: "
+                                "restart limit 3 per 30 s (" + path + ":6: services[0].restart_limit)\n"))
+      << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] default-limit was killed by signal 11 (SIGSEGV) for the 6th time within "
+                                "60 s; giving up: restart limit 5 per 60 s (the default; restart_limit in " + path +
+                                " sets it)\n"))
+      << run.err;
+  EXPECT_TRUE(contains(run.err, "[launch] every service has ended; gave up on own-limit, default-limit (exit code 3)\n"))
+      << run.err;
+  std::size_t runs = 0;
+  for (std::size_t at = 0; (at = run.out.find("[own-limit] run\n", at)) != std::string::npos; ++at) ++runs;
+  EXPECT_EQ(runs, 4u) << run.out;
+}
+
+// The limit is per window: a service that fails less often than its limit
+// allows is restarted for as long as it keeps failing. Each run here lasts
+// 0.2 s, so no 0.3 s window holds more than 2 exits: never over 2 restarts.
+TEST(LaunchCommandTest, KeepsRestartingAServiceThatFailsSlowerThanItsLimit) {
+  TempDir dir("launch");
+  const std::string runs = dir.file("runs");
+  const std::string path = dir.write(
+      "set.yaml",
+      "services:\n"
+      "  - name: slow-crash\n"
+      "    exec: [" + dir.script("slow.sh", "echo run >> '" + runs + "'\nsleep 0.2\nexit 1") + "]\n"
+      "    restart: on-failure\n"
+      "    restart_limit: {restarts: 2, within: 0.3}\n"
+      "    restart_backoff: {first: 0.01, max: 0.01}\n");
+  bool many = false;
+  const CommandRun run = run_command_while({path, "--grace", "1"}, [&] {
+    many = eventually([&] { return line_count(runs) >= 7; }, 10s);
+    ::kill(::getpid(), SIGTERM);
+  });
+  EXPECT_TRUE(many) << run.err;
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_FALSE(contains(run.err, "giving up")) << run.err;
   EXPECT_TRUE(contains(run.err, "[launch] all services stopped\n")) << run.err;
 }
 

@@ -101,8 +101,12 @@ struct CommonFlags {
   std::optional<std::string> log_level;  // --log-level LEVEL
 };
 
-// One line a service wrote, without its newline; called on the launcher's
-// own thread, one call at a time.
+// One line a service wrote, without its newline, made safe to print as one
+// line of a log: valid UTF-8 is kept (tabs too); every other control
+// character (ESC, NUL, ...), U+0085, U+2028 and U+2029 (which some viewers
+// take as line breaks) and every byte that is not valid UTF-8 is written as
+// \xNN, a carriage return as \r. A line longer than 64 KiB is handed on in
+// pieces. Called on the launcher's own thread, one call at a time.
 using OutputSink =
     std::function<void(const std::string& service, const std::string& line, bool is_stderr)>;
 // One message of the launcher's ("interpreter exited with code 1; restarting

@@ -109,6 +109,68 @@ std::string ordinal(std::size_t n) {
   return std::to_string(n) + suffix;
 }
 
+// The length of the UTF-8 sequence at `text[i]` when it is a valid encoding
+// of a character that prints (not a C1 control, not U+2028/U+2029, which
+// some log viewers take as line breaks); 0 otherwise.
+std::size_t printable_utf8(const std::string& text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char lead = byte(i);
+  std::size_t len = 0;
+  std::uint32_t cp = 0;
+  if (lead >= 0xC2 && lead <= 0xDF) {
+    len = 2;
+    cp = lead & 0x1Fu;
+  } else if (lead >= 0xE0 && lead <= 0xEF) {
+    len = 3;
+    cp = lead & 0x0Fu;
+  } else if (lead >= 0xF0 && lead <= 0xF4) {
+    len = 4;
+    cp = lead & 0x07u;
+  } else {
+    return 0;
+  }
+  if (i + len > text.size()) return 0;
+  for (std::size_t k = 1; k < len; ++k) {
+    if ((byte(i + k) & 0xC0u) != 0x80u) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3Fu);
+  }
+  const bool overlong = (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000);
+  const bool invalid = overlong || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF);
+  const bool breaks_lines = (cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029;
+  return invalid || breaks_lines ? 0 : len;
+}
+
+// `line` as one printable line (see OutputSink): printable ASCII, tabs and
+// valid UTF-8 kept, "\r" for a carriage return, \xNN for any other byte.
+std::string printable_line(const std::string& line) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(line.size());
+  for (std::size_t i = 0; i < line.size();) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c >= 0x80) {
+      if (const std::size_t len = printable_utf8(line, i); len > 0) {
+        out.append(line, i, len);
+        i += len;
+        continue;
+      }
+    } else if (c == '\t' || (c >= 0x20 && c != 0x7F)) {
+      out += static_cast<char>(c);
+      ++i;
+      continue;
+    } else if (c == '\r') {
+      out += "\\r";
+      ++i;
+      continue;
+    }
+    out += "\\x";
+    out += kHex[c >> 4];
+    out += kHex[c & 0x0Fu];
+    ++i;
+  }
+  return out;
+}
+
 // Signals the service's process group; the process alone if it left the group.
 int signal_service(pid_t pid, int sig) {
   if (::kill(-pid, sig) == 0) return 0;
@@ -475,9 +537,10 @@ class Launcher::Impl {
     return changed_.wait_until(lock, deadline, pred);
   }
 
+  // Messages name programs and paths from the launch file: printable too.
   void event(const std::string& message) {
     std::lock_guard<std::mutex> lock(event_mutex_);
-    options_.events(message);
+    options_.events(printable_line(message));
   }
 
   void wake() {
@@ -611,17 +674,27 @@ class Launcher::Impl {
     return Status::Ok();
   }
 
-  // Hands complete lines of `s` to the sink; all of it when `flush`.
+  // Hands complete lines of `s` to the sink, made printable; all of it
+  // when `flush`. A line longer than kMaxLine is handed on in pieces, each
+  // cut before a UTF-8 character rather than inside one.
   void emit_lines(Stream& s, bool flush) {
     std::size_t begin = 0;
     for (std::size_t nl; (nl = s.buffer.find('\n', begin)) != std::string::npos; begin = nl + 1) {
       std::size_t end = nl;
       if (end > begin && s.buffer[end - 1] == '\r') --end;
-      options_.output(s.service, s.buffer.substr(begin, end - begin), s.is_stderr);
+      options_.output(s.service, printable_line(s.buffer.substr(begin, end - begin)), s.is_stderr);
     }
     s.buffer.erase(0, begin);
-    if (s.buffer.size() >= kMaxLine || (flush && !s.buffer.empty())) {
-      options_.output(s.service, s.buffer, s.is_stderr);
+    while (s.buffer.size() >= kMaxLine) {
+      std::size_t cut = kMaxLine;
+      for (std::size_t back = 0; back < 3 && (static_cast<unsigned char>(s.buffer[cut]) & 0xC0u) == 0x80u; ++back) {
+        --cut;
+      }
+      options_.output(s.service, printable_line(s.buffer.substr(0, cut)), s.is_stderr);
+      s.buffer.erase(0, cut);
+    }
+    if (flush && !s.buffer.empty()) {
+      options_.output(s.service, printable_line(s.buffer), s.is_stderr);
       s.buffer.clear();
     }
   }

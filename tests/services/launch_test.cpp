@@ -391,6 +391,49 @@ TEST(LauncherTest, HandsEachLineToTheSinkWithItsService) {
   EXPECT_TRUE(capture.has_event("a exited with code 0"));
 }
 
+// A service's output is text for a log: whatever bytes it writes, each line
+// it ends reaches the sink as one printable line (a terminal, journald and a
+// log viewer see one line after each prefix), what is valid UTF-8 kept.
+TEST(LauncherTest, KeepsBinaryOutputToOneEscapedLinePerLine) {
+  TempDir dir("launch");
+  Capture capture;
+  Launcher launcher("/bin/false", {}, capture.options());
+  LaunchFile file;
+  // Every byte but '\n', 256 times over, then a last line.
+  std::string every_byte;
+  for (int k = 0; k < 256; ++k) {
+    for (int b = 0; b < 256; ++b) {
+      if (b != '\n') every_byte += static_cast<char>(b);
+    }
+  }
+  every_byte += "\nlast\n";
+  // dash's printf: \ooo is the byte ooo (octal).
+  file.services = {
+      exec_service("text", {dir.script("text.sh",
+                                       "printf 'a\\tb \\303\\251 \\033[2Jx\\ry\\000z\\377\\376 \\302\\205 \\342\\200\\250 "
+                                       "\\355\\240\\200 \\300\\257 end\\n'")}),
+      exec_service("binary", {"/bin/cat", dir.write("bytes", every_byte)})};
+  ASSERT_TRUE(launcher.start(file).ok());
+  ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
+  EXPECT_TRUE(capture.has_line(
+      "text", "a\tb \xc3\xa9 \\x1b[2Jx\\ry\\x00z\\xff\\xfe \\xc2\\x85 \\xe2\\x80\\xa8 \\xed\\xa0\\x80 \\xc0\\xaf end", false));
+  const std::vector<Capture::Line> lines = capture.lines("binary");
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back().text, "last");
+  std::size_t bytes = 0, controls = 0;
+  for (const Capture::Line& l : lines) {
+    bytes += l.text.size();
+    for (char c : l.text) {
+      const auto u = static_cast<unsigned char>(c);
+      if ((u < 0x20 && u != '\t') || u == 0x7F) ++controls;  // >= 0x80: parts of valid UTF-8 characters
+    }
+  }
+  EXPECT_EQ(controls, 0u);
+  // Nothing dropped: 255 bytes x 256 in, more out (the escapes), cut in pieces of at most 64 KiB.
+  EXPECT_GT(bytes, 255u * 256u);
+  for (const Capture::Line& l : lines) EXPECT_LE(l.text.size(), 4u * 64u * 1024u);
+}
+
 TEST(LauncherTest, DefaultSinksPrefixLines) {
   ::testing::internal::CaptureStdout();
   ::testing::internal::CaptureStderr();

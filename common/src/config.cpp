@@ -1,10 +1,12 @@
 #include "afeis/common/config.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -70,13 +72,39 @@ Result<Config> Config::load(const std::string& path) {
     if (none.ok()) none->line_ = 0;  // no file, no line
     return none;
   }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return Error{path + ": is a directory, not a file"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open: " + std::strerror(errno)};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (nor a device for
+  // its line); what is not a regular file is refused before any read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return Error{path + ": cannot open: " + std::strerror(errno)};
+  struct stat st {};
+  std::string refused;
+  if (::fstat(fd, &st) != 0) {
+    refused = std::string("cannot open: ") + std::strerror(errno);
+  } else if (S_ISDIR(st.st_mode)) {
+    refused = "is a directory, not a file";
+  } else if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISFIFO(st.st_mode)  ? "a FIFO"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                                              : "not a file";
+    refused = std::string("is ") + kind + ", not a regular file";
+  }
+  std::string text;
+  char buf[65536];
+  while (refused.empty()) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n > 0) {
+      text.append(buf, static_cast<std::size_t>(n));
+    } else if (n == 0) {
+      break;
+    } else if (errno != EINTR) {
+      refused = std::string("cannot read: ") + std::strerror(errno);
+    }
+  }
+  ::close(fd);
+  if (!refused.empty()) return Error{path + ": " + refused};
+  return parse(text, path);
 }
 
 std::string Config::line() const {

@@ -1,12 +1,20 @@
 // Config's lists of mappings (items), mappings of arbitrary keys (keys), the
 // places its messages name (where), and the checks every mapping gets: a
 // key given twice or written as a list is an error.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "afeis/common/config.hpp"
+#include "eventually.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis {
@@ -139,6 +147,26 @@ TEST(ConfigItemsTest, LoadNamesAFileItCannotRead) {
   auto directory = Config::load(dir.path());
   ASSERT_FALSE(directory.ok());
   EXPECT_EQ(directory.error().message, dir.path() + ": is a directory, not a file");
+  // A FIFO (or a device) is refused before anything is read: opening one for
+  // reading would wait for a writer for ever. A writer that never comes is
+  // let in below only to unblock a load that waited.
+  const std::string fifo = dir.file("fifo.yaml");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::atomic<bool> done{false};
+  std::string fifo_error;
+  std::thread loader([&] {
+    auto r = Config::load(fifo);
+    fifo_error = r.ok() ? "(loaded)" : r.error().message;
+    done = true;
+  });
+  const bool in_time = afeis::testing::eventually([&] { return done.load(); }, std::chrono::seconds(2));
+  if (!in_time) ::close(::open(fifo.c_str(), O_WRONLY | O_NONBLOCK));
+  loader.join();
+  EXPECT_TRUE(in_time) << "Config::load waited on a FIFO";
+  EXPECT_EQ(fifo_error, fifo + ": is a FIFO, not a regular file");
+  auto device = Config::load("/dev/zero");
+  ASSERT_FALSE(device.ok());
+  EXPECT_EQ(device.error().message, "/dev/zero: is a character device, not a regular file");
   auto loaded = Config::load(dir.write("ok.yaml", "items:\n  - {a: 1}\n"));
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
   EXPECT_EQ(loaded->items("items").value().at(0).where("a"), dir.file("ok.yaml") + ":2: items[0].a");

@@ -317,6 +317,11 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
   auto directory = load_launch_file(dir.file("a-directory"));
   ASSERT_FALSE(directory.ok());
   EXPECT_EQ(directory.error().message, dir.file("a-directory") + ": is a directory, not a file");
+  // Refused at once, not waited on (Config::load; bounded in ConfigItemsTest).
+  ASSERT_EQ(::mkfifo(dir.file("a-fifo").c_str(), 0600), 0);
+  auto fifo = load_launch_file(dir.file("a-fifo"));
+  ASSERT_FALSE(fifo.ok());
+  EXPECT_EQ(fifo.error().message, dir.file("a-fifo") + ": is a FIFO, not a regular file");
 }
 
 TEST(LaunchFileTest, ShippedSetsLoad) {

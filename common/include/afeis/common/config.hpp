@@ -22,7 +22,9 @@ namespace afeis {
 class Config {
  public:
   // An empty path gives an empty configuration (every key its default).
-  // Fails on a file that does not open or is a directory, and as parse().
+  // Fails on a file that does not open or does not read, on a path that is
+  // not a regular file (a directory, a FIFO, a device: refused at once,
+  // never waited on), and as parse().
   static Result<Config> load(const std::string& path);
   // From YAML text, for tests; `name` stands for the file in messages. Fails
   // on YAML syntax, a top level that is not a mapping, and a key given twice

@@ -114,7 +114,9 @@ using OutputSink =
 // thread that calls stop()/restart(), one call at a time.
 using EventSink = std::function<void(const std::string& message)>;
 
-// The default OutputSink: "[service] line" to stdout or stderr.
+// The default OutputSink: "[service] line" to stdout or stderr; to stderr
+// too, after "[launch] cannot write to stdout (...)" the first time, while
+// stdout fails.
 void print_output(const std::string& service, const std::string& line, bool is_stderr);
 // The default EventSink: "[launch] message" to stderr.
 void print_event(const std::string& message);
@@ -232,7 +234,10 @@ inline constexpr int kExitServiceGaveUp = 3;
 // service along the way; else 2 for bad flags or a bad file (the message
 // names file and line), 1 when a service does not start, or when every
 // service has ended by itself and one of them failed; 0 when they all ended
-// by themselves with exit code 0, or after a stop signal.
+// by themselves with exit code 0, or after a stop signal. A stdout that
+// cannot be written (a closed pipe: SIGPIPE is ignored; a full disk) does
+// not end it: print_output sends the services' stdout lines to stderr then,
+// and says so once.
 int run_launch(const std::vector<std::string>& args);
 
 }  // namespace afeis::services

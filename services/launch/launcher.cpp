@@ -913,7 +913,27 @@ class Launcher::Impl {
 
 void print_output(const std::string& service, const std::string& line, bool is_stderr) {
   std::lock_guard<std::mutex> lock(print_mutex());
-  (is_stderr ? std::cerr : std::cout) << "[" << service << "] " << line << std::endl;
+  // Whether the last write to stdout failed; under print_mutex().
+  static bool stdout_failed = false;
+  if (!is_stderr) {
+    // A closed pipe (the reader of `afeis launch | ...` has gone: EPIPE, with
+    // SIGPIPE ignored by run_launch) or a full disk must neither end the
+    // launcher nor lose the line: it goes to stderr, and the first time says why.
+    std::cout.clear();
+    errno = 0;
+    std::cout << "[" << service << "] " << line << std::endl;
+    if (std::cout) {
+      stdout_failed = false;
+      return;
+    }
+    const int error = errno;
+    if (!stdout_failed) {
+      std::cerr << "[launch] cannot write to stdout (" << (error != 0 ? std::strerror(error) : "write failed")
+                << "); the services' stdout lines go to stderr until it works again" << std::endl;
+    }
+    stdout_failed = true;
+  }
+  std::cerr << "[" << service << "] " << line << std::endl;
 }
 
 void print_event(const std::string& message) {

@@ -11,6 +11,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
+#include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -955,6 +957,39 @@ TEST(LaunchCommandTest, EndsWhenEveryServiceHasEnded) {
   run = run_command({failed, "--only", "a"});
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_FALSE(contains(run.err, "started b")) << run.err;
+}
+
+// `afeis launch ... | head` when head has gone: the launcher's stdout is a
+// pipe without a reader. It must not die of SIGPIPE (the services would die
+// with it) nor drop the lines: they go to stderr, and it says so once.
+TEST(LaunchCommandTest, KeepsRunningAndKeepsTheLinesWhenItsStdoutIsClosed) {
+  TempDir dir("launch");
+  const std::string path = dir.write("set.yaml",
+                                     "services:\n"
+                                     "  - {name: a, exec: [/bin/sh, -c, 'echo one; echo two; echo three >&2']}\n");
+  std::fflush(stdout);
+  const int saved = ::dup(1);
+  int broken[2];
+  ASSERT_EQ(::pipe(broken), 0);
+  ::close(broken[0]);  // no reader: a write gets EPIPE (or SIGPIPE)
+  ::dup2(broken[1], 1);
+  ::close(broken[1]);
+  ::testing::internal::CaptureStderr();
+  const int code = run_launch({path});
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ::dup2(saved, 1);
+  ::close(saved);
+  std::cout.clear();
+  EXPECT_EQ(code, 0) << err;
+  EXPECT_TRUE(contains(err, "[launch] cannot write to stdout (Broken pipe); the services' stdout lines go to "
+                            "stderr until it works again\n")) << err;
+  EXPECT_TRUE(contains(err, "[a] one\n")) << err;
+  EXPECT_TRUE(contains(err, "[a] two\n")) << err;
+  EXPECT_TRUE(contains(err, "[a] three\n")) << err;
+  EXPECT_TRUE(contains(err, "[launch] every service has ended\n")) << err;
+  std::size_t notices = 0;
+  for (std::size_t at = 0; (at = err.find("cannot write to stdout", at)) != std::string::npos; ++at) ++notices;
+  EXPECT_EQ(notices, 1u) << err;
 }
 
 TEST(LaunchCommandTest, BadFilesAndFlagsExitTwo) {

@@ -33,6 +33,13 @@ Status values_given(const Config& c) {
   return Status::Ok();
 }
 
+// Fails on a value with a NUL character ("\0" in YAML): execve() would cut
+// the argument or variable there without a word.
+Status no_nul(const std::string& value, const std::string& where) {
+  if (value.find('\0') != std::string::npos) return Error{where + ": contains a NUL character"};
+  return Status::Ok();
+}
+
 // `run:` and `exec:` (given with a value): a non-empty list of strings. A
 // single string is refused rather than taken as a one-word command:
 // `run: vehicle --id x` would look for a program named "vehicle --id x".
@@ -41,6 +48,7 @@ Result<std::vector<std::string>> command(const Config& c, const std::string& key
   if (is_text) return Error{c.where(key) + ": expected a list of strings, like " + example};
   AFEIS_TRY(list, c.texts(key));
   if (list->empty()) return Error{c.where(key) + ": is empty"};
+  for (std::size_t i = 0; i < list->size(); ++i) AFEIS_CHECK(no_nul((*list)[i], c.where(key, i)));
   return list;
 }
 
@@ -60,6 +68,7 @@ Result<std::vector<std::pair<std::string, std::string>>> environment(const Confi
     if (name.empty()) return Error{env->where() + ": a variable name is empty"};
     if (name.find('=') != std::string::npos) return Error{env->where(name) + ": a variable name cannot contain '='"};
     AFEIS_TRY(value, env->text(name, ""));
+    AFEIS_CHECK(no_nul(name + *value, env->where(name)));
     out.emplace_back(name, *value);
   }
   return out;

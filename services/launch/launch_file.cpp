@@ -106,7 +106,10 @@ Result<std::optional<RestartBackoff>> restart_backoff(const Config& c) {
   AFEIS_TRY(first, m->number("first", 0.001, 3600, 0.5));
   AFEIS_TRY(max, m->number("max", 0.001, 3600, std::max(8.0, *first)));
   AFEIS_TRY(reset_after, m->number("reset_after", 0.001, 86400, 10));
-  if (*max < *first) return Error{m->where("max") + ": " + m->text("max", "").value() + " is less than first (" + m->text("first", "0.5").value() + ")"};
+  if (*max < *first) {
+    return Error{m->where("max") + ": " + m->text("max", "").value() + " is less than first (" +
+                 m->text("first", "0.5").value() + ")"};
+  }
   b.first = to_ms(*first);
   b.max = to_ms(*max);
   b.reset_after = to_ms(*reset_after);

@@ -421,13 +421,15 @@ TEST(LauncherTest, KeepsBinaryOutputToOneEscapedLinePerLine) {
   // dash's printf: \ooo is the byte ooo (octal).
   file.services = {
       exec_service("text", {dir.script("text.sh",
-                                       "printf 'a\\tb \\303\\251 \\033[2Jx\\ry\\000z\\377\\376 \\302\\205 \\342\\200\\250 "
-                                       "\\355\\240\\200 \\300\\257 end\\n'")}),
+                                       "printf 'a\\tb \\303\\251 \\033[2Jx\\ry\\000z\\377\\376 "
+                                       "\\302\\205 \\342\\200\\250 \\355\\240\\200 \\300\\257 end\\n'")}),
       exec_service("binary", {"/bin/cat", dir.write("bytes", every_byte)})};
   ASSERT_TRUE(launcher.start(file).ok());
   ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
-  EXPECT_TRUE(capture.has_line(
-      "text", "a\tb \xc3\xa9 \\x1b[2Jx\\ry\\x00z\\xff\\xfe \\xc2\\x85 \\xe2\\x80\\xa8 \\xed\\xa0\\x80 \\xc0\\xaf end", false));
+  EXPECT_TRUE(capture.has_line("text",
+                               "a\tb \xc3\xa9 \\x1b[2Jx\\ry\\x00z\\xff\\xfe \\xc2\\x85 \\xe2\\x80\\xa8 "
+                               "\\xed\\xa0\\x80 \\xc0\\xaf end",
+                               false));
   const std::vector<Capture::Line> lines = capture.lines("binary");
   ASSERT_FALSE(lines.empty());
   EXPECT_EQ(lines.back().text, "last");
@@ -905,7 +907,8 @@ TEST(LaunchCommandTest, GivesUpOnAServiceThatKeepsFailingAndSaysWhy) {
                                 "60 s; giving up: restart limit 5 per 60 s (the default; restart_limit in " + path +
                                 " sets it)\n"))
       << run.err;
-  EXPECT_TRUE(contains(run.err, "[launch] every service has ended; gave up on own-limit, default-limit (exit code 3)\n"))
+  EXPECT_TRUE(contains(run.err,
+                       "[launch] every service has ended; gave up on own-limit, default-limit (exit code 3)\n"))
       << run.err;
   std::size_t runs = 0;
   for (std::size_t at = 0; (at = run.out.find("[own-limit] run\n", at)) != std::string::npos; ++at) ++runs;

@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <future>
@@ -21,6 +22,7 @@
 #include <mutex>
 #include <thread>
 
+#include "afeis/common/flags.hpp"
 #include "launch.hpp"
 #include "launch_internal.hpp"
 
@@ -94,6 +96,80 @@ std::string describe_exit(const std::string& name, Ending end) {
 }
 
 int exit_value(Ending end) { return end.exited ? end.value : 128 + end.value; }
+
+// 1 → "1st", 2 → "2nd", 11 → "11th".
+std::string ordinal(std::size_t n) {
+  const std::size_t tens = n % 100;
+  const char* suffix = "th";
+  if (tens < 11 || tens > 13) {
+    if (n % 10 == 1) suffix = "st";
+    if (n % 10 == 2) suffix = "nd";
+    if (n % 10 == 3) suffix = "rd";
+  }
+  return std::to_string(n) + suffix;
+}
+
+// The length of the UTF-8 sequence at `text[i]` when it is a valid encoding
+// of a character that prints (not a C1 control, not U+2028/U+2029, which
+// some log viewers take as line breaks); 0 otherwise.
+std::size_t printable_utf8(const std::string& text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char lead = byte(i);
+  std::size_t len = 0;
+  std::uint32_t cp = 0;
+  if (lead >= 0xC2 && lead <= 0xDF) {
+    len = 2;
+    cp = lead & 0x1Fu;
+  } else if (lead >= 0xE0 && lead <= 0xEF) {
+    len = 3;
+    cp = lead & 0x0Fu;
+  } else if (lead >= 0xF0 && lead <= 0xF4) {
+    len = 4;
+    cp = lead & 0x07u;
+  } else {
+    return 0;
+  }
+  if (i + len > text.size()) return 0;
+  for (std::size_t k = 1; k < len; ++k) {
+    if ((byte(i + k) & 0xC0u) != 0x80u) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3Fu);
+  }
+  const bool overlong = (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000);
+  const bool invalid = overlong || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF);
+  const bool breaks_lines = (cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029;
+  return invalid || breaks_lines ? 0 : len;
+}
+
+// `line` as one printable line (see OutputSink): printable ASCII, tabs and
+// valid UTF-8 kept, "\r" for a carriage return, \xNN for any other byte.
+std::string printable_line(const std::string& line) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(line.size());
+  for (std::size_t i = 0; i < line.size();) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c >= 0x80) {
+      if (const std::size_t len = printable_utf8(line, i); len > 0) {
+        out.append(line, i, len);
+        i += len;
+        continue;
+      }
+    } else if (c == '\t' || (c >= 0x20 && c != 0x7F)) {
+      out += static_cast<char>(c);
+      ++i;
+      continue;
+    } else if (c == '\r') {
+      out += "\\r";
+      ++i;
+      continue;
+    }
+    out += "\\x";
+    out += kHex[c >> 4];
+    out += kHex[c & 0x0Fu];
+    ++i;
+  }
+  return out;
+}
 
 // Signals the service's process group; the process alone if it left the group.
 int signal_service(pid_t pid, int sig) {
@@ -209,9 +285,14 @@ struct Service {
   std::optional<int> exit_code;
   std::size_t starts = 0;
   Clock::time_point started_at;
-  std::optional<Clock::time_point> restart_at;  // a pending automatic restart
+  std::optional<Clock::time_point> restart_at;  // a pending automatic restart, until its process runs
   milliseconds backoff{0};                      // the next automatic restart's delay
-  bool held = false;  // stopped by the launcher: no automatic restart
+  RestartBackoff backoff_policy;
+  RestartLimit limit;
+  std::deque<Clock::time_point> needed;  // when restarts were needed, within limit.within
+  bool held = false;        // stopped by the launcher: no automatic restart
+  bool restarting = false;  // restart() is stopping and starting it
+  bool gave_up = false;     // no more automatic restarts (restart limit, exit code 2)
 };
 
 // One pipe from a child; owned by the supervisor thread.
@@ -262,7 +343,16 @@ class Launcher::Impl {
       auto command = command_for(s.spec, file);
       if (!command.ok()) return command.error();
       s.command = std::move(command.value());
-      s.backoff = options_.backoff_initial;
+      s.backoff_policy = s.spec.restart_backoff.value_or(file.restart_backoff.value_or(
+          RestartBackoff{options_.backoff_initial, options_.backoff_max, options_.stable_after}));
+      s.backoff_policy.first = std::max(s.backoff_policy.first, milliseconds(1));
+      s.backoff_policy.max = std::max(s.backoff_policy.max, s.backoff_policy.first);
+      s.backoff = s.backoff_policy.first;
+      s.limit = s.spec.restart_limit.value_or(file.restart_limit.value_or(options_.restart_limit));
+      s.limit.restarts = std::max(s.limit.restarts, 1);
+      if (s.limit.origin.empty()) {
+        s.limit.origin = file.path.empty() ? "the default" : "the default; restart_limit in " + file.path + " sets it";
+      }
       services.push_back(std::move(s));
     }
     bool replaced = false;
@@ -353,8 +443,9 @@ class Launcher::Impl {
 
   bool active() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return std::any_of(services_.begin(), services_.end(),
-                       [](const Service& s) { return s.pid > 0 || s.restart_at.has_value(); });
+    return std::any_of(services_.begin(), services_.end(), [](const Service& s) {
+      return s.pid > 0 || s.restart_at.has_value() || s.restarting;
+    });
   }
 
   Status kill(const std::string& name, int sig) {
@@ -378,6 +469,7 @@ class Launcher::Impl {
       Service* s = find(name);
       if (s == nullptr) return Error{"no service '" + name + "'"};
       s->held = true;
+      s->restarting = true;
       s->restart_at.reset();
       if (s->pid > 0) {
         old = s->pid;
@@ -398,6 +490,11 @@ class Launcher::Impl {
           if (const Service* s = find(name); s != nullptr && s->pid == old) signal_service(old, SIGKILL);
         }
         if (!wait_until(Clock::now() + kKillWait, gone)) {
+          on_thread([&] {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (Service* s = find(name); s != nullptr) s->restarting = false;
+            return Status::Ok();
+          });
           return Error{"service '" + name + "' (pid " + std::to_string(old) + ") did not die after SIGKILL"};
         }
       }
@@ -408,12 +505,20 @@ class Launcher::Impl {
         std::lock_guard<std::mutex> lock(mutex_);
         Service* s = find(name);
         if (s == nullptr) return Error{"no service '" + name + "'"};
-        if (s->pid > 0) return Status::Ok();  // started again meanwhile
+        if (s->pid > 0) {  // started again meanwhile
+          s->restarting = false;
+          return Status::Ok();
+        }
         s->held = false;
-        s->backoff = options_.backoff_initial;
+        s->gave_up = false;
+        s->needed.clear();
+        s->backoff = s->backoff_policy.first;
         index = static_cast<std::size_t>(s - services_.data());
       }
-      return spawn(index);
+      Status started = spawn(index);
+      std::lock_guard<std::mutex> lock(mutex_);
+      services_[index].restarting = false;
+      return started;
     });
   }
 
@@ -432,9 +537,10 @@ class Launcher::Impl {
     return changed_.wait_until(lock, deadline, pred);
   }
 
+  // Messages name programs and paths from the launch file: printable too.
   void event(const std::string& message) {
     std::lock_guard<std::mutex> lock(event_mutex_);
-    options_.events(message);
+    options_.events(printable_line(message));
   }
 
   void wake() {
@@ -568,17 +674,27 @@ class Launcher::Impl {
     return Status::Ok();
   }
 
-  // Hands complete lines of `s` to the sink; all of it when `flush`.
+  // Hands complete lines of `s` to the sink, made printable; all of it
+  // when `flush`. A line longer than kMaxLine is handed on in pieces, each
+  // cut before a UTF-8 character rather than inside one.
   void emit_lines(Stream& s, bool flush) {
     std::size_t begin = 0;
     for (std::size_t nl; (nl = s.buffer.find('\n', begin)) != std::string::npos; begin = nl + 1) {
       std::size_t end = nl;
       if (end > begin && s.buffer[end - 1] == '\r') --end;
-      options_.output(s.service, s.buffer.substr(begin, end - begin), s.is_stderr);
+      options_.output(s.service, printable_line(s.buffer.substr(begin, end - begin)), s.is_stderr);
     }
     s.buffer.erase(0, begin);
-    if (s.buffer.size() >= kMaxLine || (flush && !s.buffer.empty())) {
-      options_.output(s.service, s.buffer, s.is_stderr);
+    while (s.buffer.size() >= kMaxLine) {
+      std::size_t cut = kMaxLine;
+      for (std::size_t back = 0; back < 3 && (static_cast<unsigned char>(s.buffer[cut]) & 0xC0u) == 0x80u; ++back) {
+        --cut;
+      }
+      options_.output(s.service, printable_line(s.buffer.substr(0, cut)), s.is_stderr);
+      s.buffer.erase(0, cut);
+    }
+    if (flush && !s.buffer.empty()) {
+      options_.output(s.service, printable_line(s.buffer), s.is_stderr);
       s.buffer.clear();
     }
   }
@@ -638,7 +754,8 @@ class Launcher::Impl {
         const bool failed = !(end.exited && end.value == 0);
         const bool again = !s.held && (s.spec.restart == RestartPolicy::kAlways ||
                                        (s.spec.restart == RestartPolicy::kOnFailure && failed));
-        if (again) message += "; restarting in " + schedule_restart(s) + " s";
+        const bool will_not_start = !s.spec.run.empty() && end.exited && end.value == kExitUsage;
+        if (again) message += restart_or_give_up(s, will_not_start, " ");
       }
       event(message);
       while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
@@ -655,14 +772,42 @@ class Launcher::Impl {
     }
   }
 
+  // For a service whose policy asks for a restart (after an exit, or after
+  // a restart whose program did not execute): schedules it, or gives up on
+  // the service when `will_not_start` or when this is one more than its
+  // restart limit allows in the window. Returns what to add to the message
+  // about the exit; `space` goes before " for the Nth time". Called with
+  // mutex_ held.
+  std::string restart_or_give_up(Service& s, bool will_not_start, const std::string& space) {
+    if (will_not_start) {
+      s.gave_up = true;
+      s.restart_at.reset();
+      return "; giving up: an afeis program exits " + std::to_string(kExitUsage) +
+             " for a bad flag, setting or input file (its output above says which), so every restart would fail "
+             "the same way";
+    }
+    const Clock::time_point now = Clock::now();
+    while (!s.needed.empty() && now - s.needed.front() >= s.limit.within) s.needed.pop_front();
+    s.needed.push_back(now);
+    if (s.needed.size() > static_cast<std::size_t>(s.limit.restarts)) {
+      s.gave_up = true;
+      s.restart_at.reset();
+      const std::string window = seconds_text(s.limit.within) + " s";
+      return space + "for the " + ordinal(s.needed.size()) + " time within " + window +
+             "; giving up: restart limit " + std::to_string(s.limit.restarts) + " per " + window + " (" +
+             s.limit.origin + ")";
+    }
+    return "; restarting in " + schedule_restart(s) + " s";
+  }
+
   // Sets the service's next restart time; returns the delay as text.
   // Called with mutex_ held.
   std::string schedule_restart(Service& s) {
     const Clock::time_point now = Clock::now();
-    if (now - s.started_at >= options_.stable_after) s.backoff = options_.backoff_initial;
+    if (now - s.started_at >= s.backoff_policy.reset_after) s.backoff = s.backoff_policy.first;
     const milliseconds delay = s.backoff;
     s.restart_at = now + delay;
-    s.backoff = std::min(delay * 2, std::max(options_.backoff_max, options_.backoff_initial));
+    s.backoff = std::min(delay * 2, s.backoff_policy.max);
     return seconds_text(delay);
   }
 
@@ -673,10 +818,9 @@ class Launcher::Impl {
       const Clock::time_point now = Clock::now();
       for (std::size_t i = 0; i < services_.size(); ++i) {
         Service& s = services_[i];
-        if (s.restart_at && *s.restart_at <= now && !s.held && s.pid <= 0) {
-          s.restart_at.reset();
-          due.push_back(i);
-        }
+        // restart_at stays set until spawn() has a process: active() must
+        // not read false in between (`afeis launch` would end).
+        if (s.restart_at && *s.restart_at <= now && !s.held && s.pid <= 0) due.push_back(i);
       }
     }
     for (std::size_t i : due) {
@@ -685,7 +829,7 @@ class Launcher::Impl {
       std::string message;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        message = started.message() + "; restarting in " + schedule_restart(services_[i]) + " s";
+        message = started.message() + restart_or_give_up(services_[i], false, ", ");
       }
       changed_.notify_all();
       event(message);
@@ -769,7 +913,27 @@ class Launcher::Impl {
 
 void print_output(const std::string& service, const std::string& line, bool is_stderr) {
   std::lock_guard<std::mutex> lock(print_mutex());
-  (is_stderr ? std::cerr : std::cout) << "[" << service << "] " << line << std::endl;
+  // Whether the last write to stdout failed; under print_mutex().
+  static bool stdout_failed = false;
+  if (!is_stderr) {
+    // A closed pipe (the reader of `afeis launch | ...` has gone: EPIPE, with
+    // SIGPIPE ignored by run_launch) or a full disk must neither end the
+    // launcher nor lose the line: it goes to stderr, and the first time says why.
+    std::cout.clear();
+    errno = 0;
+    std::cout << "[" << service << "] " << line << std::endl;
+    if (std::cout) {
+      stdout_failed = false;
+      return;
+    }
+    const int error = errno;
+    if (!stdout_failed) {
+      std::cerr << "[launch] cannot write to stdout (" << (error != 0 ? std::strerror(error) : "write failed")
+                << "); the services' stdout lines go to stderr until it works again" << std::endl;
+    }
+    stdout_failed = true;
+  }
+  std::cerr << "[" << service << "] " << line << std::endl;
 }
 
 void print_event(const std::string& message) {
@@ -807,6 +971,10 @@ std::size_t Launcher::starts(const std::string& name) const {
 }
 
 bool Launcher::active() const { return impl_->active(); }
+
+bool Launcher::gave_up(const std::string& name) const {
+  return impl_->with_service(name, false, [](const Service& s) { return s.gave_up; });
+}
 
 Status Launcher::kill(const std::string& name, int sig) { return impl_->kill(name, sig); }
 

@@ -8,8 +8,6 @@
 namespace afeis::interpreter {
 namespace {
 
-constexpr int kMaxCallDepth = 256;  // the function table is acyclic; this only guards it
-
 struct Fault {
   SignalError error;
 };
@@ -63,8 +61,7 @@ class Evaluator {
         if (f == functions_.end()) {
           fault(at, "call-fn", "function " + std::to_string(c.slot) + " is not defined");
         }
-        if (depth_ >= kMaxCallDepth) fault(at, "call-fn", "calls nested too deep");
-        ++depth_;
+        enter(at, "call-fn");
         const int outer = function_;
         function_ = c.slot;
         for (const Cmd& b : f->second.body) exec(b, &at);
@@ -96,10 +93,22 @@ class Evaluator {
         return;
       }
       case Cmd::Kind::kLoop:
+        enter(at, "exp");
         for (std::int64_t i = 0; i < c.count; ++i) {
           for (const Cmd& b : c.body) exec(b, site);
         }
+        --depth_;
         return;
+    }
+  }
+
+  // One level deeper: a loop's body or a called function's. The parser keeps
+  // programs within the limit; this guards the C++ stack all the same.
+  void enter(Where at, const char* rule) {
+    if (++depth_ > limits_.max_depth) {
+      fault(at, rule, "nested too deeply at signal " + std::to_string(at.index) + ": more than " +
+                          std::to_string(limits_.max_depth) +
+                          " loops and function calls inside each other (the limit)");
     }
   }
 
@@ -131,7 +140,7 @@ class Evaluator {
   const Limits& limits_;
   Program program_;
   std::int64_t steps_ = 0;
-  int depth_ = 0;
+  std::int64_t depth_ = 0;  // loops and calls open now
   int function_ = -1;  // the function running now, -1 for the statement itself
 };
 

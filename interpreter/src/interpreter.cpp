@@ -3,38 +3,63 @@
 
 #include <charconv>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <utility>
 
 namespace afeis::interpreter {
 
 Interpreter::Interpreter(KeymapSet keymaps, InterpreterOptions options)
-    : keymaps_(std::move(keymaps)), options_(options) {
-  reparse();  // what may start a statement
+    : keymaps_(std::move(keymaps)),
+      options_(options),
+      parser_(0, ParseContext{&keymaps_, &functions_, options_.limits, &facts_}) {
+  update_expected();  // what may start a statement
 }
 
-ParseOutcome Interpreter::reparse() {
-  ParseContext context{&keymaps_, &functions_, options_.limits};
-  ParseOutcome outcome = parse_statement(pending_, statement_keymap_, context);
-  if (const auto* more = std::get_if<NeedMore>(&outcome)) {
-    keymap_ = more->keymap;
-    expected_ = more->expected;
-  }
-  return outcome;
+ParseContext Interpreter::context() {
+  return ParseContext{&keymaps_, &functions_, options_.limits, &facts_};
+}
+
+void Interpreter::update_expected() {
+  NeedMore more = parser_.need();
+  keymap_ = more.keymap;
+  expected_ = std::move(more.expected);
 }
 
 void Interpreter::drop_statement() {
-  pending_.clear();
-  keymap_ = statement_keymap_;
-  reparse();
+  parser_ = StatementParser(statement_keymap_, context());
+  update_expected();
+}
+
+// After a rejected statement the signals that follow are most likely the
+// rest of it: each would be an error of its own, so they are skipped up to
+// the next one that can start a statement, and that is said once.
+static void enter_recovery(bool* recovering, bool* reported) {
+  *recovering = true;
+  *reported = false;
 }
 
 FeedResult Interpreter::reject(Event error) {
   drop_statement();
   last_error_ = error;
+  enter_recovery(&recovering_, &skip_reported_);
   FeedResult r;
   r.disposition = Disposition::kRejected;
   r.events.push_back(std::move(error));
+  return r;
+}
+
+FeedResult Interpreter::skip(std::int64_t index, const std::string& gesture) {
+  FeedResult r;
+  r.disposition = Disposition::kIgnored;
+  if (skip_reported_) return r;
+  skip_reported_ = true;
+  Event e;
+  e.kind = Event::Kind::kSkip;
+  e.error = SignalError{index, gesture, "explist",
+                        "skipping signals up to the next statement start (BEGIN, DEF or SET) "
+                        "after the rejected statement"};
+  r.events.push_back(std::move(e));
   return r;
 }
 
@@ -54,6 +79,7 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
   const std::int64_t index = next_index_++;
 
   if (!keymaps_.knows(gesture)) {
+    if (recovering_) return with_before(skip(index, gesture));
     return with_before(reject(error_event(
         {index, gesture, "signal",
          "unknown gesture '" + gesture + "': no keymap or vocabulary has it"})));
@@ -68,6 +94,7 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
   last_signal_ms_ = t_ms;
   if (m->has(SystemSymbol::kAbort)) {
     drop_statement();
+    recovering_ = false;  // the diver starts afresh
     r.disposition = Disposition::kAborted;
     Event e;
     e.kind = Event::Kind::kAbort;
@@ -75,22 +102,28 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
     return with_before(r);
   }
   if (m->has(SystemSymbol::kUndo)) {
-    if (!pending_.empty()) {
-      pending_.pop_back();
-      reparse();
+    if (in_statement()) {
+      parser_.pop();
+      update_expected();
     }
     r.disposition = Disposition::kUndone;
     return with_before(r);
   }
-  if (static_cast<std::int64_t>(pending_.size()) >= options_.limits.max_statement_signals) {
+  if (recovering_ && !in_statement()) {
+    if (!(matches(*m, SymbolKind::kBegin) || matches(*m, SymbolKind::kDef) ||
+          matches(*m, SymbolKind::kSet))) {
+      return with_before(skip(index, gesture));
+    }
+    recovering_ = false;
+  }
+  if (static_cast<std::int64_t>(pending().size()) >= options_.limits.max_statement_signals) {
     return with_before(reject(error_event(
         {index, gesture, "explist",
          "the statement is longer than " + std::to_string(options_.limits.max_statement_signals) +
              " signals (the limit)"})));
   }
 
-  pending_.push_back(Signal{gesture, index});
-  ParseOutcome outcome = reparse();
+  ParseOutcome outcome = parser_.push(Signal{gesture, index}, context());
   if (auto* error = std::get_if<SignalError>(&outcome)) {
     return with_before(reject(error_event(std::move(*error))));
   }
@@ -99,22 +132,44 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
     if (!r.events.empty() && r.events.back().kind == Event::Kind::kError) {
       r.disposition = Disposition::kRejected;
     }
+  } else {
+    update_expected();
   }
   return with_before(r);
+}
+
+std::optional<SignalError> Interpreter::check_redefinition(int slot, std::int64_t old_depth,
+                                                           const Signal& at) {
+  // Only a deeper body can take a function that calls it over the limit.
+  if (facts_.depth(slot, functions_) <= old_depth) return std::nullopt;
+  for (const auto& [caller, f] : functions_) {
+    const std::int64_t d = facts_.depth(caller, functions_);
+    if (d > options_.limits.max_depth) {
+      return SignalError{at.index, at.gesture, "def-fn",
+                         "nested too deeply at signal " + std::to_string(at.index) +
+                             ": with this definition function " + std::to_string(caller) +
+                             " would nest " + std::to_string(d) + " levels, more than " +
+                             std::to_string(options_.limits.max_depth) +
+                             " loops and function calls inside each other (the limit)"};
+    }
+  }
+  return std::nullopt;
 }
 
 std::vector<Event> Interpreter::complete(Complete done) {
   Event e;
   Statement& st = done.statement;
+  auto fail = [this](SignalError error) {
+    Event err = error_event(std::move(error));
+    drop_statement();
+    last_error_ = err;
+    enter_recovery(&recovering_, &skip_reported_);
+    return std::vector<Event>{err};
+  };
   switch (st.kind) {
     case Statement::Kind::kProgram: {
       auto result = evaluate(st.loop, functions_, &variables_, options_.limits);
-      if (auto* error = std::get_if<SignalError>(&result)) {
-        Event err = error_event(std::move(*error));
-        drop_statement();
-        last_error_ = err;
-        return {err};
-      }
+      if (auto* error = std::get_if<SignalError>(&result)) return fail(std::move(*error));
       e.kind = Event::Kind::kProgram;
       e.program = std::move(std::get<Program>(result));
       break;
@@ -122,9 +177,22 @@ std::vector<Event> Interpreter::complete(Complete done) {
     case Statement::Kind::kDefine: {
       Function f;
       f.body = std::move(st.body);
-      for (const Signal& s : pending_) f.source.push_back(s.gesture);
+      for (const Signal& s : pending()) f.source.push_back(s.gesture);
       f.source_keymap = statement_keymap_;
+      auto old = functions_.find(st.slot);
+      const bool existed = old != functions_.end();
+      const std::int64_t old_depth = existed ? facts_.depth(st.slot, functions_) : 0;
+      Function previous;
+      if (existed) previous = std::move(old->second);
       functions_[st.slot] = std::move(f);
+      facts_.clear();
+      if (existed) {
+        if (auto error = check_redefinition(st.slot, old_depth, pending().back())) {
+          functions_[st.slot] = std::move(previous);
+          facts_.clear();
+          return fail(std::move(*error));
+        }
+      }
       e.kind = Event::Kind::kDefine;
       e.slot = st.slot;
       break;
@@ -140,24 +208,23 @@ std::vector<Event> Interpreter::complete(Complete done) {
       e.slot = st.slot;
       break;
   }
-  pending_.clear();
   statement_keymap_ = done.keymap;
-  keymap_ = done.keymap;
-  reparse();
+  drop_statement();
   return {e};
 }
 
 std::vector<Event> Interpreter::tick(std::int64_t t_ms) {
-  if (options_.timeout_ms <= 0 || pending_.empty() ||
+  if (options_.timeout_ms <= 0 || !in_statement() ||
       t_ms - last_signal_ms_ < options_.timeout_ms) {
     return {};
   }
-  const Signal last = pending_.back();
+  const Signal last = pending().back();
   Event e = error_event({last.index, last.gesture, "timeout",
                          "no signal for " + json_number(static_cast<double>(options_.timeout_ms) / 1000.0) +
                              " s: the statement in progress was dropped"});
   drop_statement();
   last_error_ = e;
+  enter_recovery(&recovering_, &skip_reported_);
   return {e};
 }
 
@@ -256,6 +323,10 @@ std::string to_json(const Event& e) {
       return "{\"kind\":\"error\",\"index\":" + std::to_string(e.error.index) +
              ",\"signal\":" + json_string(e.error.gesture) +
              ",\"rule\":" + json_string(e.error.rule) +
+             ",\"message\":" + json_string(e.error.message) + "}";
+    case Event::Kind::kSkip:
+      return "{\"kind\":\"skip\",\"index\":" + std::to_string(e.error.index) +
+             ",\"signal\":" + json_string(e.error.gesture) +
              ",\"message\":" + json_string(e.error.message) + "}";
   }
   return "{}";

@@ -198,6 +198,9 @@ bool InterpreterCore::handle(const ip::Event& e) {
                (e.slot == s_.target_variable ? " (target: " + target_text() + ")" : ""));
       break;
     case ip::Event::Kind::kKeymap: log_info("keymap " + std::to_string(e.slot)); break;
+    case ip::Event::Kind::kSkip:
+      log_info("signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message);
+      break;
   }
   return true;
 }

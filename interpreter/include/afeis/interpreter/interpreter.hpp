@@ -1,7 +1,9 @@
 // The interpreter: accepted signals in, statements out. It keeps what the
 // diver has defined (functions, variables, the active keymap) across
 // statements; a statement that breaks a rule is dropped whole and the
-// interpreter waits for a new one, keeping everything defined before.
+// interpreter waits for a new one, keeping everything defined before: it
+// skips the signals that cannot start one (one kSkip event says so) until
+// one can.
 #pragma once
 
 #include <cstdint>
@@ -27,18 +29,21 @@ struct Event {
     kKeymap,   // keymap `slot` loaded by a top-level <change-keymap>
     kAbort,    // ABORT: the statement was dropped; stop the vehicle
     kError,    // a rule was broken or time ran out; the statement was dropped
+    kSkip,     // after a kError: this signal and the next ones that cannot
+               // start a statement are ignored, silently, until one can
   };
   Kind kind = Kind::kProgram;
   Program program;     // kProgram
   int slot = 0;        // kDefine, kSet, kKeymap
   double value = 0.0;  // kSet
-  SignalError error;   // kError: where and why
+  SignalError error;   // kError: where and why; kSkip: the first signal skipped
 };
 
 // What became of one signal.
 enum class Disposition {
   kAccepted,  // part of the statement in progress (it may have completed it)
-  kIgnored,   // no meaning in the active keymap: the paper's empty definition
+  kIgnored,   // no meaning in the active keymap (the paper's empty definition),
+              // or skipped after a rejected statement (see Event::kSkip)
   kUndone,    // UNDO: the last accepted signal was removed
   kAborted,   // ABORT
   kRejected,  // broke a rule: an kError event says why
@@ -71,8 +76,8 @@ class Interpreter {
   std::vector<Event> tick(std::int64_t t_ms);
 
   // What the diver has entered so far in the statement in progress.
-  const std::vector<Signal>& pending() const { return pending_; }
-  bool in_statement() const { return !pending_.empty(); }
+  const std::vector<Signal>& pending() const { return parser_.signals(); }
+  bool in_statement() const { return !parser_.signals().empty(); }
   // Kinds the next signal may be read as (ABORT and UNDO, where the keymap
   // has them, may always come and are not listed).
   const std::set<SymbolKind>& expected() const { return expected_; }
@@ -85,23 +90,36 @@ class Interpreter {
   const KeymapSet& keymaps() const { return keymaps_; }
   // The last error, if any statement failed since start.
   const std::optional<Event>& last_error() const { return last_error_; }
+  // Whether signals that cannot start a statement are being skipped (after
+  // a rejected statement, until one can start).
+  bool skipping() const { return recovering_; }
 
  private:
+  ParseContext context();
   FeedResult reject(Event error);
+  // Drops the statement in progress and starts a new one in statement_keymap_.
   void drop_statement();
-  // Re-parses pending_; returns the outcome and updates keymap_/expected_.
-  ParseOutcome reparse();
+  // Takes what may come next from the parser.
+  void update_expected();
   std::vector<Event> complete(Complete done);
+  // A signal skipped after a rejected statement: reported once.
+  FeedResult skip(std::int64_t index, const std::string& gesture);
+  // A definition that makes a function that calls it nest deeper than the
+  // limit, as an error at `at`; nullopt when it fits.
+  std::optional<SignalError> check_redefinition(int slot, std::int64_t old_depth, const Signal& at);
 
   KeymapSet keymaps_;
   InterpreterOptions options_;
   FunctionTable functions_;
+  FunctionFacts facts_;  // about functions_, cleared when it changes
   Variables variables_;
-  std::vector<Signal> pending_;
+  StatementParser parser_;    // the statement in progress
   int statement_keymap_ = 0;  // slot active when the statement began
   int keymap_ = 0;            // slot the next signal is read in
   std::set<SymbolKind> expected_;
   std::optional<Event> last_error_;
+  bool recovering_ = false;      // skipping to the next statement start
+  bool skip_reported_ = false;   // the kSkip event of this recovery is out
   std::int64_t next_index_ = 0;
   std::int64_t last_signal_ms_ = 0;
 };

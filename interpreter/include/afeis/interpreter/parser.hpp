@@ -2,13 +2,15 @@
 // from the signals signed so far. Signals arrive one at a time, so a parse
 // ends in one of three ways: the statement is complete, it needs more
 // signals (and says which kinds may come next), or it broke a rule at a
-// signal. Parsing is cheap, so the interpreter re-parses the statement in
-// progress after each signal; that makes UNDO and keymap changes inside a
-// statement exact.
+// signal. The parser is incremental: it keeps its state after each signal,
+// so the next signal costs amortised O(1), and UNDO goes back to the state
+// before the last signal in O(1); that keeps UNDO and keymap changes inside
+// a statement exact, and a statement of any length linear.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <variant>
@@ -85,14 +87,55 @@ struct Limits {
   std::int64_t max_commands = 10000;    // commands in one expanded program
   std::int64_t max_steps = 1000000;     // commands + variable and math operations run
   std::int64_t max_statement_signals = 1000;  // signals in one statement
+  // Loops and function calls inside each other: the commands of a program's
+  // loop are at level 1, each nested loop or CALL adds a level (a function's
+  // body is one level below its CALL). No diver nests 100 deep; the parser,
+  // the evaluator and the function table recurse once or a few times per
+  // level, so 100 levels need well under 1 MB of stack (tests check it in a
+  // thread with a 1 MB stack).
+  std::int64_t max_depth = 100;
+};
+
+// The number of commands and steps a body expands to (expanded_size below).
+struct Size {
+  std::int64_t commands = 0;
+  std::int64_t steps = 0;
+};
+
+// Facts about the defined functions that each CALL needs (expanded size,
+// depth, whether it calls a given function), remembered until clear(); the
+// owner of the table calls clear() whenever the table changes. Recursion here
+// is bounded by the depth of the functions, which the parser keeps within
+// Limits::max_depth.
+class FunctionFacts {
+ public:
+  // What function `slot` of `functions` expands to (nothing if undefined).
+  Size size(int slot, const FunctionTable& functions);
+  // The deepest level function `slot` reaches when its body is at level 1
+  // (0 if it is not defined).
+  std::int64_t depth(int slot, const FunctionTable& functions);
+  // Whether function `from` calls `target`, directly or through others
+  // (true when they are the same).
+  bool reaches(int from, int target, const FunctionTable& functions);
+  // Forgets everything: call it whenever the table changes.
+  void clear();
+
+ private:
+  std::int64_t depth_of_body(const std::vector<Cmd>& body, const FunctionTable& functions);
+  std::map<int, Size> sizes_;
+  std::map<int, std::int64_t> depths_;
+  int reach_target_ = 0;
+  std::map<int, bool> reaches_;  // for reach_target_
 };
 
 // What the parser may look up: the keymaps, the functions defined so far,
-// and the limits. Not owned.
+// and the limits. Not owned. `facts`, when given, must describe `functions`;
+// without it each parse works its facts out itself.
 struct ParseContext {
   const KeymapSet* keymaps = nullptr;
   const FunctionTable* functions = nullptr;
   Limits limits;
+  FunctionFacts* facts = nullptr;
 };
 
 // The statement needs more signals.
@@ -110,19 +153,49 @@ struct Complete {
 // non-terminal it broke.
 using ParseOutcome = std::variant<Complete, NeedMore, SignalError>;
 
+struct ParserState;  // parser.cpp: the grammar's frames, shared between states
+
+// One statement in progress, parsed as its signals arrive. Checks, as early
+// as the signals allow: the grammar, undefined keymap slots and functions,
+// recursion, literal division by zero, malformed numbers, the nesting depth
+// and the expanded size against the limits.
+class StatementParser {
+ public:
+  // A statement read from keymap slot `keymap` on.
+  StatementParser(int keymap, const ParseContext& context);
+  ~StatementParser();
+  StatementParser(StatementParser&&) noexcept;
+  StatementParser& operator=(StatementParser&&) noexcept;
+
+  // Adds the next signal; amortised O(1) time and memory, except the signal
+  // that completes the statement, which builds it in O(signals). After a
+  // Complete or a SignalError the statement is over: start a new parser.
+  // `context` must be the one of the earlier calls (its functions unchanged).
+  ParseOutcome push(const Signal& signal, const ParseContext& context);
+  // UNDO: back to the state before the last signal, in O(1). Does nothing
+  // when no signal has been pushed.
+  void pop();
+
+  // The signals of the statement so far.
+  const std::vector<Signal>& signals() const { return signals_; }
+  // What may come next (as of the last push that needed more, or the start).
+  NeedMore need() const;
+
+ private:
+  std::vector<Signal> signals_;
+  // The state before each signal and after the last: one more than signals_.
+  std::vector<std::shared_ptr<const ParserState>> states_;
+  // By keymap slot: the kinds some gesture of it can be read as.
+  std::map<int, std::uint16_t> kinds_;
+};
+
 // Parses `signals` (one statement in progress) starting in keymap slot
-// `keymap`. Checks, as early as the signals allow: the grammar, undefined
-// keymap slots and functions, recursion, literal division by zero, malformed
-// numbers, and the expanded size against the limits.
+// `keymap`, as a StatementParser fed them one by one would.
 ParseOutcome parse_statement(const std::vector<Signal>& signals, int keymap,
                              const ParseContext& context);
 
 // The number of commands and steps `body` expands to, saturating at
 // INT64_MAX; functions are looked up in `functions` (which must be acyclic).
-struct Size {
-  std::int64_t commands = 0;
-  std::int64_t steps = 0;
-};
 Size expanded_size(const std::vector<Cmd>& body, const FunctionTable& functions);
 
 }  // namespace afeis::interpreter

@@ -200,5 +200,47 @@ TEST(LongStatementTest, UndoInALongStatementIsExactAndLinear) {
                                   std::string(R"({"name":"BACK","args":[]}]})").size());
 }
 
+// ---- recovery after a rejected statement ------------------------------------
+
+TEST(RecoveryTest, AfterARejectedStatementOneSkipEventThenSilenceUntilAStatementStart) {
+  Interpreter in(field());
+  // An unknown gesture breaks the statement at signal 3; the rest of it
+  // would have been an error per signal.
+  auto events = feed_all(in, "A 1 A nonsense point_up D point_up D point_up");
+  EXPECT_EQ(events, (std::vector<std::string>{
+                        R"({"kind":"error","index":3,"signal":"nonsense","rule":"signal","message":"unknown gesture 'nonsense': no keymap or vocabulary has it"})",
+                        R"({"kind":"skip","index":4,"signal":"point_up","message":"skipping signals up to the next statement start (BEGIN, DEF or SET) after the rejected statement"})"}));
+  EXPECT_TRUE(in.skipping());
+  FeedResult r = in.feed("D");
+  EXPECT_EQ(r.disposition, Disposition::kIgnored);
+  EXPECT_TRUE(r.events.empty());
+  r = in.feed("also_nonsense");
+  EXPECT_TRUE(r.events.empty()) << "unknown gestures are skipped too";
+  // The next statement start ends the skipping.
+  EXPECT_EQ(feed_all(in, "B A 1 A point_up B"),
+            (std::vector<std::string>{
+                R"({"kind":"program","commands":[{"name":"FORWARD","args":[]}]})"}));
+  EXPECT_FALSE(in.skipping());
+}
+
+TEST(RecoveryTest, AMillionSignalsAfterOneMistakeGiveTwoLinesNotAMillion) {
+  Interpreter in(field(), big());
+  std::size_t lines = 0;
+  lines += feed_all(in, "A 1 A point_up E pinch pinch").size();  // a malformed number
+  for (int i = 0; i < 1000000; ++i) lines += in.feed(i % 2 ? "D" : "point_up").events.size();
+  EXPECT_EQ(lines, 2u);
+}
+
+TEST(RecoveryTest, AbortEndsTheSkipping) {
+  Interpreter in(field());
+  auto events = feed_all(in, "point_up point_up palm point_up");
+  ASSERT_EQ(events.size(), 4u);
+  EXPECT_NE(events[0].find(R"("kind":"error")"), std::string::npos);
+  EXPECT_NE(events[1].find(R"("kind":"skip")"), std::string::npos);
+  EXPECT_EQ(events[2], R"({"kind":"abort"})");
+  EXPECT_NE(events[3].find(R"("kind":"error","index":3)"), std::string::npos)
+      << "after ABORT a signal that cannot start a statement is an error again";
+}
+
 }  // namespace
 }  // namespace afeis::interpreter

@@ -106,6 +106,7 @@ int run_dryrun(const std::vector<std::string>& args) {
       .value("max-commands", "N", "commands in one expanded program", "10000")
       .value("max-steps", "N", "commands and variable operations one program may run", "1000000")
       .value("max-signals", "N", "signals in one statement", "1000")
+      .value("max-depth", "N", "loops and function calls nested inside each other", "100")
       .value("timeout", "S", "drop a half-finished statement after S s without a signal; 0: never",
              "30")
       .value("confirm", "MODE", "confirmation filter for --frames: edge or window", "edge")
@@ -135,7 +136,8 @@ int run_dryrun(const std::vector<std::string>& args) {
   };
   for (const Limit& l : {Limit{"max-commands", &options.limits.max_commands, 100000000},
                          Limit{"max-steps", &options.limits.max_steps, 1000000000},
-                         Limit{"max-signals", &options.limits.max_statement_signals, 1000000}}) {
+                         Limit{"max-signals", &options.limits.max_statement_signals, 1000000},
+                         Limit{"max-depth", &options.limits.max_depth, 1000}}) {
     auto v = flags.get_int(l.flag, 1, l.hi);
     if (!v.ok()) return flags.usage_error(v.error().message);
     *l.field = *v;

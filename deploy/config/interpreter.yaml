@@ -22,6 +22,7 @@ limits:
   max_commands: 10000        # commands in one expanded program
   max_steps: 1000000
   max_signals: 1000          # signals in one statement
+  max_depth: 100             # loops and calls nested inside each other (1-1000)
 # Several vehicles (docs/grammar.md, "Addressing vehicles"): the value of
 # variable `variable` selects the target of each program: 0 or unset all,
 # n the n-th vehicle of the list. The diver signs SET 9 , 2 END for sim-2.

@@ -59,13 +59,15 @@ Status read_confirmation(const Config& c, ip::ConfirmationConfig* cc) {
 
 Status read_limits(const Config& c, ip::Limits* limits) {
   AFEIS_TRY(l, c.section("limits"));
-  AFEIS_CHECK(l->only({"max_commands", "max_steps", "max_signals"}));
+  AFEIS_CHECK(l->only({"max_commands", "max_steps", "max_signals", "max_depth"}));
   AFEIS_TRY(max_commands, l->integer("max_commands", 1, 10000, 10000));
   AFEIS_TRY(max_steps, l->integer("max_steps", 1, 100000000, 1000000));
   AFEIS_TRY(max_signals, l->integer("max_signals", 1, 100000, 1000));
+  AFEIS_TRY(max_depth, l->integer("max_depth", 1, 1000, 100));
   limits->max_commands = *max_commands;
   limits->max_steps = *max_steps;
   limits->max_statement_signals = *max_signals;
+  limits->max_depth = *max_depth;
   return Status::Ok();
 }
 

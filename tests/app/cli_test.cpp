@@ -49,6 +49,21 @@ TEST(CliTest, DryrunExitsOneMidStatementAndOnError) {
   EXPECT_NE(bad.out.find(R"("kind":"error","index":3,"signal":"E")"), std::string::npos) << bad.out;
 }
 
+TEST(CliTest, DryrunBoundsTheNestingDepthAndSaysWhere) {
+  std::string deep;
+  for (int i = 0; i < 1000; ++i) deep += "A 1 A ";
+  deep += "point_up";
+  for (int i = 0; i < 1000; ++i) deep += " B";
+  Outcome r = afeis("dryrun --keymaps keymaps/field --max-signals 1000000 --max-depth 3", deep);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find(R"json({"kind":"error","index":9,"signal":"A","rule":"exp","message":"nested too deeply at signal 9: more than 3 loops and function calls inside each other (the limit)"})json"),
+            std::string::npos)
+      << r.out.substr(0, 2000);
+  Outcome bad = afeis("dryrun --keymaps keymaps/field --max-depth 0 --signals 'A'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("max-depth"), std::string::npos) << bad.out;
+}
+
 TEST(CliTest, UnknownFlagAndMissingValueAreUsageErrors) {
   Outcome unknown = afeis("dryrun --keymaps keymaps/paper --colour red");
   EXPECT_EQ(unknown.code, 2);

@@ -257,5 +257,19 @@ TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {
   }
 }
 
+TEST(InterpreterSettingsTest, NestingDepthComesFromTheLimitsSectionWithinItsRange) {
+  TempDir dir("interpreter_settings");
+  EXPECT_EQ(settings({"--keymaps", "keymaps/paper"}).options.limits.max_depth, 100);
+  const std::string ok = dir.write("ok.yaml", "keymaps: keymaps/paper\nlimits:\n  max_depth: 7\n");
+  EXPECT_EQ(settings({"--config", ok}).options.limits.max_depth, 7);
+  const std::string bad = dir.write("bad.yaml", "keymaps: keymaps/paper\nlimits:\n  max_depth: 5000\n");
+  Flags flags = interpreter_flags();
+  ASSERT_EQ(flags.parse({"--config", bad}), Flags::Outcome::kRun);
+  auto s = read_interpreter_settings(flags);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("bad.yaml:3"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("max_depth"), std::string::npos) << s.error().message;
+}
+
 }  // namespace
 }  // namespace afeis::services

@@ -15,7 +15,7 @@ namespace ip = afeis::interpreter;
 const char* disposition_text(ip::Disposition d) {
   switch (d) {
     case ip::Disposition::kAccepted: return "accepted";
-    case ip::Disposition::kIgnored: return "ignored (no meaning in this keymap)";
+    case ip::Disposition::kIgnored: return "ignored (no meaning in this keymap, or skipped after a rejected statement)";
     case ip::Disposition::kUndone: return "undo";
     case ip::Disposition::kAborted: return "ABORT";
     case ip::Disposition::kRejected: return "rejected";

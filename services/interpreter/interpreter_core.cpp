@@ -15,7 +15,7 @@ namespace ip = afeis::interpreter;
 const char* disposition_text(ip::Disposition d) {
   switch (d) {
     case ip::Disposition::kAccepted: return "accepted";
-    case ip::Disposition::kIgnored: return "ignored (no meaning in this keymap)";
+    case ip::Disposition::kIgnored: return "ignored (no meaning in this keymap, or skipped after a rejected statement)";
     case ip::Disposition::kUndone: return "undo";
     case ip::Disposition::kAborted: return "ABORT";
     case ip::Disposition::kRejected: return "rejected";
@@ -202,6 +202,9 @@ bool InterpreterCore::handle(const ip::Event& e) {
                (e.slot == s_.target_variable ? " (target: " + target_text() + ")" : ""));
       break;
     case ip::Event::Kind::kKeymap: log_info("keymap " + std::to_string(e.slot)); break;
+    case ip::Event::Kind::kSkip:
+      log_info("signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message);
+      break;
   }
   return true;
 }

@@ -20,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "eventually.hpp"
+#include "as_nobody.hpp"
 #include "run_afeis.hpp"
 #include "temp_dir.hpp"
 
@@ -321,13 +322,18 @@ TEST(CliTest, KeymapFilesDirectoriesAndVocabulariesThatCannotBeReadAreNamedWithT
 }
 
 TEST(CliTest, TextFilesWithoutReadPermissionGetTheReason) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads every file";
   const TempDir dir("cli_text");
   const std::string path = dir.write("locked.frames", "0 A 0.9\n");
   std::filesystem::permissions(path, std::filesystem::perms::none);
-  Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find(path + ": cannot read the frame file: Permission denied"), std::string::npos) << r.out;
+  // As nobody when the test runs as root (root reads every file); the child
+  // says 0 when afeis exited 2 naming the path and the reason.
+  const int code = afeis::testing::as_nobody([&] {
+    const Outcome r = afeis("dryrun --keymaps keymaps/paper --frames " + path);
+    return r.code == 2 && r.out.find(path + ": cannot read the frame file: Permission denied") != std::string::npos
+               ? 0
+               : 1;
+  });
+  EXPECT_EQ(code, 0);
 }
 
 TEST(CliTest, DryrunSkipsAByteOrderMarkAndAcceptsCrlfInProgramsAndFrames) {
@@ -411,7 +417,13 @@ std::string random_words(std::uint32_t seed, int words) {
 
 TEST(CliTest, DryrunPrintsValidJsonWhateverTheBytes) {
   for (std::uint32_t seed : {1u, 2u, 3u}) {
-    const std::string words = random_words(seed, 200);
+    // Each random word after an A (BEGIN): every one breaks a statement of its
+    // own, so every one is quoted in an error line (no skipping between them).
+    std::string words;
+    for (char c : random_words(seed, 200)) {
+      if (words.empty() || words.back() == ' ' || words.back() == '\n') words += "A ";
+      words += c;
+    }
     Outcome r = afeis("dryrun --keymaps keymaps/paper", words);
     EXPECT_EQ(r.code, 1) << r.out;  // every word an error
     int lines = 0;
@@ -436,7 +448,9 @@ TEST(CliTest, DryrunPrintsValidJsonWhateverTheBytes) {
   EXPECT_EQ(r.code, 1) << r.out;
   int lines = 0;
   EXPECT_TRUE(every_line_is_json(r.out, &lines));
-  EXPECT_EQ(lines, 20);  // a signal and its error for each word
+  // A signal for each word; the first one's error, then one skip event
+  // (docs/grammar.md: the later words are skipped to the next statement start).
+  EXPECT_EQ(lines, 12);
 }
 
 TEST(CliTest, MessagesShowTheBytesOfABinaryFileEscapedAndCut) {

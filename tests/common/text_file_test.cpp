@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "as_nobody.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis {
@@ -69,11 +70,13 @@ TEST(TextFileTest, RefusesWhatIsNotARegularFileNamingThePathAndTheReason) {
 }
 
 TEST(TextFileTest, NamesPermissionDenied) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads every file";
   const TempDir dir("text");
   const std::string path = dir.write("locked", "x");
   fs::permissions(path, fs::perms::none);
-  EXPECT_EQ(error_of(path), path + ": cannot read the test file: Permission denied");
+  // As root in a child that drops to nobody: root reads every file.
+  const int code = afeis::testing::as_nobody(
+      [&] { return error_of(path) == path + ": cannot read the test file: Permission denied" ? 0 : 1; });
+  EXPECT_EQ(code, 0) << "the message was not 'Permission denied' for " << path;
 }
 
 TEST(TextFileTest, RefusesAFileLargerThanTheLimit) {

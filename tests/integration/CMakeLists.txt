@@ -16,3 +16,8 @@ afeis_add_test(recognizer_stop_test
   LABELS integration)
 target_compile_definitions(recognizer_stop_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(recognizer_stop_test afeis)
+
+# The console stops when its standard output fails (a participant: not a unit test).
+afeis_add_test(console_output_test SOURCES console_output_test.cpp LABELS integration)
+target_compile_definitions(console_output_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(console_output_test afeis)

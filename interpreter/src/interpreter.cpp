@@ -1,6 +1,8 @@
 // The streaming interpreter: signals in, statements out, definitions kept.
 #include "afeis/interpreter/interpreter.hpp"
 
+#include "afeis/common/text_file.hpp"
+
 #include <charconv>
 #include <cstdio>
 #include <optional>
@@ -82,7 +84,7 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
     if (recovering_) return with_before(skip(index, gesture));
     return with_before(reject(error_event(
         {index, gesture, "signal",
-         "unknown gesture '" + gesture + "': no keymap or vocabulary has it"})));
+         "unknown gesture " + quote_input(gesture) + ": no keymap or vocabulary has it"})));
   }
   const Keymap* km = keymaps_.slot(keymap_);
   const GestureMeaning* m = km == nullptr ? nullptr : km->find(gesture);

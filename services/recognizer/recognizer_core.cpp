@@ -9,16 +9,11 @@ namespace afeis::services {
 RecognizerCore::RecognizerCore(RecognizerSettings settings)
     : s_(std::move(settings)), recognizer_(*s_.model, s_.segmentation, s_.top_k) {
   const std::string spec = s_.camera;
-  const camera::SourceOptions options = s_.source;
-  // The first open is the one the settings made; every reopen opens anew.
-  auto first = std::make_shared<std::unique_ptr<camera::FrameSource>>(std::move(s_.opened));
+  camera::SourceOptions options = s_.source;
+  options.on_warning = [](const std::string& skipped) { log_warn(skipped); };
   source_ = std::make_unique<camera::ResilientSource>(
-      spec,
-      [spec, options, first]() -> Result<std::unique_ptr<camera::FrameSource>> {
-        if (*first) return std::move(*first);
-        return camera::open_camera(spec, options);
-      },
-      camera::Backoff{}, [](const std::string& fault) { log_warn(fault); });
+      spec, [spec, options] { return camera::open_camera(spec, options); }, camera::Backoff{},
+      [](const std::string& fault) { log_warn(fault); });
 }
 
 std::string RecognizerCore::model_label() const {

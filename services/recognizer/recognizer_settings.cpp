@@ -6,7 +6,6 @@
 #include "afeis/common/config.hpp"
 #include "afeis/pipeline/recognizer.hpp"
 #include "ids.hpp"
-#include "log.hpp"
 
 namespace afeis::services {
 
@@ -71,9 +70,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
     s.segmentation = *seg;
   }
   // A typo in the camera spec is a usage error, found before anything starts.
-  s.source.on_warning = [](const std::string& skipped) { log_warn(skipped); };
   AFEIS_TRY(probe, camera::open_camera(s.camera, s.source));
-  s.opened = std::move(*probe);
   return s;
 }
 

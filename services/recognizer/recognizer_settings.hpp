@@ -3,7 +3,6 @@
 // segmentation loaded and the camera spec checked.
 #pragma once
 
-#include <memory>
 #include <optional>
 #include <string>
 
@@ -22,9 +21,6 @@ struct RecognizerSettings {
   std::optional<cnn::Model> model;  // loaded from model_path (always set by read_recognizer_settings)
   segment::SegmentConfig segmentation;
   camera::SourceOptions source;
-  // The camera, opened once to check the spec; the core reads from it first
-  // (a live camera opened twice would have two readers of one UDP port).
-  std::unique_ptr<camera::FrameSource> opened;
   int top_k = 5;
   int wait_for_readers = 0;   // wait until this many gesture/frames readers matched
   double lead_in_s = 0.0;     // then wait this long before the first frame [s]

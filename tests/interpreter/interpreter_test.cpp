@@ -177,6 +177,14 @@ TEST(InterpreterTest, VariablesAreCommittedOnlyWhenTheProgramSucceeds) {
   EXPECT_EQ(in.variables().at(1), 4.0);
 }
 
+TEST(InterpreterTest, AnUnknownGestureIsQuotedEscapedAndCutInItsMessage) {
+  Interpreter in(keymaps("paper"));
+  const FeedResult r = in.feed(std::string("\x1b[2J") + std::string(100, 'Q'));
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].error.message,
+            "unknown gesture '\\x1b[2J" + std::string(33, 'Q') + "'... (104 bytes): no keymap or vocabulary has it");
+}
+
 TEST(JsonTest, NumbersPrintShortestAndStringsEscape) {
   EXPECT_EQ(json_number(1.0), "1");
   EXPECT_EQ(json_number(-2.5), "-2.5");

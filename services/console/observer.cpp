@@ -4,22 +4,14 @@ namespace afeis::services {
 
 Result<std::unique_ptr<Observer>> Observer::create(Node& node) {
   std::unique_ptr<Observer> o(new Observer());
-  AFEIS_TRY(frames, node.open_reader(topic::kFrames));
-  AFEIS_TRY(vocabulary, node.open_reader(topic::kVocabulary));
-  AFEIS_TRY(signals, node.open_reader(topic::kSignals));
-  AFEIS_TRY(state, node.open_reader(topic::kState));
-  AFEIS_TRY(programs, node.open_reader(topic::kPrograms));
-  AFEIS_TRY(capabilities, node.open_reader(topic::kCapabilities));
-  AFEIS_TRY(status, node.open_reader(topic::kStatus));
-  AFEIS_TRY(acks, node.open_reader(topic::kAcks));
-  o->frames_in_ = *frames;
-  o->vocabulary_in_ = *vocabulary;
-  o->signals_in_ = *signals;
-  o->state_in_ = *state;
-  o->programs_in_ = *programs;
-  o->capabilities_in_ = *capabilities;
-  o->status_in_ = *status;
-  o->acks_in_ = *acks;
+  AFEIS_CHECK(node.open(topic::kFrames, &o->frames_in_));
+  AFEIS_CHECK(node.open(topic::kVocabulary, &o->vocabulary_in_));
+  AFEIS_CHECK(node.open(topic::kSignals, &o->signals_in_));
+  AFEIS_CHECK(node.open(topic::kState, &o->state_in_));
+  AFEIS_CHECK(node.open(topic::kPrograms, &o->programs_in_));
+  AFEIS_CHECK(node.open(topic::kCapabilities, &o->capabilities_in_));
+  AFEIS_CHECK(node.open(topic::kStatus, &o->status_in_));
+  AFEIS_CHECK(node.open(topic::kAcks, &o->acks_in_));
   return o;
 }
 

@@ -11,8 +11,6 @@
 namespace afeis::services {
 namespace {
 
-namespace ip = afeis::interpreter;
-
 std::int64_t now_ms() { return now_ns() / 1000000; }
 
 class InterpreterService : public Service {
@@ -20,22 +18,14 @@ class InterpreterService : public Service {
   explicit InterpreterService(InterpreterCore core) : core_(std::move(core)) {}
 
   Status open(Node& node) override {
-    AFEIS_TRY(frames, node.open_reader(topic::kFrames));
-    AFEIS_TRY(vocabulary, node.open_reader(topic::kVocabulary));
-    AFEIS_TRY(capabilities, node.open_reader(topic::kCapabilities));
-    AFEIS_TRY(status, node.open_reader(topic::kStatus));
-    AFEIS_TRY(acks, node.open_reader(topic::kAcks));
-    AFEIS_TRY(signals, node.open_writer(topic::kSignals));
-    AFEIS_TRY(state, node.open_writer(topic::kState));
-    AFEIS_TRY(programs, node.open_writer(topic::kPrograms));
-    frames_ = *frames;
-    vocabulary_ = *vocabulary;
-    capabilities_ = *capabilities;
-    status_ = *status;
-    acks_ = *acks;
-    signals_out_ = *signals;
-    state_out_ = *state;
-    programs_out_ = *programs;
+    AFEIS_CHECK(node.open(topic::kFrames, &frames_));
+    AFEIS_CHECK(node.open(topic::kVocabulary, &vocabulary_));
+    AFEIS_CHECK(node.open(topic::kCapabilities, &capabilities_));
+    AFEIS_CHECK(node.open(topic::kStatus, &status_));
+    AFEIS_CHECK(node.open(topic::kAcks, &acks_));
+    AFEIS_CHECK(node.open(topic::kSignals, &signals_out_));
+    AFEIS_CHECK(node.open(topic::kState, &state_out_));
+    AFEIS_CHECK(node.open(topic::kPrograms, &programs_out_));
     return Status::Ok();
   }
 

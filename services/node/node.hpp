@@ -169,6 +169,20 @@ class Node {
     return r.get();
   }
 
+  // The same, into a member: `AFEIS_CHECK(node.open(topic::kAcks, &acks_))`.
+  template <typename P>
+  Status open(const Topic<P>& t, Reader<typename P::type>** out) {
+    AFEIS_TRY(r, open_reader(t));
+    *out = *r;
+    return Status::Ok();
+  }
+  template <typename P>
+  Status open(const Topic<P>& t, Writer<typename P::type>** out) {
+    AFEIS_TRY(w, open_writer(t));
+    *out = *w;
+    return Status::Ok();
+  }
+
   // Sleeps until a reader has news, wake() is called, or `timeout` passes.
   void wait(std::chrono::milliseconds timeout);
   void wake();

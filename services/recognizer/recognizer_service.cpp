@@ -19,9 +19,8 @@ class RecognizerService : public Service {
   explicit RecognizerService(RecognizerSettings settings) : core_(std::move(settings)) {}
 
   Status open(Node& node) override {
-    AFEIS_TRY(frames, node.open_writer(topic::kFrames));
-    AFEIS_TRY(vocabulary, node.open_writer(topic::kVocabulary));
-    frames_out_ = *frames;
+    AFEIS_CHECK(node.open(topic::kFrames, &frames_out_));
+    AFEIS_TRY(vocabulary, node.open_writer(topic::kVocabulary));  // written once, here
     msg::GestureVocabulary v;
     v.source_id(core_.settings().id);
     v.model(core_.model_label());

@@ -13,22 +13,16 @@
 namespace afeis::services {
 namespace {
 
-namespace ip = afeis::interpreter;
-
 class VehicleService : public Service {
  public:
   explicit VehicleService(VehicleCore core) : core_(std::move(core)) {}
 
   Status open(Node& node) override {
-    AFEIS_TRY(programs, node.open_reader(topic::kPrograms));
-    AFEIS_TRY(signals, node.open_reader(topic::kSignals));
-    AFEIS_TRY(caps, node.open_writer(topic::kCapabilities));
-    AFEIS_TRY(status, node.open_writer(topic::kStatus));
-    AFEIS_TRY(acks, node.open_writer(topic::kAcks));
-    programs_in_ = *programs;
-    signals_in_ = *signals;
-    status_out_ = *status;
-    acks_out_ = *acks;
+    AFEIS_CHECK(node.open(topic::kPrograms, &programs_in_));
+    AFEIS_CHECK(node.open(topic::kSignals, &signals_in_));
+    AFEIS_CHECK(node.open(topic::kStatus, &status_out_));
+    AFEIS_CHECK(node.open(topic::kAcks, &acks_out_));
+    AFEIS_TRY(caps, node.open_writer(topic::kCapabilities));  // written once, here
     msg::VehicleCapabilities c;
     c.vehicle_id(core_.settings().id);
     c.stamp_ns(now_ns());

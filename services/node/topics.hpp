@@ -27,6 +27,8 @@ inline constexpr Topic<msg::VehicleCapabilitiesPubSubType> kCapabilities{"vehicl
 inline constexpr Topic<msg::VehicleStatusPubSubType> kStatus{"vehicle/status"};
 inline constexpr Topic<msg::ProgramAckPubSubType> kAcks{"vehicle/acks"};
 inline constexpr Topic<msg::SnapshotRequestPubSubType> kSnapshots{"vehicle/snapshots"};
+inline constexpr Topic<msg::CameraPreviewPubSubType> kPreview{"camera/preview"};
+inline constexpr Topic<msg::KeymapSetPubSubType> kKeymaps{"afeis/keymaps"};
 }  // namespace topic
 
 }  // namespace afeis::services

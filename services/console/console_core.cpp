@@ -5,6 +5,7 @@
 #include "afeis/interpreter/interpreter.hpp"
 #include "convert.hpp"
 #include "ids.hpp"
+#include "log.hpp"
 
 namespace afeis::services {
 
@@ -88,6 +89,11 @@ std::string ConsoleCore::describe_status(const msg::VehicleStatus& s) const {
   return line;
 }
 
+void ConsoleCore::alert(bool alarm, std::string text) {
+  alerts_.push_back(Alert{now_ns(), alarm, std::move(text)});
+  while (alerts_.size() > kMaxAlerts) alerts_.pop_front();
+}
+
 bool ConsoleCore::good_id(const std::string& id, const char* what, std::vector<std::string>* lines) {
   const Status st = check_id(id, what);
   if (st.ok()) return true;
@@ -99,6 +105,8 @@ std::vector<std::string> ConsoleCore::on_vocabulary(const msg::GestureVocabulary
   std::vector<std::string> bad;
   if (!good_id(v.source_id().to_string(), "a gesture/vocabulary sample's source_id", &bad)) return bad;
   vocabularies_[v.source_id().to_string()] = strings(v.classes());
+  cameras_[v.source_id().to_string()].model = v.model().to_string();
+  ++version_;
   return {"camera " + v.source_id().to_string() + ": model " + v.model().to_string() + ", " +
           std::to_string(v.classes().size()) + " gestures"};
 }
@@ -108,6 +116,10 @@ std::vector<std::string> ConsoleCore::on_frame(const msg::GestureFrame& f) {
   std::vector<std::string> bad;
   if (!good_id(source, "a gesture/frames sample's source_id", &bad)) return bad;
   ++frames_;
+  ++version_;
+  CameraView& camera = cameras_[source];
+  ++camera.frames;
+  camera.frame = f;
   std::string seen = "-";
   auto names = vocabularies_.find(source);
   if (f.class_index() >= 0) {
@@ -132,6 +144,7 @@ std::vector<std::string> ConsoleCore::on_signal(const msg::Signal& s) {
   if (!good_id(s.interpreter_id().to_string(), "an afeis/signals sample's interpreter_id", &bad)) return bad;
   static const char* names[] = {"accepted", "ignored", "undone", "ABORT", "rejected"};
   signals_.push_back(s);
+  ++version_;
   return {"signal " + std::to_string(s.index()) + " of " + s.interpreter_id().to_string() + ": " +
           s.gesture().to_string() + " " + names[static_cast<int>(s.disposition())] + " (camera " +
           s.source_id().to_string() + ")"};
@@ -140,7 +153,17 @@ std::vector<std::string> ConsoleCore::on_signal(const msg::Signal& s) {
 std::vector<std::string> ConsoleCore::on_state(const msg::InterpreterState& s) {
   std::vector<std::string> bad;
   if (!good_id(s.interpreter_id().to_string(), "an afeis/state sample's interpreter_id", &bad)) return bad;
-  states_[s.interpreter_id().to_string()] = s;
+  const std::string id = s.interpreter_id().to_string();
+  auto before = states_.find(id);
+  const bool new_error = s.last_error().size() && (before == states_.end() ||
+                                                   before->second.last_error() != s.last_error() ||
+                                                   before->second.last_error_index() != s.last_error_index());
+  if (new_error) {
+    alert(false, "interpreter " + id + ": " + s.last_error().to_string() +
+                     (s.last_error_index() >= 0 ? " (signal " + std::to_string(s.last_error_index()) + ")" : ""));
+  }
+  states_[id] = s;
+  ++version_;
   std::string line = describe_state(s);
   std::string& last = last_state_line_[s.interpreter_id().to_string()];
   std::vector<std::string> out;
@@ -154,7 +177,9 @@ std::vector<std::string> ConsoleCore::on_capabilities(const msg::VehicleCapabili
   if (!good_id(c.vehicle_id().to_string(), "a vehicle/capabilities sample's vehicle_id", &bad)) return bad;
   VehicleView& v = vehicles_[c.vehicle_id().to_string()];
   v.id = c.vehicle_id().to_string();
+  v.kind = c.kind().to_string();
   v.capabilities = from_msg(c);
+  ++version_;
   std::vector<std::string> names;
   for (const auto& cmd : c.commands()) names.push_back(cmd.name().to_string());
   return {"vehicle " + v.id + " (" + c.kind().to_string() + ") accepts " + join(names, " ")};
@@ -166,8 +191,26 @@ std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
   VehicleView& v = vehicles_[s.vehicle_id().to_string()];
   v.id = s.vehicle_id().to_string();
   const bool was_alive = v.alive;
+  if (!was_alive && v.lost_ns != 0) alert(false, "vehicle " + v.id + " is back");
+  for (const auto& f : s.faults()) {
+    bool had = false;
+    if (v.status) {
+      for (const auto& g : v.status->faults()) had = had || g == f;
+    }
+    if (!had) alert(true, "vehicle " + v.id + " fault: " + f.to_string());
+  }
   v.alive = true;
+  v.lost_ns = 0;
   v.status = s;
+  ++version_;
+  if (v.track.empty() || s.stamp_ns() - v.track.back().stamp_ns >= 500'000'000) {
+    if (v.track.size() >= VehicleView::kMaxTrack) {
+      std::vector<TrackPoint> half;
+      for (std::size_t i = 0; i < v.track.size(); i += 2) half.push_back(v.track[i]);
+      v.track = std::move(half);
+    }
+    v.track.push_back({s.stamp_ns(), s.depth(), s.x(), s.y()});
+  }
   const std::string key = std::string(mode_name(s.mode())) + "|" + s.program_id().to_string() + "|" +
                           std::to_string(s.command_index()) + "|" + std::to_string(s.snapshots());
   if (was_alive && last_status_line_[v.id] == key) return {};
@@ -180,7 +223,17 @@ std::vector<std::string> ConsoleCore::on_liveliness(const std::string& vehicle_i
   VehicleView& v = vehicles_[vehicle_id];
   v.id = vehicle_id;
   std::vector<std::string> out;
-  if (v.alive != alive) out.push_back("vehicle " + v.id + (alive ? ": back" : ": LOST (liveliness lost)"));
+  if (v.alive != alive) {
+    out.push_back("vehicle " + v.id + (alive ? ": back" : ": LOST (liveliness lost)"));
+    if (alive) {
+      alert(false, "vehicle " + v.id + " is back");
+      v.lost_ns = 0;
+    } else {
+      alert(true, "vehicle " + v.id + " lost (no status for 1.5 s)");
+      v.lost_ns = now_ns();
+    }
+    ++version_;
+  }
   v.alive = alive;
   return out;
 }
@@ -188,8 +241,13 @@ std::vector<std::string> ConsoleCore::on_liveliness(const std::string& vehicle_i
 std::vector<std::string> ConsoleCore::on_writer_removed(const std::string& vehicle_id) {
   auto it = vehicles_.find(vehicle_id);
   if (it == vehicles_.end()) return {};
+  if (it->second.alive) {
+    alert(true, "vehicle " + vehicle_id + " lost (its service left)");
+    it->second.lost_ns = now_ns();
+  }
   it->second.alive = false;
   ++it->second.writers_removed;
+  ++version_;
   return {"vehicle " + vehicle_id + ": gone (its status writer was removed)"};
 }
 
@@ -204,6 +262,9 @@ std::vector<std::string> ConsoleCore::on_program(const msg::Program& p) {
   ProgramView& pv = programs_[id];
   if (pv.program.program_id().size() != 0) return {};  // seen before (durability)
   pv.program = p;
+  program_order_.push_back(id);
+  ++version_;
+  if (p.kind() == msg::PROGRAM_ABORT) alert(true, "ABORT " + id + " sent to every vehicle");
   const std::string to = p.vehicle_id().to_string() == kAllVehicles ? "all vehicles" : p.vehicle_id().to_string();
   return {p.kind() == msg::PROGRAM_ABORT ? "ABORT " + id + " → " + to
                                         : "program " + id + " → " + to + ": " + describe(from_msg(p.commands()))};
@@ -221,15 +282,38 @@ std::vector<std::string> ConsoleCore::on_ack(const msg::ProgramAck& a) {
   }
   ProgramView& pv = programs_[pid];
   pv.acks[vid].push_back(a.kind());
+  pv.ack_log.push_back(a);
+  ++version_;
   if (a.kind() == msg::ACK_COMPLETED) {
     v.completed.push_back(pid);
   } else if (a.kind() == msg::ACK_ABORTED) {
     v.aborted.push_back(pid);
+    alert(true, "vehicle " + vid + " aborted " + pid + (a.reason().size() ? ": " + a.reason().to_string() : ""));
   } else if (a.kind() == msg::ACK_REJECTED) {
     v.rejected.push_back(pid);
+    alert(false, "vehicle " + vid + " refused " + pid + (a.reason().size() ? ": " + a.reason().to_string() : ""));
   }
   return {"ack " + vid + " " + pid + ": " + ack_name(a.kind()) +
           (a.reason().size() ? " (" + a.reason().to_string() + ")" : "")};
+}
+
+std::vector<std::string> ConsoleCore::on_preview(const msg::CameraPreview& p) {
+  std::vector<std::string> bad;
+  if (!good_id(p.source_id().to_string(), "a camera/preview sample's source_id", &bad)) return bad;
+  CameraView& camera = cameras_[p.source_id().to_string()];
+  camera.preview = p;
+  ++camera.previews;
+  ++version_;
+  return {};
+}
+
+std::vector<std::string> ConsoleCore::on_keymaps(const msg::KeymapSet& k) {
+  const std::string id = k.interpreter_id().to_string();
+  std::vector<std::string> bad;
+  if (!good_id(id, "an afeis/keymaps sample's interpreter_id", &bad)) return bad;
+  keymaps_[id] = k;
+  ++version_;
+  return {};  // the text view prints the keymap slot with the state
 }
 
 interpreter::Program ConsoleCore::executed(const std::string& vehicle_id) const {

@@ -1,12 +1,14 @@
 // afeis console: the text-mode topside view (docs/dds.md). The shell prints
 // the lines the Observer (a ConsoleCore fed from every topic) returns.
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 
 #include "console_settings.hpp"
 #include "observer.hpp"
 #include "service.hpp"
 #include "services.hpp"
+#include "web_console.hpp"
 
 namespace afeis::services {
 namespace {
@@ -16,9 +18,15 @@ class ConsoleService : public Service {
   explicit ConsoleService(ConsoleSettings settings) : s_(settings) {}
 
   Status open(Node& node) override {
-    AFEIS_TRY(observer, Observer::create(node));
+    AFEIS_TRY(observer, Observer::create(node, s_.http.has_value()));
     observer_ = std::move(*observer);
     std::cout << "console on domain " << domain_ << std::endl;
+    if (s_.http) {
+      AFEIS_TRY(web, WebConsole::start(node, *observer_, web_options(*s_.http, s_.allow_abort, s_.id, domain_)));
+      web_ = std::move(*web);
+      std::cout << "web console on " << web_->url() << (s_.allow_abort ? " (ABORT button enabled)" : "")
+                << std::endl;
+    }
     start_ = clock::now();
     next_summary_ = start_ + seconds(s_.summary_every_s);
     return Status::Ok();
@@ -32,6 +40,7 @@ class ConsoleService : public Service {
       std::cout << line << "\n";
     }
     std::cout.flush();
+    if (web_) web_->update();
     const auto now = clock::now();
     if (s_.summary_every_s > 0 && now >= next_summary_) {
       print_summary();
@@ -45,6 +54,7 @@ class ConsoleService : public Service {
   }
 
   void close() override {
+    web_.reset();
     if (!observer_) return;
     std::cout << "summary:\n";
     print_summary();
@@ -65,6 +75,7 @@ class ConsoleService : public Service {
   ConsoleSettings s_;
   int domain_ = 0;
   std::unique_ptr<Observer> observer_;
+  std::unique_ptr<WebConsole> web_;
   clock::time_point start_, next_summary_;
 };
 

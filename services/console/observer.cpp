@@ -2,7 +2,7 @@
 
 namespace afeis::services {
 
-Result<std::unique_ptr<Observer>> Observer::create(Node& node) {
+Result<std::unique_ptr<Observer>> Observer::create(Node& node, bool previews) {
   std::unique_ptr<Observer> o(new Observer());
   AFEIS_CHECK(node.open(topic::kFrames, &o->frames_in_));
   AFEIS_CHECK(node.open(topic::kVocabulary, &o->vocabulary_in_));
@@ -12,6 +12,8 @@ Result<std::unique_ptr<Observer>> Observer::create(Node& node) {
   AFEIS_CHECK(node.open(topic::kCapabilities, &o->capabilities_in_));
   AFEIS_CHECK(node.open(topic::kStatus, &o->status_in_));
   AFEIS_CHECK(node.open(topic::kAcks, &o->acks_in_));
+  AFEIS_CHECK(node.open(topic::kKeymaps, &o->keymaps_in_));
+  if (previews) AFEIS_CHECK(node.open(topic::kPreview, &o->preview_in_));
   return o;
 }
 
@@ -31,6 +33,8 @@ void take_into(Reader<T>* reader, On on, std::vector<std::string>* out) {
 std::vector<std::string> Observer::poll() {
   std::vector<std::string> out;
   take_into(vocabulary_in_, [&](const auto& v, const auto&) { return on_vocabulary(v); }, &out);
+  take_into(keymaps_in_, [&](const auto& k, const auto&) { return on_keymaps(k); }, &out);
+  if (preview_in_) take_into(preview_in_, [&](const auto& p, const auto&) { return on_preview(p); }, &out);
   take_into(frames_in_, [&](const auto& f, const auto&) { return on_frame(f); }, &out);
   take_into(signals_in_, [&](const auto& s, const auto&) { return on_signal(s); }, &out);
   take_into(state_in_, [&](const auto& s, const auto&) { return on_state(s); }, &out);

@@ -16,8 +16,9 @@ namespace afeis::services {
 
 class Observer : public ConsoleCore {
  public:
-  // Opens a reader on every topic of `node` (which must outlive it).
-  static Result<std::unique_ptr<Observer>> create(Node& node);
+  // Opens a reader on every topic of `node` (which must outlive it);
+  // camera/preview (a few JPEGs a second per camera) only with `previews`.
+  static Result<std::unique_ptr<Observer>> create(Node& node, bool previews = false);
 
   // Takes everything available; returns one line per news item, for a
   // person ("vehicle sim-1: EXECUTING interpreter/1 command 2 DOWN, depth 1.20 m").
@@ -35,6 +36,8 @@ class Observer : public ConsoleCore {
   Reader<msg::VehicleCapabilities>* capabilities_in_ = nullptr;
   Reader<msg::VehicleStatus>* status_in_ = nullptr;
   Reader<msg::ProgramAck>* acks_in_ = nullptr;
+  Reader<msg::KeymapSet>* keymaps_in_ = nullptr;
+  Reader<msg::CameraPreview>* preview_in_ = nullptr;  // null without previews
   std::map<eprosima::fastdds::dds::InstanceHandle_t, std::string> publication_vehicle_;
 };
 

@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "afeis/common/flags.hpp"
@@ -23,6 +25,7 @@
 #include "options.hpp"
 #include "observer.hpp"
 #include "services.hpp"
+#include "web_console.hpp"
 #include "afeis/synth/script.hpp"
 
 namespace afeis::services {
@@ -103,6 +106,10 @@ int run_demo(const std::vector<std::string>& args) {
       .value("depth-tolerance", "M",
              "how far the vehicle's final depth may be from the signed one (a real autopilot's depth hold "
              "settles within its own tolerance)", "0.05")
+      .value("web", "ADDR:PORT",
+             "serve the web console on ADDR:PORT while the demo runs (PORT alone: on 127.0.0.1), e.g. "
+             "127.0.0.1:8080; open it in a browser (docs/web-console.md)")
+      .toggle("allow-abort", "with --web: the page's ABORT button works (the demo then fails: the vehicle stopped)")
       .toggle("headless", "no interactive display (the demo prints lines only; for CI)")
       .toggle("verbose", "also print every line the services write");
   // The common flags, with the demo's own defaults: a private domain, quieter services.
@@ -124,6 +131,13 @@ int run_demo(const std::vector<std::string>& args) {
   const std::string profiles = fs::absolute(*flags.get("profiles")).string();
   const bool verbose = flags.has("verbose");
   const std::string report = flags.has("report") ? fs::absolute(*flags.get("report")).string() : "";
+  std::optional<HttpAddress> web_address;
+  if (flags.has("web")) {
+    auto a = parse_http_address(*flags.get("web"), "--web");
+    if (!a.ok()) return flags.usage_error(a.error().message);
+    web_address = *a;
+  }
+  if (flags.has("allow-abort") && !web_address) return flags.usage_error("--allow-abort: only with --web");
 
   auto expected = signed_programs(script, keymaps);
   if (!expected.ok()) return flags.usage_error(expected.error().message);
@@ -168,10 +182,20 @@ int run_demo(const std::vector<std::string>& args) {
     std::cerr << "afeis demo: " << node.error().message << "\n";
     return kExitFailed;
   }
-  auto observer = Observer::create(**node);
+  auto observer = Observer::create(**node, web_address.has_value());
   if (!observer.ok()) {
     std::cerr << "afeis demo: " << observer.error().message << "\n";
     return kExitFailed;
+  }
+  std::unique_ptr<WebConsole> web;
+  if (web_address) {
+    auto w = WebConsole::start(**node, **observer, web_options(*web_address, flags.has("allow-abort"), "demo", domain));
+    if (!w.ok()) {
+      std::cerr << "afeis demo: " << w.error().message << "\n";
+      return kExitFailed;
+    }
+    web = std::move(*w);
+    std::cout << "afeis demo: web console on " << web->url() << std::endl;
   }
   std::cout << "afeis demo: DDS domain " << domain << ", script " << fs::path(script).filename().string()
             << ", keymaps " << keymaps << "\n";
@@ -222,6 +246,7 @@ int run_demo(const std::vector<std::string>& args) {
     for (const auto& line : (*observer)->poll()) {
       std::cout << "[" << seconds_text(since()) << " s] " << line << std::endl;
     }
+    if (web) web->update();
     for (const auto& name : launcher.services()) {
       if (!launcher.running(name) && launcher.exit_code(name)) {
         failure = "service " + name + " exited with code " + std::to_string(*launcher.exit_code(name));
@@ -241,6 +266,7 @@ int run_demo(const std::vector<std::string>& args) {
   while (clock::now() < settle) {
     (*node)->wait(std::chrono::milliseconds(100));
     for (const auto& line : (*observer)->poll()) std::cout << "[" << seconds_text(since()) << " s] " << line << std::endl;
+    if (web) web->update();
   }
   const double took = since();
   launcher.stop();

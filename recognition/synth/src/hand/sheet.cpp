@@ -16,9 +16,10 @@ const cv::Vec3f kSleeve(48.0f, 40.0f, 36.0f);
 const cv::Vec3b kGround(118, 104, 28);
 const cv::Vec3f kLight = cv::normalize(cv::Vec3f(-0.25f, -1.0f, -0.7f));
 
-// The canonical hand of gesture `index`, shaded, cropped to a square about
-// its glove and resized to `px`.
-cv::Mat3b thumbnail(int index, int px) {
+}  // namespace
+
+cv::Mat3b gesture_thumbnail(int index, int thumb_px) {
+  const int px = std::clamp(thumb_px, 16, 512);
   const Camera camera;  // 640 x 480: the hand at 0.5 m is about 200 px tall
   HandBuffers buf;
   render_hand(adult_hand(), canonical_pose(index, camera), camera, &buf);
@@ -48,8 +49,6 @@ cv::Mat3b thumbnail(int index, int px) {
   return out;
 }
 
-}  // namespace
-
 cv::Mat3b gesture_sheet(int thumb_px, int columns) {
   const int px = std::clamp(thumb_px, 32, 512);
   const int n = static_cast<int>(gesture_table().size());
@@ -63,7 +62,7 @@ cv::Mat3b gesture_sheet(int thumb_px, int columns) {
   const int thickness = px >= 192 ? 2 : 1;
   for (int i = 0; i < n; ++i) {
     const int x = gap + (i % cols) * cell_w, y = gap + (i / cols) * cell_h;
-    thumbnail(i, px).copyTo(sheet(cv::Rect(x, y, px, px)));
+    gesture_thumbnail(i, px).copyTo(sheet(cv::Rect(x, y, px, px)));
     const std::string& name = gesture_table()[i].name;
     int baseline = 0;
     const cv::Size text = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);

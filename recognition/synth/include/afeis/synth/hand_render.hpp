@@ -50,6 +50,11 @@ cv::Mat1b canonical_mask(int index, const Camera& camera);
 // geometry). An index out of range gives the default HandPose.
 HandPose canonical_pose(int index, const Camera& camera);
 
+// One thumbnail of the sheet below, without its label: gesture `index`'s
+// canonical hand, shaded, cropped to a square about the glove, `thumb_px`
+// square (clamped to [16, 512]). An index out of range gives the default pose.
+cv::Mat3b gesture_thumbnail(int index, int thumb_px);
+
 // The 50 gestures as a labelled thumbnail sheet (the paper's figure of
 // thumbnails): each canonical hand, its glove orange and shaded by its
 // normals under a light from above, the sleeve dark, on a plain blue-green

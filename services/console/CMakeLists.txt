@@ -2,7 +2,7 @@
 # core, DDS shell; docs/services.md, docs/web-console.md), and the Observer
 # that the demo and the integration tests also read.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # The page, compiled in (web_assets.hpp).
 set(_web_files

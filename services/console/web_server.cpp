@@ -77,6 +77,7 @@ struct WebServer::Impl {
   WebServerOptions options;
   httplib::Server server;
   std::thread thread;
+  std::atomic<bool> listened{false};  // listen_after_bind returned
   int port = 0;
 
   // The newest snapshot and previews; `version` counts every publish.
@@ -239,6 +240,12 @@ Result<std::unique_ptr<WebServer>> WebServer::start(WebServerOptions options) {
   const int threads = impl->options.max_streams + 16;
   impl->server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   impl->server.set_keep_alive_timeout(1);
+  // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, with
+  // which a second console on the same port would share it, not fail.
+  impl->server.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   impl->server.set_payload_max_length(4096);
   impl->routes();
   const std::string where = a.host + ":" + std::to_string(a.port);
@@ -254,7 +261,12 @@ Result<std::unique_ptr<WebServer>> WebServer::start(WebServerOptions options) {
     impl->port = a.port;
   }
   Impl* raw = impl.get();
-  impl->thread = std::thread([raw] { raw->server.listen_after_bind(); });
+  impl->thread = std::thread([raw] {
+    raw->server.listen_after_bind();
+    raw->listened = true;
+  });
+  // Until it runs, stop() would not reach it (and the join in ~WebServer would wait forever).
+  while (!impl->server.is_running() && !impl->listened) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return std::unique_ptr<WebServer>(new WebServer(std::move(impl)));
 }
 

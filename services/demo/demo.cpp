@@ -258,6 +258,8 @@ int run_demo(const std::vector<std::string>& args) {
       const ip::Program ran = (*observer)->executed(id);
       if (ran.size() > want.size()) failure = "vehicle " + id + " ran more than the diver signed";
       if (ran == want && v.status && v.status->mode() != msg::MODE_EXECUTING) done = true;
+      // An ABORT (the web console's button, a fault) ends the run: the rest will not come.
+      if (!v.aborted.empty()) failure = "vehicle " + id + " aborted " + v.aborted.front();
     }
     if (since() > *timeout) failure = "timed out after " + seconds_text(*timeout) + " s";
   }

@@ -18,3 +18,8 @@ afeis_add_test(ids_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ids_test.cpp
                LINKS afeis_interpreter_service afeis_vehicle_service)
 afeis_add_test(vehicle_settings_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_settings_test.cpp
                LINKS afeis_vehicle_service LABELS unit mavlink)
+
+# The web console's JSON and its HTTP server (a real server on a free port,
+# read with cpp-httplib's client), without DDS.
+afeis_add_test(web_console_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/web_console_test.cpp
+               LINKS afeis_console PkgConfig::HTTPLIB opencv_imgcodecs)

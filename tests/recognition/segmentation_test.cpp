@@ -63,6 +63,36 @@ TEST(SegmentationTest, FastPathAgreesWithReferenceAtEveryResolution) {
   }
 }
 
+TEST(SegmentationTest, TheMaskCoversTheBoxOnBothPathsAndOutlivesTheNextFrame) {
+  SegmentConfig c;
+  const cv::Mat3b f = scene(1280, 720);
+  Segmenter fast(c);
+  auto got = fast.run(f);
+  auto ref = segment_reference(f, c);
+  ASSERT_TRUE(ref && got);
+  for (const Segmentation* s : {&*ref, &*got}) {
+    ASSERT_FALSE(s->mask.empty());
+    // The box's size, or smaller by one whole step for both sides.
+    const int step = s->box.width / s->mask.cols;
+    ASSERT_GE(step, 1);
+    EXPECT_EQ(s->mask.cols * step, s->box.width);
+    EXPECT_EQ(s->mask.rows * step, s->box.height);
+    // Point (x, y) of the 640-wide scene in the mask (the frame is twice
+    // that): the palm's centre is set, the ring's hole is not.
+    auto at = [&](int x, int y) { return s->mask((y * 2 - s->box.y) / step, (x * 2 - s->box.x) / step); };
+    EXPECT_EQ(at(320, 300), 255);
+    EXPECT_EQ(at(420, 260), 0);
+  }
+  const cv::Mat1b kept = got->mask;
+  const int set = cv::countNonZero(kept);
+  cv::Mat3b water(720, 1280, cv::Vec3b(120, 90, 30));
+  cv::Mat3b other = scene(1280, 720);
+  cv::rectangle(other, cv::Point(500, 350), cv::Point(900, 650), cv::Scalar(20, 110, 240), cv::FILLED);
+  ASSERT_TRUE(fast.run(other).has_value());
+  EXPECT_FALSE(fast.run(water).has_value());
+  EXPECT_EQ(cv::countNonZero(kept), set) << "the next frames overwrote the kept mask";
+}
+
 TEST(SegmentationTest, NoHandIsEmptyNotAnError) {
   SegmentConfig c;
   cv::Mat3b water(480, 640, cv::Vec3b(120, 90, 30));

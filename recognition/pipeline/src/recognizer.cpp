@@ -49,6 +49,7 @@ FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
   if (!hand) return r;
   r.hand = true;
   r.box = hand->box;
+  r.mask = hand->mask;
   const float* p =
       classifier_.classify(hand->input.ptr<std::uint8_t>(), static_cast<int>(hand->input.step));
   const cnn::Prediction d = cnn::decide(p, classifier_.classes(), threshold_, reject_class_);

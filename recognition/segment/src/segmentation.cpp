@@ -119,7 +119,7 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
   if (!comp) return std::nullopt;
   const double share = static_cast<double>(comp->area) / (frame.rows * frame.cols);
   if (!area_is_hand(share, c)) return std::nullopt;
-  return Segmentation{comp->box, to_network_input(only, comp->box, c.output_size), share};
+  return Segmentation{comp->box, to_network_input(only, comp->box, c.output_size), share, only(comp->box)};
 }
 
 Segmenter::Segmenter(const SegmentConfig& config) : config_(config), lut_(32 * 32 * 32) {
@@ -190,7 +190,7 @@ std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
   if (!area_is_hand(share, config_)) return std::nullopt;
   const cv::Rect box(roi.x + fine->box.x * fine_step, roi.y + fine->box.y * fine_step,
                      fine->box.width * fine_step, fine->box.height * fine_step);
-  return Segmentation{box, to_network_input(only, fine->box, config_.output_size), share};
+  return Segmentation{box, to_network_input(only, fine->box, config_.output_size), share, only(fine->box)};
 }
 
 Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi_in) {

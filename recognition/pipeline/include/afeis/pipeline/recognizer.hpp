@@ -30,6 +30,7 @@ struct FrameResult {
   float confidence = 0.0f;      // probability of `best`
   std::vector<std::pair<int, float>> top;  // most probable gestures, highest first
   cv::Rect box;                 // the hand [px]
+  cv::Mat1b mask;               // the hand's pixels over `box` (segment::Segmentation::mask); empty: no hand
   double segment_ms = 0.0;      // [ms]
   double classify_ms = 0.0;     // [ms]
 };

@@ -55,6 +55,10 @@ struct Segmentation {
   cv::Rect box;        // the hand's bounding box in the frame [px]
   cv::Mat1b input;     // output_size × output_size, 0 or 255: the network's input
   double area = 0.0;   // the contour's share of the frame's area
+  // The hand's pixels over `box`, 0 or 255: box's size, or smaller by the
+  // fast path's sampling step. A view into a buffer made for this call (no
+  // copy; the next call does not overwrite it), for drawing the hand.
+  cv::Mat1b mask;
 };
 
 // The paper's steps, plainly, at full resolution. nullopt: no hand, or a

@@ -14,3 +14,9 @@ fps: 30
 # 2 s (the stream dropped) is logged as a warning.
 # snapshot_dir: /var/lib/afeis/photos   # made at start; not writable: a usage error
 # snapshot_vehicles: "*"     # ids separated by commas, or * for every vehicle
+# Previews (camera/preview) go up the tether: at most preview_fps JPEGs a
+# second, each at most preview_max_bytes (24000 bytes at 4 a second is
+# about 0.8 Mbit/s). 0: none (--preview-fps 0).
+preview_fps: 4               # 0-30
+preview_width: 320           # [px], 80-1280
+preview_max_bytes: 24000     # [bytes], 2000-65536

@@ -24,3 +24,10 @@ exit_at_end: false           # stay up (idle) when the script or file ends
 # is a warning. The folder is made at start (not writable: a usage error).
 # snapshot_dir: photos       # default "": no photos (--snapshot-dir DIR)
 # snapshot_vehicles: "*"     # ids separated by commas, or * for every vehicle
+# Previews (camera/preview): for a person topside, the frame reduced, the
+# glove's mask tinted and the hand's box drawn, as a JPEG. The frames between
+# two previews are skipped; a preview that does not fit even at JPEG quality
+# 20 is skipped with a warning.
+preview_fps: 4               # previews per second at most, 0-30; 0: none, no writer (--preview-fps N)
+preview_width: 320           # [px] the frame is reduced to, 80-1280, aspect kept (never enlarged)
+preview_max_bytes: 24000     # largest JPEG, 2000-65536 [bytes]; quality 75 steps down to 20 to fit

@@ -127,7 +127,8 @@ int SnapshotTaker::expire(std::int64_t now_ms) {
 RecognizerCore::RecognizerCore(RecognizerSettings settings)
     : s_(std::move(settings)),
       snapshots_(s_.snapshot_dir, s_.snapshot_vehicles),
-      recognizer_(*s_.model, s_.segmentation, s_.top_k) {
+      recognizer_(*s_.model, s_.segmentation, s_.top_k),
+      preview_(s_.preview) {
   const std::string spec = s_.camera;
   camera::SourceOptions options = s_.source;
   options.on_warning = [](const std::string& skipped) { log_warn(skipped); };
@@ -152,6 +153,7 @@ void RecognizerCore::on_snapshot_request(SnapshotRequest r) {
 
 Result<std::optional<FrameReport>> RecognizerCore::next(std::chrono::milliseconds wait) {
   snapshots_.expire(steady_ms());  // those that waited in vain so far
+  preview_frame_ = false;          // the read below may change frame_
   std::int64_t t_ms = 0;
   const auto before = std::chrono::steady_clock::now();
   AFEIS_TRY(r, source_->read(&frame_, &t_ms, wait));
@@ -164,7 +166,12 @@ Result<std::optional<FrameReport>> RecognizerCore::next(std::chrono::millisecond
   }
   // The photo is the raw frame, whole, before segmentation sees it.
   if (snapshots_.waiting() > 0) snapshots_.on_frame(frame_);
-  const pipeline::FrameResult f = recognizer_.recognize(frame_);
+  pipeline::FrameResult f = recognizer_.recognize(frame_);
+  if (preview_.enabled()) {
+    mask_ = std::move(f.mask);
+    box_ = f.box;
+    preview_frame_ = true;
+  }
   FrameReport out;
   out.seq = ++seq_;
   out.t_ms = t_ms;
@@ -184,6 +191,12 @@ Result<std::optional<FrameReport>> RecognizerCore::next(std::chrono::millisecond
     last_seen_ = seen;
   }
   return std::optional<FrameReport>(std::move(out));
+}
+
+Result<std::optional<Preview>> RecognizerCore::preview(std::int64_t now_ms) {
+  if (!preview_frame_ || !preview_.due(now_ms)) return std::optional<Preview>();
+  preview_frame_ = false;
+  return preview_.offer(frame_, mask_, box_, now_ms);
 }
 
 }  // namespace afeis::services

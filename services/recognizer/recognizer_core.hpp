@@ -1,8 +1,9 @@
 // The recognizer service's work, without DDS: the camera (reopened with
-// backoff when it fails), segmentation and the CNN, frame by frame, and the
-// vehicles' photos taken from its frames. The shell (recognizer_service.cpp)
-// publishes each report on gesture/frames and the class names on
-// gesture/vocabulary, and passes on the requests of vehicle/snapshots.
+// backoff when it fails), segmentation and the CNN, frame by frame, the
+// vehicles' photos taken from its frames and the previews for a person
+// topside. The shell (recognizer_service.cpp) publishes each report on
+// gesture/frames, the class names on gesture/vocabulary and the previews on
+// camera/preview, and passes on the requests of vehicle/snapshots.
 #pragma once
 
 #include <chrono>
@@ -18,6 +19,7 @@
 #include "afeis/camera/camera.hpp"
 #include "afeis/common/result.hpp"
 #include "afeis/pipeline/recognizer.hpp"
+#include "preview.hpp"
 #include "recognizer_settings.hpp"
 
 namespace afeis::services {
@@ -113,12 +115,26 @@ class RecognizerCore {
   // than 2 s for a frame are dropped with a warning.
   void on_snapshot_request(SnapshotRequest r);
 
+  // Whether this recognizer makes previews (preview_fps > 0).
+  bool makes_previews() const { return preview_.enabled(); }
+  // The preview of the frame next() returned last, when one is due at
+  // `now_ms` (a steady clock [ms]; PreviewLimiter); at most one per frame.
+  // nullopt: none due, none made (it did not fit preview_max_bytes), or no
+  // frame since the last call.
+  Result<std::optional<Preview>> preview(std::int64_t now_ms);
+
  private:
   RecognizerSettings s_;
   SnapshotTaker snapshots_;
   pipeline::Recognizer recognizer_;
   std::unique_ptr<camera::ResilientSource> source_;
   cv::Mat3b frame_;
+  // The last frame's hand for its preview, kept only when previews are on:
+  // the mask is the segmenter's own buffer for that frame, shared, not copied.
+  PreviewLimiter preview_;
+  cv::Mat1b mask_;
+  cv::Rect box_;
+  bool preview_frame_ = false;  // frame_ is a recognised frame without a preview yet
   std::uint64_t seq_ = 0;
   bool ended_ = false;
   std::string last_seen_;

@@ -1,10 +1,12 @@
 // afeis recognizer: camera → segmentation → CNN → gesture/frames, the
-// model's class names on gesture/vocabulary, and with a snapshot folder the
-// vehicles' photos asked for on vehicle/snapshots (docs/dds.md). The shell:
-// reports out, requests in; the work is the core's.
+// model's class names on gesture/vocabulary, a few previews a second on
+// camera/preview, and with a snapshot folder the vehicles' photos asked for
+// on vehicle/snapshots (docs/dds.md). The shell: reports out, requests in;
+// the work is the core's.
 #include <algorithm>
 #include <chrono>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "recognizer_core.hpp"
@@ -29,6 +31,15 @@ class RecognizerService : public Service {
     // Without the vocabulary no interpreter reads our frames: a failure here is fatal.
     AFEIS_CHECK((*vocabulary)->write(v));
     out_.source_id(core_.settings().id);
+    if (core_.makes_previews()) {
+      AFEIS_CHECK(node.open(topic::kPreview, &preview_out_));
+      preview_.source_id(core_.settings().id);
+      const PreviewSettings& p = core_.settings().preview;
+      std::ostringstream m;  // "4", "0.5": the rate as written
+      m << "previews on camera/preview: at most " << p.fps << " a second, " << p.width << " px wide, at most "
+        << p.max_bytes << " bytes";
+      log_info(m.str());
+    }
     if (core_.takes_snapshots()) {
       AFEIS_CHECK(node.open(topic::kSnapshots, &snapshots_in_));
       log_info("photos of " + join(core_.settings().snapshot_vehicles) + " go to " + core_.settings().snapshot_dir);
@@ -82,6 +93,7 @@ class RecognizerService : public Service {
       return true;
     }
     publish(**report);
+    if (preview_out_ != nullptr) publish_preview(**report);
     return true;
   }
 
@@ -118,6 +130,35 @@ class RecognizerService : public Service {
     write_failing_ = !st.ok();
   }
 
+  // The frame's preview when one is due: best effort, like the frames; a
+  // failure is logged once per run of failures and never stops the camera.
+  void publish_preview(const FrameReport& f) {
+    auto p = core_.preview(steady_ms());
+    if (!p.ok()) {
+      if (!preview_failing_) log_warn(p.error().message + " (frame " + std::to_string(f.seq) + "); no preview");
+      preview_failing_ = true;
+      return;
+    }
+    if (!*p) return;
+    Preview& picture = **p;
+    preview_.seq(f.seq);
+    preview_.stamp_ns(opened_ns_ + f.t_ms * 1000000);  // as the frame's gesture/frames sample
+    preview_.width(static_cast<uint16_t>(picture.width));
+    preview_.height(static_cast<uint16_t>(picture.height));
+    preview_.frame_width(static_cast<uint16_t>(f.width));
+    preview_.frame_height(static_cast<uint16_t>(f.height));
+    preview_.jpeg(std::move(picture.jpeg));
+    auto st = preview_out_->write(preview_);
+    if (!st.ok() && !preview_failing_) log_warn(st.message() + " (preview of frame " + std::to_string(f.seq) + ")");
+    preview_failing_ = !st.ok();
+  }
+
+  static std::int64_t steady_ms() {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
   static std::string join(const std::vector<std::string>& ids) {
     std::string out;
     for (const auto& id : ids) out += (out.empty() ? "" : ", ") + id;
@@ -127,10 +168,13 @@ class RecognizerService : public Service {
   RecognizerCore core_;
   Writer<msg::GestureFrame>* frames_out_ = nullptr;
   Reader<msg::SnapshotRequest>* snapshots_in_ = nullptr;  // only with snapshot_dir
+  Writer<msg::CameraPreview>* preview_out_ = nullptr;        // only with preview_fps > 0
   msg::GestureFrame out_;
+  msg::CameraPreview preview_;
   bool started_ = false;
   std::optional<std::chrono::steady_clock::time_point> lead_in_end_;  // once readers are there
   bool write_failing_ = false;
+  bool preview_failing_ = false;  // making or writing the last preview failed
   std::int64_t opened_ns_ = 0;
 };
 

@@ -34,7 +34,9 @@ Flags recognizer_flags() {
              "DIR/<vehicle>-<number>.jpg; DIR is made if missing (default: config 'snapshot_dir', else none)")
       .value("snapshot-vehicles", "LIST",
              "the vehicles whose photos this camera takes: ids separated by commas, or * for every vehicle "
-             "(default: config 'snapshot_vehicles', else *)");
+             "(default: config 'snapshot_vehicles', else *)")
+      .value("preview-fps", "N",
+             "camera/preview pictures per second at most, 0-30; 0: none (default: config 'preview_fps', else 4)");
   return flags;
 }
 
@@ -68,7 +70,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   const Config& c = *loaded;
   AFEIS_CHECK(c.only({"id", "camera", "model", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
                       "top_k", "wait_for_readers", "lead_in_s", "exit_at_end", "snapshot_dir",
-                      "snapshot_vehicles"}));
+                      "snapshot_vehicles", "preview_fps", "preview_width", "preview_max_bytes"}));
   AFEIS_TRY(id, c.text("id", "camera"));
   AFEIS_TRY(camera, c.text("camera", ""));
   AFEIS_TRY(model, c.text("model", pipeline::default_model_path()));
@@ -85,6 +87,9 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(exit_at_end, c.flag("exit_at_end", false));
   AFEIS_TRY(snapshot_dir, c.text("snapshot_dir", ""));
   AFEIS_TRY(snapshot_vehicles, c.text("snapshot_vehicles", kAllVehicles));
+  AFEIS_TRY(preview_fps, c.number("preview_fps", 0, 30, 4));
+  AFEIS_TRY(preview_width, c.integer("preview_width", 80, 1280, 320));
+  AFEIS_TRY(preview_max_bytes, c.integer("preview_max_bytes", 2000, 65536, 24000));  // the IDL's bound
   RecognizerSettings s;
   s.id = flags.get("id").value_or(*id);
   s.camera = flags.get("camera").value_or(*camera);
@@ -108,6 +113,13 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
                                      flags.has("snapshot-vehicles") ? std::string("--snapshot-vehicles")
                                                                     : c.where("snapshot_vehicles")));
   s.snapshot_vehicles = std::move(*vehicles);
+  s.preview.fps = *preview_fps;
+  if (flags.has("preview-fps")) {
+    AFEIS_TRY(fps_flag, flags.get_double("preview-fps", 0, 30));
+    s.preview.fps = *fps_flag;
+  }
+  s.preview.width = static_cast<int>(*preview_width);
+  s.preview.max_bytes = static_cast<std::size_t>(*preview_max_bytes);
   if (s.camera.empty()) return Error{"no camera: give --camera SPEC or 'camera:' in the configuration"};
 
   AFEIS_TRY(m, cnn::load_model(s.model_path));

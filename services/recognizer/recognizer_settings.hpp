@@ -12,6 +12,7 @@
 #include "afeis/common/flags.hpp"
 #include "afeis/common/result.hpp"
 #include "afeis/segment/segmentation.hpp"
+#include "preview.hpp"
 
 namespace afeis::services {
 
@@ -31,6 +32,8 @@ struct RecognizerSettings {
   std::string snapshot_dir;
   // The vehicles whose photos this camera takes; {"*"}: every vehicle.
   std::vector<std::string> snapshot_vehicles = {"*"};
+  // camera/preview: how often, how wide, how large; fps 0 opens no writer.
+  PreviewSettings preview;
 };
 
 // The command line of `afeis recognizer`.

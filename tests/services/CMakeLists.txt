@@ -14,6 +14,8 @@ afeis_add_test(console_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/console_cor
                LINKS afeis_console)
 afeis_add_test(recognizer_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/recognizer_core_test.cpp
                LINKS afeis_recognizer_service)
+afeis_add_test(preview_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/preview_test.cpp
+               LINKS afeis_recognizer_service)
 afeis_add_test(ids_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ids_test.cpp
                LINKS afeis_interpreter_service afeis_vehicle_service)
 afeis_add_test(vehicle_settings_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_settings_test.cpp

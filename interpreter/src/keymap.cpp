@@ -324,6 +324,17 @@ std::optional<SystemSymbol> system_symbol_from_string(std::string_view key) {
   return std::nullopt;
 }
 
+std::string describe(const GestureMeaning& meaning) {
+  std::string out;
+  auto add = [&out](const std::string& part) { out += (out.empty() ? "" : " / ") + part; };
+  for (int i = 0; i < kSystemSymbolCount; ++i) {
+    if (meaning.has(static_cast<SystemSymbol>(i))) add(kSystemNames[static_cast<std::size_t>(i)]);
+  }
+  if (meaning.fn) add(*meaning.fn);
+  if (meaning.param) add(meaning.param->is_digit ? "digit " + std::to_string(meaning.param->digit) : meaning.param->name);
+  return out;
+}
+
 const GestureMeaning* Keymap::find(const std::string& gesture) const {
   const auto it = gestures.find(gesture);
   return it == gestures.end() ? nullptr : &it->second;

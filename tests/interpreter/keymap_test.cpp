@@ -225,6 +225,19 @@ TEST(KeymapTest, OptionalSystemSymbolsAreBound) {
   EXPECT_FALSE(km.find("palm")->has(SystemSymbol::kUndo));
 }
 
+TEST(KeymapTest, DescribeJoinsSymbolsCommandAndParamInThatOrder) {
+  Keymap km;
+  EXPECT_EQ(problems_of(kSystem + "DO=A\nSET=A\nNEG=sub\nSUB=sub\n[fn]\n0=UP\nfist=\n[param]\n0=3\n1=LOC1\n", &km),
+            std::vector<std::string>{});
+  EXPECT_EQ(describe(*km.find("A")), "BEGIN / DO / SET");
+  EXPECT_EQ(describe(*km.find("D")), "CMD_SEP");
+  EXPECT_EQ(describe(*km.find("sub")), "NEG / SUB");
+  EXPECT_EQ(describe(*km.find("0")), "UP / digit 3");
+  EXPECT_EQ(describe(*km.find("1")), "LOC1");
+  EXPECT_EQ(describe(*km.find("fist")), "") << "named with an empty value: known, no meaning";
+  EXPECT_EQ(describe(GestureMeaning{}), "");
+}
+
 // ---- problems, one by one ----------------------------------------------
 
 TEST(KeymapTest, ReportsLineThatIsNotSectionOrKeyValue) {

@@ -63,6 +63,12 @@ struct GestureMeaning {
   bool empty() const { return system == 0 && !fn && !param; }
 };
 
+// What a gesture means, as a person reads it (afeis/keymaps, the console):
+// its system symbols in the order of SystemSymbol ("BEGIN", "CMD_SEP"), its
+// [fn] command name, its [param] digit ("digit 3") or named value ("LOC1"),
+// joined by " / "; "" for a gesture named with empty values.
+std::string describe(const GestureMeaning& meaning);
+
 // One keymap file.
 struct Keymap {
   int slot = 0;

@@ -23,6 +23,51 @@ const char* disposition_text(ip::Disposition d) {
   return "?";
 }
 
+namespace {
+
+// The IDL's bounds of KeymapSet (idl/afeis.idl).
+constexpr std::size_t kMaxKeymapTables = 32, kMaxKeymapEntries = 256;
+constexpr std::size_t kMaxKeymapName = 128, kMaxGesture = 64, kMaxMeaning = 160;
+
+// `text` cut to at most `max` bytes, not inside a UTF-8 character; `what`
+// names it in the warning when it is cut.
+std::string fit(const std::string& text, std::size_t max, const std::string& what) {
+  if (text.size() <= max) return text;
+  std::size_t n = max;
+  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // a continuation byte
+  log_warn(what + " is " + std::to_string(text.size()) + " bytes long; afeis/keymaps shows its first " +
+           std::to_string(n));
+  return text.substr(0, n);
+}
+
+}  // namespace
+
+std::vector<KeymapTableOutput> keymap_tables(const ip::KeymapSet& set) {
+  std::vector<KeymapTableOutput> out;
+  for (const auto& [slot, km] : set.slots) {
+    if (out.size() == kMaxKeymapTables) {
+      log_warn("the keymap set has " + std::to_string(set.slots.size()) + " files; afeis/keymaps shows the first " +
+               std::to_string(kMaxKeymapTables) + " slots, up to slot " + std::to_string(out.back().slot));
+      break;
+    }
+    KeymapTableOutput t;
+    t.slot = slot;
+    const std::string file = km.path.substr(km.path.find_last_of('/') + 1);  // npos + 1: the whole path
+    t.name = fit(file, kMaxKeymapName, "keymap file name " + file);
+    for (const auto& [gesture, meaning] : km.gestures) {
+      if (t.entries.size() == kMaxKeymapEntries) {
+        log_warn(km.path + ": " + std::to_string(km.gestures.size()) + " gestures; afeis/keymaps shows the first " +
+                 std::to_string(kMaxKeymapEntries) + " by name, up to " + t.entries.back().first);
+        break;
+      }
+      t.entries.emplace_back(fit(gesture, kMaxGesture, km.path + ": gesture " + gesture),
+                             fit(ip::describe(meaning), kMaxMeaning, km.path + ": the meaning of " + gesture));
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 InterpreterCore::InterpreterCore(InterpreterSettings settings, LineJournal journal)
     : s_(std::move(settings)), interp_(s_.keymaps, s_.options), journal_(std::move(journal)) {}
 

@@ -75,6 +75,20 @@ struct StateOutput {
   std::uint64_t programs_sent = 0;
 };
 
+// One keymap file as afeis/keymaps shows it.
+struct KeymapTableOutput {
+  int slot = 0;
+  std::string name;  // the file's name, without its folder
+  // Every gesture the file names and interpreter::describe of its meaning, by gesture name.
+  std::vector<std::pair<std::string, std::string>> entries;
+};
+
+// The keymap set for afeis/keymaps, by slot, within the IDL's bounds (32
+// files of 256 gestures; names of 128 characters, gestures of 64, meanings
+// of 160): whatever exceeds them is cut, each cut logged as a warning, so
+// that the sample is always written.
+std::vector<KeymapTableOutput> keymap_tables(const interpreter::KeymapSet& set);
+
 class InterpreterCore {
  public:
   // Takes the journal opened at settings.journal_path().

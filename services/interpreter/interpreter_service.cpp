@@ -1,6 +1,7 @@
 // afeis interpreter: gesture/frames → confirmation filter → AFEIS →
-// vehicle/programs, with afeis/signals and afeis/state (docs/dds.md). The
-// shell: samples in and out; the decisions are the core's.
+// vehicle/programs, with afeis/signals and afeis/state, and its keymap set
+// once at start on afeis/keymaps (docs/dds.md). The shell: samples in and
+// out; the decisions are the core's.
 #include "afeis/common/journal.hpp"
 #include "convert.hpp"
 #include "interpreter_core.hpp"
@@ -26,6 +27,8 @@ class InterpreterService : public Service {
     AFEIS_CHECK(node.open(topic::kSignals, &signals_out_));
     AFEIS_CHECK(node.open(topic::kState, &state_out_));
     AFEIS_CHECK(node.open(topic::kPrograms, &programs_out_));
+    AFEIS_TRY(keymaps, node.open_writer(topic::kKeymaps));  // written once, here
+    publish_keymaps(**keymaps);
     return Status::Ok();
   }
 
@@ -98,6 +101,28 @@ class InterpreterService : public Service {
       }
     }
     if (core_.take_state_changed()) publish_state();
+  }
+
+  // What each gesture means in each slot, for a console (transient local:
+  // one that starts later gets it too). Only shown, never needed to run: a
+  // failed write is logged.
+  void publish_keymaps(Writer<msg::KeymapSet>& out) {
+    msg::KeymapSet m;
+    m.interpreter_id(core_.settings().id);
+    m.stamp_ns(now_ns());
+    for (const auto& t : keymap_tables(core_.settings().keymaps)) {
+      msg::KeymapTable table;
+      table.slot(t.slot);
+      table.name(t.name);
+      for (const auto& [gesture, meaning] : t.entries) {
+        msg::KeymapEntry e;
+        e.gesture(gesture);
+        e.meaning(meaning);
+        table.entries().push_back(std::move(e));
+      }
+      m.keymaps().push_back(std::move(table));
+    }
+    if (auto st = out.write(m); !st.ok()) log_error(st.message() + " (the keymap set of " + core_.settings().keymaps_dir + ")");
   }
 
   void publish_state() {

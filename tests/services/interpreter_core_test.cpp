@@ -374,6 +374,60 @@ TEST_F(InterpreterCoreTest, AProgramWhoseIdCannotBeJournalledIsNotSent) {
   EXPECT_EQ(signals.back().disposition, ip::Disposition::kRejected);
 }
 
+TEST(KeymapTablesTest, EachSlotHasItsFileNameAndEveryGestureItNamesByName) {
+  const InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--vocabulary", "keymaps/vocabulary.txt"});
+  const std::vector<KeymapTableOutput> tables = keymap_tables(s.keymaps);
+  ASSERT_EQ(tables.size(), 2u);
+  EXPECT_EQ(tables[0].slot, 0);
+  EXPECT_EQ(tables[0].name, "0.ini") << "without its folder";
+  EXPECT_EQ(tables[1].slot, 1);
+  const std::vector<std::pair<std::string, std::string>> left = {
+      {"0", "FORWARD / digit 0"}, {"1", "LEFT / digit 1"}, {"2", "RIGHT / digit 2"}, {"3", "digit 3"},
+      {"A", "BEGIN"},           {"B", "END"},            {"C", "CALL"},            {"D", "CMD_SEP"},
+      {"E", "PARAM_SEP"}};
+  EXPECT_EQ(tables[0].entries, left);
+}
+
+TEST(KeymapTablesTest, ASetBeyondTheIdlsBoundsIsCutNotRefused) {
+  const std::string system = "[system]\nBEGIN=A\nEND=B\nCALL=C\nCMD_SEP=D\nPARAM_SEP=E\n";
+  std::vector<std::pair<std::string, std::string>> files;
+  std::string many = system + "[fn]\n";
+  for (int i = 0; i < 300; ++i) many += "g" + std::to_string(1000 + i) + "=UP\n";
+  many += std::string(70, 'x') + "=" + std::string(200, 'Y') + "\n";
+  files.emplace_back("set/0.ini", many);
+  for (int slot = 1; slot < 40; ++slot) files.emplace_back("set/" + std::to_string(slot) + "-more.ini", system);
+  std::vector<ip::Diagnostic> problems;
+  const ip::KeymapSet set = ip::build_keymap_set(files, nullptr, &problems);
+  ASSERT_TRUE(problems.empty()) << problems.front().str();
+  ASSERT_EQ(set.slots.size(), 40u);
+
+  const std::vector<KeymapTableOutput> tables = keymap_tables(set);
+  ASSERT_EQ(tables.size(), 32u);
+  EXPECT_EQ(tables.back().slot, 31);
+  EXPECT_EQ(tables.back().name, "31-more.ini");
+  ASSERT_EQ(tables[0].entries.size(), 256u);
+  EXPECT_EQ(tables[0].entries.front().first, "A") << "by gesture name";
+  EXPECT_EQ(tables[0].entries.back().first, "g1250");
+  for (const auto& t : tables) {
+    for (const auto& [gesture, meaning] : t.entries) {
+      EXPECT_LE(gesture.size(), 64u);
+      EXPECT_LE(meaning.size(), 160u);
+    }
+  }
+
+  // A meaning and a gesture longer than the IDL's strings, the UTF-8 kept whole.
+  const std::string long_name = std::string(63, 'z') + "\xC3\xA9\xC3\xA9";  // 67 bytes: byte 64 is inside an "é"
+  const ip::KeymapSet one = ip::build_keymap_set(
+      {{"set/0.ini", system + "[fn]\nA1=" + std::string(200, 'Y') + "\n" + long_name + "=UP\n"}}, nullptr, &problems);
+  ASSERT_TRUE(problems.empty()) << problems.front().str();
+  const auto cut = keymap_tables(one);
+  ASSERT_EQ(cut.size(), 1u);
+  ASSERT_EQ(cut[0].entries.size(), 7u);
+  EXPECT_EQ(cut[0].entries[0], (std::pair<std::string, std::string>{"A", "BEGIN"}));
+  EXPECT_EQ(cut[0].entries[1].second, std::string(160, 'Y'));
+  EXPECT_EQ(cut[0].entries[6].first, std::string(63, 'z')) << "cut before the character, not inside it";
+}
+
 TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {
   TempDir dir("interpreter_settings");
   {

@@ -37,3 +37,10 @@ afeis_add_test(mavlink_system_test
   TIMEOUT 200)
 target_compile_definitions(mavlink_system_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(mavlink_system_test afeis)
+
+# The topside's pictures: the real recognizer's camera/preview (rate, size,
+# the frame's stamp) and the real interpreter's afeis/keymaps, read late.
+afeis_add_test(topside_test SOURCES topside_test.cpp LINKS afeis_launch afeis_node opencv_imgcodecs
+               LABELS integration)
+target_compile_definitions(topside_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(topside_test afeis)

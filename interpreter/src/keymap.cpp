@@ -331,7 +331,10 @@ std::string describe(const GestureMeaning& meaning) {
     if (meaning.has(static_cast<SystemSymbol>(i))) add(kSystemNames[static_cast<std::size_t>(i)]);
   }
   if (meaning.fn) add(*meaning.fn);
-  if (meaning.param) add(meaning.param->is_digit ? "digit " + std::to_string(meaning.param->digit) : meaning.param->name);
+  if (meaning.param) {
+    add(meaning.param->is_digit ? "digit " + std::to_string(meaning.param->digit)
+                                : meaning.param->name);
+  }
   return out;
 }
 

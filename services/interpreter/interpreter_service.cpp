@@ -122,7 +122,9 @@ class InterpreterService : public Service {
       }
       m.keymaps().push_back(std::move(table));
     }
-    if (auto st = out.write(m); !st.ok()) log_error(st.message() + " (the keymap set of " + core_.settings().keymaps_dir + ")");
+    if (auto st = out.write(m); !st.ok()) {
+      log_error(st.message() + " (the keymap set of " + core_.settings().keymaps_dir + ")");
+    }
   }
 
   void publish_state() {

@@ -340,18 +340,18 @@ function renderVehicles(vehicles, nowMs) {
 
 // Depth over time, depth downward; one polyline point per sample.
 function depthPlot(id, hist) {
-  const W = 440, H = 230, L = 60, R = 14, T = 14, B = 50;
+  const W = 440, H = 230, L = 70, R = 14, T = 14, B = 50;
   const pw = W - L - R, ph = H - T - B;
   const n = hist.length;
   const t0 = n ? num(hist[0][0]) : 0;
   const t1 = Math.max(n ? num(hist[n - 1][0]) : 0, t0 + 10);
   const dmaxRaw = Math.max(1, ...hist.map((h) => num(h[1])));
-  const dt = ticks(0, dmaxRaw, 4);
+  const dt = ticks(0, dmaxRaw, 3);
   const dmax = Math.max(dmaxRaw, dt[dt.length - 1] || 1);
   const X = (t) => L + ((t - t0) / (t1 - t0)) * pw;
   const Y = (d) => T + (d / dmax) * ph;
   let g = '';
-  for (const d of ticks(0, dmax, 4)) {
+  for (const d of ticks(0, dmax, 3)) {
     g += `<line class="grid" x1="${L}" x2="${L + pw}" y1="${Y(d).toFixed(1)}" y2="${Y(d).toFixed(1)}"/>` +
          `<text class="tick" x="${L - 8}" y="${(Y(d) + 7).toFixed(1)}" text-anchor="end">${tickLabel(d)}</text>`;
   }

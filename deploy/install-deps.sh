@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages needed to build and test AFEIS, then the
-# MAVLink test peers' npm packages. Idempotent: asks apt only for what is
-# missing, runs npm only when node_modules is missing or older than the lock
-# file, and does nothing when all is there.
+# npm packages of the MAVLink test peers and of the browser tests. Idempotent:
+# asks apt only for what is missing, runs npm only when node_modules is
+# missing or older than the lock file, and does nothing when all is there.
 # Usage (as root): bash deploy/install-deps.sh
 set -euo pipefail
 
@@ -26,8 +26,12 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   # OpenSSL's libcrypto: SHA-256 for MAVLink message signing (afeis_mavlink).
   libssl-dev
-  # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/).
+  # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/)
+  # and the browser tests (tests/browser/).
   nodejs
+  # The browser of the web console's tests (tests/browser/): playwright-core
+  # drives it at /usr/bin/chromium and downloads no browser of its own.
+  chromium
   # TLS roots for git and apt over https.
   ca-certificates
 )
@@ -63,20 +67,26 @@ else
   DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-# The MAVLink peers' packages, exactly as pinned in package-lock.json. npm
-# writes node_modules/.package-lock.json on each install: when it is older
+# An npm package folder's packages, exactly as pinned in its package-lock.json.
+# npm writes node_modules/.package-lock.json on each install: when it is older
 # than the lock file, the lock changed since. Run as the owner of the folder,
 # so that a checkout stays its user's after `sudo bash deploy/install-deps.sh`.
-peers="$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)/tests/peers/mavlink"
-if [[ ! -f $peers/node_modules/.package-lock.json || $peers/package-lock.json -nt $peers/node_modules/.package-lock.json ]]; then
-  owner=$(stat -c %U "$peers")
-  echo "install-deps: npm ci in ${peers} (as ${owner})"
-  if [[ $owner == "$(id -un)" ]]; then
-    (cd "$peers" && npm ci --no-audit --no-fund)
-  else
-    (cd "$peers" && runuser -u "$owner" -- npm ci --no-audit --no-fund)
+npm_ci() {
+  local dir=$1 owner
+  if [[ -f $dir/node_modules/.package-lock.json && ! $dir/package-lock.json -nt $dir/node_modules/.package-lock.json ]]; then
+    echo "install-deps: ${dir}/node_modules is up to date"
+    return
   fi
-else
-  echo "install-deps: ${peers}/node_modules is up to date"
-fi
+  owner=$(stat -c %U "$dir")
+  echo "install-deps: npm ci in ${dir} (as ${owner})"
+  if [[ $owner == "$(id -un)" ]]; then
+    (cd "$dir" && npm ci --no-audit --no-fund)
+  else
+    (cd "$dir" && runuser -u "$owner" -- npm ci --no-audit --no-fund)
+  fi
+}
+
+root="$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)"
+npm_ci "$root/tests/peers/mavlink"   # node-mavlink (tests/peers/mavlink/README.md)
+npm_ci "$root/tests/browser"         # playwright-core (tests/browser/README.md)
 echo "install-deps: done"

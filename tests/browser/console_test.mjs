@@ -308,7 +308,15 @@ async function set1() {
     await sleep(200);
   }
   await shot(page, 'b-depth-3m');
-  check('b. the camera preview updates (the shown frame seq changes)', seqs.size >= 3, `${seqs.size} different seqs seen`);
+  let previews = '?';
+  try {
+    const st = await (await fetch(`${s.url}api/state`)).json();
+    previews = (st.cameras || []).map((c) => `${c.id}: ${c.previews ?? '?'}`).join(', ') || 'no camera';
+  } catch (e) {
+    previews = `/api/state: ${e.message}`;
+  }
+  check('b. the camera preview updates (the shown frame seq changes)', seqs.size >= 3,
+        `${seqs.size} different seqs seen; camera/preview samples the console received: ${previews}`);
   check('b. the statement in progress grows gesture by gesture (max pending >= 3)', maxPending >= 3,
         `max ${maxPending} gestures, ${maxPics} with pictures`);
   check('b. each pending gesture has its picture', maxPics === maxPending && maxPics > 0, `${maxPics} of ${maxPending}`);

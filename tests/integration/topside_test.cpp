@@ -26,7 +26,7 @@ using afeis::testing::TempDir;
 
 // Below the other integration tests' domains (snapshot 91; system, console and
 // recognizer stop 200-232; the Cyclone peers 100-199).
-constexpr int kDomain = 92;
+constexpr int kDomain = 94;  // 91 snapshot_test, 92-93 the browser test
 const std::string kRoot = AFEIS_SOURCE_DIR;
 
 struct Received {

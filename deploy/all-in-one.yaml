@@ -19,8 +19,9 @@ restart_limit: {restarts: 5, within: 60}
 
 services:
   # First, so that it sees everything from the start.
+  # The web console too: http://127.0.0.1:8080/ (docs/web-console.md).
   - name: console
-    run: [console]
+    run: [console, --http, "127.0.0.1:8080"]
 
   # Publishes its capabilities (transient local) for the interpreter to check against.
   - name: vehicle-sim-1

@@ -20,8 +20,13 @@ services:
     exec: [fastdds, discovery, -i, "0", -l, 0.0.0.0, -p, "11811"]
     restart: always         # the link depends on it; it is never meant to exit
 
+  # The text view in this launch's output, and the web console: open
+  # http://127.0.0.1:8080/ on this computer. For a tablet on the boat's own
+  # network use that network's address of this computer (never a network you
+  # do not control: the page has no login); add --allow-abort for its ABORT
+  # button (docs/web-console.md).
   - name: console
-    run: [console]
+    run: [console, --http, "127.0.0.1:8080"]
     after: [discovery]
     env:
       ROS_DISCOVERY_SERVER: "127.0.0.1:11811"   # the server above

@@ -118,6 +118,20 @@ TEST(CliTest, ServicesNameABadFlagOrConfigurationAndExitTwo) {
   Outcome domain = afeis("console --domain 999");
   EXPECT_EQ(domain.code, 2);
   EXPECT_NE(domain.out.find("--domain"), std::string::npos) << domain.out;
+  // The web console's address and its ABORT switch, checked before anything starts.
+  const std::pair<const char*, const char*> bad_addresses[] = {
+      {"console --http 127.0.0.1:99999", "--http: \"127.0.0.1:99999\": the port must be a number from 0 to 65535"},
+      {"console --http :8080", "--http: \":8080\": no address before the ':'"},
+      {"demo --web localhost:port", "--web: \"localhost:port\": the port must be a number"}};
+  for (const auto& [bad, says] : bad_addresses) {
+    Outcome http = afeis(bad);
+    EXPECT_EQ(http.code, 2) << bad;
+    EXPECT_NE(http.out.find(says), std::string::npos) << bad << ": " << http.out;
+  }
+  Outcome abort = afeis("console --allow-abort");
+  EXPECT_EQ(abort.code, 2);
+  EXPECT_NE(abort.out.find("--allow-abort: only with --http"), std::string::npos) << abort.out;
+  EXPECT_EQ(afeis("demo --allow-abort").code, 2);
   EXPECT_EQ(afeis("interpreter --keymaps keymaps/field --bogus").code, 2);
   EXPECT_EQ(afeis("interpreter").code, 2);  // no keymaps
 }

@@ -2,7 +2,8 @@
 afeis_add_test(cli_test SOURCES cli_test.cpp LINKS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(cli_test afeis)
-afeis_add_test(train_cli_test SOURCES train_cli_test.cpp LINKS opencv_imgcodecs)
+# It trains small models: about 75 s under the sanitizers alone, longer beside another test (.ci/run -j2).
+afeis_add_test(train_cli_test SOURCES train_cli_test.cpp LINKS opencv_imgcodecs TIMEOUT 360)
 target_compile_definitions(train_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(train_cli_test afeis)
 afeis_add_test(file_args_test SOURCES file_args_test.cpp LINKS opencv_imgcodecs)

@@ -36,7 +36,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn highgui)
 find_package(benchmark REQUIRED)
 
 # afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label ...] [TIMEOUT S]): one

@@ -32,6 +32,9 @@ PACKAGES=(
   # The browser of the web console's tests (tests/browser/): playwright-core
   # drives it at /usr/bin/chromium and downloads no browser of its own.
   chromium
+  # The X server of afeis collect's window test (tests/app/collect_cli_test.cpp):
+  # Xvfb, a display in memory.
+  xvfb
   # TLS roots for git and apt over https.
   ca-certificates
 )

@@ -16,6 +16,8 @@ int run_keymap(const std::vector<std::string>& args);
 int run_synth(const std::vector<std::string>& args);
 // afeis calibrate: the glove's colour range from a sample image.
 int run_calibrate(const std::vector<std::string>& args);
+// afeis collect: a guided capture of a team's own glove data.
+int run_collect(const std::vector<std::string>& args);
 // afeis train / afeis eval: the gesture CNN.
 int run_train(const std::vector<std::string>& args);
 int run_eval(const std::vector<std::string>& args);

@@ -29,6 +29,7 @@ const Subcommand kSubcommands[] = {
      afeis::app::run_keymap},
     {"synth", "the synthetic diver: 'afeis synth dataset|video|sheet'", afeis::app::run_synth},
     {"calibrate", "the glove's colour range from a sample image", afeis::app::run_calibrate},
+    {"collect", "a guided capture of your own glove data for train and eval", afeis::app::run_collect},
     {"train", "train the gesture CNN on synthetic frames or an image folder", afeis::app::run_train},
     {"eval", "accuracy of a model on synthetic frames or an image folder", afeis::app::run_eval},
     {"demo", "the main job: a simulated diver programs a simulated vehicle over DDS", afeis::services::run_demo},

@@ -167,7 +167,8 @@ Result<std::unique_ptr<FolderDataset>> FolderDataset::open(const std::string& di
   std::vector<std::string> folders;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     std::error_code kind;  // is_directory() without one throws
-    if (it->is_directory(kind)) folders.push_back(it->path().filename().string());
+    // raw/ holds afeis collect's camera frames beside its silhouettes: not a class.
+    if (it->is_directory(kind) && it->path().filename() != kRawFolder) folders.push_back(it->path().filename().string());
   }
   if (ec) return Error{dir + ": " + ec.message()};
   std::sort(folders.begin(), folders.end());

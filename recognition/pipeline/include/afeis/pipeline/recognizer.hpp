@@ -93,8 +93,11 @@ class SyntheticDataset : public cnn::Dataset {
 // `segmentation`) or binary silhouettes of any size (grey images: cropped to
 // their foreground and resized keeping the aspect ratio). Classes are the
 // sub-folders in name order, or, when `class_names` is given, those names in
-// that order (a folder of another name is an error). An image with no hand
-// fails naming the file.
+// that order (a folder of another name is an error). A folder named `raw`
+// (kRawFolder: the camera frames afeis collect keeps beside its
+// silhouettes, DIR/raw/<class>/) is not a class and is not read. An image
+// with no hand fails naming the file.
+inline constexpr const char* kRawFolder = "raw";
 class FolderDataset : public cnn::Dataset {
  public:
   static Result<std::unique_ptr<FolderDataset>> open(const std::string& dir,

@@ -8,3 +8,7 @@ add_dependencies(train_cli_test afeis)
 afeis_add_test(file_args_test SOURCES file_args_test.cpp LINKS opencv_imgcodecs)
 target_compile_definitions(file_args_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(file_args_test afeis)
+afeis_add_test(collect_cli_test SOURCES collect_cli_test.cpp LINKS opencv_imgcodecs opencv_core)
+target_compile_definitions(collect_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>"
+                           AFEIS_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/test-output")
+add_dependencies(collect_cli_test afeis)

@@ -73,6 +73,12 @@ TEST(FolderDatasetTest, ReadsSilhouettesOfAnySizeAndCameraFrames) {
   // A 20x40 bar fills the input's height and half its width, centred.
   EXPECT_EQ(px[32 * 64 + 32], 255);
   EXPECT_EQ(px[32 * 64 + 5], 0);
+  // raw/ (afeis collect's camera frames beside its silhouettes) is not a class.
+  fs::create_directories(d / "raw" / "palm");
+  cv::imwrite((d / "raw" / "palm" / "a.png").string(), frame);
+  auto with_raw = FolderDataset::open(d.string(), segment::SegmentConfig{}, &names);
+  ASSERT_TRUE(with_raw.ok()) << with_raw.error().message;
+  EXPECT_EQ((*with_raw)->size(), 2u);
   fs::create_directories(d / "wave");
   auto bad = FolderDataset::open(d.string(), segment::SegmentConfig{}, &names);
   ASSERT_FALSE(bad.ok());

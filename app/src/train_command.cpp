@@ -21,11 +21,15 @@
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/cnn/shapes.hpp"
 #include "afeis/cnn/train.hpp"
+#include "afeis/interpreter/confusion.hpp"
+#include "afeis/interpreter/interpreter.hpp"
+#include "afeis/interpreter/keymap.hpp"
 #include "afeis/pipeline/recognizer.hpp"
 #include "commands.hpp"
 #include "afeis/common/files.hpp"
 #include "afeis/common/flags.hpp"
 #include "image_files.hpp"
+#include "model_check.hpp"
 
 namespace afeis::app {
 namespace {
@@ -34,9 +38,9 @@ namespace cnn = afeis::cnn;
 namespace rec = afeis::pipeline;
 
 // Training and evaluation seeds differ by default, so that `afeis eval`
-// without --seed measures data never used in training.
+// without --seed measures data never used in training (kEvalSeed:
+// model_check.hpp).
 constexpr const char* kTrainSeed = "1";
-constexpr const char* kEvalSeed = "1000003";
 
 std::string duration(double s) {
   const long t = std::lround(std::max(0.0, s));
@@ -228,9 +232,8 @@ cv::Mat3b draw_confusion(const cnn::Evaluation& e, const std::vector<std::string
   return img;
 }
 
-// Accuracy, per-class error and the worst confusions; the last line JSON.
-// With a reject class (the last of `names`) "classes" counts the gestures.
-void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+// Accuracy, per-class error and the worst confusions.
+void print_summary(const cnn::Evaluation& e, const std::vector<std::string>& names) {
   const bool reject = cnn::reject_class_of(names) >= 0;
   const int classes = e.classes - (reject ? 1 : 0);
   std::cout << "accuracy " << std::fixed << std::setprecision(4) << e.accuracy << " on " << e.samples
@@ -260,8 +263,74 @@ void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& 
     std::cout << "  " << names[static_cast<std::size_t>(off[i].second / e.classes)] << " -> "
               << names[static_cast<std::size_t>(off[i].second % e.classes)] << ": " << off[i].first << "\n";
   }
-  std::cout << "{\"accuracy\":" << std::setprecision(4) << e.accuracy << ",\"classes\":" << classes
-            << ",\"samples\":" << e.samples << "}\n";
+}
+
+// The JSON line: `fields` (each followed by a comma) first, then accuracy,
+// classes and samples. With a reject class (the last of `names`) "classes"
+// counts the gestures.
+void print_json(const cnn::Evaluation& e, const std::vector<std::string>& names, const std::string& fields = "") {
+  const int classes = e.classes - (cnn::reject_class_of(names) >= 0 ? 1 : 0);
+  std::cout << "{" << fields << "\"accuracy\":" << std::fixed << std::setprecision(4) << e.accuracy
+            << ",\"classes\":" << classes << ",\"samples\":" << e.samples << "}\n";
+}
+
+// Accuracy, per-class error and the worst confusions; the last line JSON.
+void print_evaluation(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+  print_summary(e, names);
+  print_json(e, names);
+}
+
+// The model's confusion matrix for the pair analysis.
+interpreter::ConfusionMatrix confusion_matrix(const cnn::Evaluation& e, const std::vector<std::string>& names) {
+  interpreter::ConfusionMatrix m;
+  m.names = names;
+  m.counts = e.confusion;
+  m.reject = cnn::reject_class_of(names);
+  return m;
+}
+
+// afeis eval's table of every gesture (worst first) and its most confused
+// pairs (both ways); returns their JSON fields, "per_class" and "confused"
+// (every pair confused at least once), each followed by a comma.
+std::string print_per_gesture(const interpreter::ConfusionMatrix& m) {
+  std::vector<interpreter::ClassAccuracy> rows = interpreter::per_class(m);
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+    return a.correct_share() < b.correct_share();
+  });
+  std::cout << "per gesture (worst first):\n  " << std::left << std::setw(12) << "gesture" << std::right
+            << std::setw(8) << "samples" << std::setw(10) << "correct" << "  most common wrong answer\n";
+  std::ostringstream json;
+  json << "\"per_class\":[";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const interpreter::ClassAccuracy& r = rows[i];
+    std::cout << "  " << std::left << std::setw(12) << r.gesture << std::right << std::setw(8) << r.samples
+              << std::setw(8) << std::fixed << std::setprecision(1) << 100.0 * r.correct_share() << " %  ";
+    if (r.wrong_count > 0) {
+      std::cout << r.wrong << " (" << r.wrong_count << ")\n";
+    } else {
+      std::cout << "-\n";
+    }
+    json << (i ? "," : "") << "{\"gesture\":" << interpreter::json_string(r.gesture) << ",\"samples\":" << r.samples
+         << ",\"correct\":" << interpreter::json_number(r.correct_share())
+         << ",\"wrong\":" << (r.wrong_count > 0 ? interpreter::json_string(r.wrong) : "null") << "}";
+  }
+  json << "],\"confused\":[";
+  const std::vector<interpreter::ConfusedPair> pairs = interpreter::confused_pairs(m);
+  std::cout << "most confused pairs (both ways, share of the pair's samples):\n";
+  if (pairs.empty()) std::cout << "  none\n";
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const interpreter::ConfusedPair& p = pairs[i];
+    if (i < 10) {
+      std::cout << "  " << p.a << " <-> " << p.b << ": " << interpreter::percent(p.rate()) << " (" << p.a << " as "
+                << p.b << " " << p.a_as_b << ", " << p.b << " as " << p.a << " " << p.b_as_a << ", of " << p.samples
+                << ")\n";
+    }
+    json << (i ? "," : "") << "{\"a\":" << interpreter::json_string(p.a) << ",\"b\":" << interpreter::json_string(p.b)
+         << ",\"a_as_b\":" << p.a_as_b << ",\"b_as_a\":" << p.b_as_a << ",\"samples\":" << p.samples
+         << ",\"rate\":" << interpreter::json_number(p.rate()) << "}";
+  }
+  json << "],";
+  return json.str();
 }
 
 // The unknown-input trade-off of `e` (gestures, any with the reject class's
@@ -284,6 +353,32 @@ void print_trade_off_row(std::ostream& out, const cnn::RejectPoint& p) {
   out << "  " << std::fixed << std::setprecision(2) << std::setw(9) << p.threshold << "  " << std::setprecision(4)
       << std::setw(12) << p.false_reject << "  " << std::setw(12) << p.false_accept << "  " << std::setw(6)
       << p.error << "\n";
+}
+
+// A model evaluated on the data the flags name: afeis eval's code path, which
+// afeis keymap check --model shares (measure_confusion).
+struct EvalRun {
+  std::string model_path;
+  cnn::Model model;
+  LoadedData data;
+  cnn::Evaluation evaluation;
+};
+Result<EvalRun> evaluate_model(const std::string& model_path, const DataFlags& d, int threads) {
+  auto model = cnn::load_model(model_path);
+  if (!model.ok()) return model.error();
+  // A model with a reject class has one more class than the gestures: the
+  // data is read under its names; answering it counts as an error.
+  std::vector<std::string> gestures = model->class_names;
+  if (cnn::reject_class_of(gestures) >= 0) gestures.pop_back();
+  auto loaded = load_data(d, &gestures, threads);
+  if (!loaded.ok()) return loaded.error();
+  if (loaded->samples.class_names() != gestures) {
+    return Error{"the data's classes are not the model's (" + model_path + ")"};
+  }
+  const cnn::RenamedDataset as_model(loaded->samples, model->class_names);
+  auto e = cnn::evaluate(model->network, as_model, threads);
+  if (!e.ok()) return e.error();
+  return EvalRun{model_path, std::move(model.value()), std::move(loaded.value()), std::move(e.value())};
 }
 
 Flags data_flag_set(Flags flags, const char* default_seed, const char* default_per_class) {
@@ -488,14 +583,24 @@ int run_train(const std::vector<std::string>& args) {
 
 int run_eval(const std::vector<std::string>& args) {
   Flags flags = data_flag_set(
-      Flags("afeis eval", "[--model MODEL] --data DIR|synthetic [--seed S] [--per-class N]",
+      Flags("afeis eval",
+            "[--model MODEL] --data DIR|synthetic [--seed S] [--per-class N] [--confusion PNG]\n"
+            "       [--keymaps DIR [--confusion-threshold PCT]]",
             "Evaluates a model on synthetic frames (by default from a seed that training does\n"
-            "not use) or on a folder of images. Prints accuracy, per-class error and the worst\n"
-            "confusions; the last line is one JSON object {\"accuracy\":..,\"classes\":..,\"samples\":..}."),
+            "not use) or on a folder of images. Prints accuracy, per-class error, the worst\n"
+            "confusions, a table of every gesture and the most confused pairs; with --keymaps,\n"
+            "a warning for each pair the model confuses more than the threshold that a keymap\n"
+            "of DIR gives different meanings in one slot (docs/recognition.md, \"Checking a\n"
+            "model before the dive\"). The last line is one JSON object\n"
+            "{\"per_class\":[..],\"confused\":[..],\"accuracy\":..,\"classes\":..,\"samples\":..}."),
       kEvalSeed, "100");
   flags.value("model", "MODEL", "the model file (default: the shipped model)")
       .value("non-gestures", "N", "also N non-gesture silhouettes: prints the unknown-input trade-off", "0")
-      .value("errors", "DIR", "writes each wrongly classified sample (network input, and its frame) into DIR");
+      .value("errors", "DIR", "writes each wrongly classified sample (network input, and its frame) into DIR")
+      .value("confusion", "PNG", "writes the confusion matrix as a picture (as afeis train's)")
+      .value("keymaps", "DIR", "warns about confused pairs that the keymap set in DIR gives different meanings")
+      .value("confusion-threshold", "PCT", "with --keymaps: warn above this share of a pair's samples [%]",
+             kConfusionThreshold);
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -507,37 +612,33 @@ int run_eval(const std::vector<std::string>& args) {
   if (!threads.ok()) return flags.usage_error(threads.error().message);
   auto non_gestures = flags.get_int("non-gestures", 0, 10000000);
   if (!non_gestures.ok()) return flags.usage_error(non_gestures.error().message);
-  // Before the frames are rendered and the model run: --errors is usable.
+  auto threshold = confusion_threshold(flags);
+  if (!threshold.ok()) return flags.usage_error(threshold.error().message);
+  // Before the frames are rendered and the model run: --errors and
+  // --confusion are usable, the keymap set is sound.
   if (flags.has("errors")) {
     if (Status s = check_output_dir(*flags.get("errors")); !s.ok()) return flags.usage_error("--errors " + s.message());
   }
-  const std::string model_path = flags.get("model").value_or(rec::default_model_path());
-  auto model = cnn::load_model(model_path);
-  if (!model.ok()) {
-    std::cerr << "afeis eval: " << model.error().message << "\n";
+  if (flags.has("confusion")) {
+    if (Status s = check_image_output(*flags.get("confusion")); !s.ok()) {
+      return flags.usage_error("--confusion " + s.message());
+    }
+  }
+  std::optional<interpreter::KeymapSet> keymaps;
+  if (flags.has("keymaps")) {
+    auto set = interpreter::load_keymap_set(*flags.get("keymaps"));
+    if (!set.ok()) return flags.usage_error("--keymaps " + set.error().message);
+    keymaps.emplace(std::move(set.value()));
+  }
+  auto run = evaluate_model(flags.get("model").value_or(rec::default_model_path()), d.value(),
+                            static_cast<int>(*threads));
+  if (!run.ok()) {
+    std::cerr << "afeis eval: " << run.error().message << "\n";
     return kExitFailed;
   }
-  // A model with a reject class has one more class than the gestures: the
-  // data is read under its names; answering it counts as an error.
-  std::vector<std::string> gestures = model->class_names;
-  if (cnn::reject_class_of(gestures) >= 0) gestures.pop_back();
-  auto loaded = load_data(d.value(), &gestures, static_cast<int>(*threads));
-  if (!loaded.ok()) {
-    std::cerr << "afeis eval: " << loaded.error().message << "\n";
-    return kExitFailed;
-  }
-  const cnn::InMemoryDataset* data = &loaded->samples;
-  if (data->class_names() != gestures) {
-    std::cerr << "afeis eval: the data's classes are not the model's (" << model_path << ")\n";
-    return kExitFailed;
-  }
-  const cnn::RenamedDataset as_model(*data, model->class_names);
-  auto e = cnn::evaluate(model->network, as_model, static_cast<int>(*threads));
-  if (!e.ok()) {
-    std::cerr << "afeis eval: " << e.error().message << "\n";
-    return kExitFailed;
-  }
-  std::cout << "model " << model_path << "\n";
+  const cnn::Model* model = &run->model;
+  const cnn::Evaluation& e = run->evaluation;
+  std::cout << "model " << run->model_path << "\n";
   if (*non_gestures > 0) {
     const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
                                         d->seed + 77, model->class_names, 0);
@@ -550,22 +651,50 @@ int run_eval(const std::vector<std::string>& args) {
     thresholds.push_back(model->reject_threshold);
     std::sort(thresholds.begin(), thresholds.end());
     thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
-    std::cout << "unknown-input trade-off on " << e->samples << " gestures and " << oe->samples
+    std::cout << "unknown-input trade-off on " << e.samples << " gestures and " << oe->samples
               << " non-gesture silhouettes (model threshold " << model->reject_threshold
               << "):\n  threshold  false-reject  false-accept   error\n";
-    for (const cnn::RejectPoint& p : trade_off(e.value(), oe.value(), cnn::reject_class_of(model->class_names), thresholds))
+    for (const cnn::RejectPoint& p : trade_off(e, oe.value(), cnn::reject_class_of(model->class_names), thresholds))
       print_trade_off_row(std::cout, p);
   }
   if (flags.has("errors")) {
-    auto n = write_errors(e.value(), loaded.value(), model->class_names, *flags.get("errors"));
+    auto n = write_errors(e, run->data, model->class_names, *flags.get("errors"));
     if (!n.ok()) {
       std::cerr << "afeis eval: " << n.error().message << "\n";
       return kExitFailed;
     }
     std::cout << n.value() << " wrongly classified samples written to " << *flags.get("errors") << "\n";
   }
-  print_evaluation(e.value(), model->class_names);  // its JSON line last
+  if (flags.has("confusion")) {
+    if (Status s = write_image(*flags.get("confusion"), draw_confusion(e, model->class_names)); !s.ok()) {
+      std::cerr << "afeis eval: " << s.message() << "\n";
+      return kExitFailed;
+    }
+    std::cout << "confusion matrix written to " << *flags.get("confusion") << "\n";
+  }
+  print_summary(e, model->class_names);
+  const interpreter::ConfusionMatrix matrix = confusion_matrix(e, model->class_names);
+  std::string json = print_per_gesture(matrix);
+  if (keymaps) {
+    const std::size_t n = print_conflicts(std::cout, interpreter::keymap_conflicts(matrix, *keymaps, *threshold));
+    std::cout << *flags.get("keymaps") << ": " << n << (n == 1 ? " pair" : " pairs") << " confused more than "
+              << interpreter::percent(*threshold) << " of the time with different meanings in one slot\n";
+    json += "\"conflicts\":" + std::to_string(n) + ",";
+  }
+  print_json(e, model->class_names, json);  // the last line
   return kExitOk;
+}
+
+Result<ModelConfusion> measure_confusion(const std::string& model_path, const std::string& data, int per_class,
+                                         std::uint64_t seed, int threads) {
+  DataFlags d;
+  d.data = data;
+  d.per_class = per_class;
+  d.seed = seed;
+  auto run = evaluate_model(model_path, d, threads);
+  if (!run.ok()) return run.error();
+  return ModelConfusion{model_path, run->evaluation.accuracy, run->evaluation.samples,
+                        confusion_matrix(run->evaluation, run->model.class_names)};
 }
 
 }  // namespace afeis::app

@@ -17,7 +17,8 @@ namespace ki = afeis::interpreter;
 
 static int run_keymap_check(const std::vector<std::string>& args) {
   Flags flags("afeis keymap check",
-              "DIR [--vocabulary FILE] [--model FILE [--per-class N] [--seed S] [--confusion-threshold PCT] [--strict]]",
+              "DIR [--vocabulary FILE]\n"
+              "       [--model FILE [--per-class N] [--seed S] [--confusion-threshold PCT] [--strict]]",
               "Validates the keymap set in DIR (files N.ini or N-name.ini; N is the slot that\n"
               "SET N loads) and prints every problem as file:line: message. With --model, also\n"
               "measures the model on synthetic frames (as afeis eval --data synthetic) and warns\n"
@@ -80,7 +81,8 @@ static int run_keymap_check(const std::vector<std::string>& args) {
   if (model && !unreadable) {
     std::cout << "model " << model->model_path << ": accuracy " << ki::percent(model->accuracy) << " on "
               << model->samples << " synthetic frames\n";
-    warnings = print_conflicts(std::cout, ki::keymap_conflicts(model->matrix, set, *threshold));
+    warnings =
+        print_conflicts(std::cout, model->matrix, *threshold, ki::keymap_conflicts(model->matrix, set, *threshold));
   }
   if (!problems.empty()) {
     std::cout << dir << ": " << problems.size() << (problems.size() == 1 ? " problem" : " problems");

@@ -1,5 +1,6 @@
 // afeis: one program, one subcommand per job.
 #include <signal.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -78,6 +79,10 @@ int finish_output(const std::string& command, int code) {
   const bool flush_failed = std::fflush(stdout) != 0;
   if (error == 0) error = errno;
   if (!flush_failed && !stream_failed && !std::ferror(stdout)) return code;
+  // The write that failed was earlier (an output longer than stdout's
+  // buffer): its errno is gone. The output is lost already; one more byte
+  // written straight to it gives the reason again.
+  if (error == 0 && ::write(STDOUT_FILENO, "\n", 1) < 0) error = errno;
   const std::string why = error != 0 ? std::strerror(error) : "a write failed earlier";
   std::cerr << command << ": cannot write the standard output: " << why << "\n";
   return code == afeis::kExitOk ? afeis::kExitFailed : code;

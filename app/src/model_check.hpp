@@ -39,7 +39,10 @@ Result<ModelConfusion> measure_confusion(const std::string& model_path, const st
 // --confusion-threshold PCT (0-100, default 1) as a share (0.01).
 Result<double> confusion_threshold(const Flags& flags);
 
-// Prints each conflict's warning line to `out`; returns how many.
-std::size_t print_conflicts(std::ostream& out, const std::vector<interpreter::KeymapConflict>& conflicts);
+// Prints each conflict's warning line to `out`; returns how many. When a
+// single error already exceeds `threshold` for the pair with the fewest
+// samples, a note says so first: such rates are too coarse to trust.
+std::size_t print_conflicts(std::ostream& out, const interpreter::ConfusionMatrix& m, double threshold,
+                            const std::vector<interpreter::KeymapConflict>& conflicts);
 
 }  // namespace afeis::app

@@ -676,7 +676,8 @@ int run_eval(const std::vector<std::string>& args) {
   const interpreter::ConfusionMatrix matrix = confusion_matrix(e, model->class_names);
   std::string json = print_per_gesture(matrix);
   if (keymaps) {
-    const std::size_t n = print_conflicts(std::cout, interpreter::keymap_conflicts(matrix, *keymaps, *threshold));
+    const std::size_t n =
+        print_conflicts(std::cout, matrix, *threshold, interpreter::keymap_conflicts(matrix, *keymaps, *threshold));
     std::cout << *flags.get("keymaps") << ": " << n << (n == 1 ? " pair" : " pairs") << " confused more than "
               << interpreter::percent(*threshold) << " of the time with different meanings in one slot\n";
     json += "\"conflicts\":" + std::to_string(n) + ",";

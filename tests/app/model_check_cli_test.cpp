@@ -54,7 +54,8 @@ std::vector<Pair> confused_of(const std::string& json) {
   const auto at = json.find("\"confused\":[");
   if (at == std::string::npos) return out;
   const std::string list = json.substr(at, json.find(']', at) - at);
-  const std::regex pair(R"re(\{"a":"([^"]+)","b":"([^"]+)","a_as_b":\d+,"b_as_a":\d+,"samples":\d+,"rate":([0-9.e+-]+)\})re");
+  const std::regex pair(
+      R"re(\{"a":"([^"]+)","b":"([^"]+)","a_as_b":\d+,"b_as_a":\d+,"samples":\d+,"rate":([0-9.e+-]+)\})re");
   for (auto it = std::sregex_iterator(list.begin(), list.end(), pair); it != std::sregex_iterator(); ++it) {
     out.push_back({(*it)[1].str(), (*it)[2].str(), std::stod((*it)[3].str())});
   }
@@ -113,7 +114,8 @@ TEST(ModelCheckCliTest, ShippedModelOnThePaperKeymaps) {
   const std::string frames = " --per-class 5 --seed 77";
   Outcome k = run_afeis("keymap check keymaps/paper --model models/gestures.afm" + frames);
   ASSERT_EQ(k.code, 0) << k.out;
-  EXPECT_TRUE(std::regex_search(k.out, std::regex("model models/gestures.afm: accuracy [0-9.]+ % on 250 synthetic frames\n")))
+  EXPECT_TRUE(
+      std::regex_search(k.out, std::regex("model models/gestures.afm: accuracy [0-9.]+ % on 250 synthetic frames\n")))
       << k.out;
   const std::vector<std::string> w = warnings(k.out);
   EXPECT_NE(k.out.find("keymaps/paper: ok, 2 keymaps (slots 0 1); " + std::to_string(w.size()) +
@@ -170,8 +172,8 @@ TEST_F(WeakModel, ConfusedPairsWithDifferentMeaningsWarn) {
   Outcome k = run_afeis(check);
   ASSERT_EQ(k.code, 0) << k.out;  // warnings only
   const std::string expected_start = "warning: " + pair.a + " and " + pair.b + " are confused ";
-  const std::string expected_end =
-      " of the time and mean different things in slot 0 (0.ini: \"" + pair.a + "\" = FORWARD, \"" + pair.b + "\" = BACK)";
+  const std::string expected_end = " of the time and mean different things in slot 0 (0.ini: \"" + pair.a +
+                                   "\" = FORWARD, \"" + pair.b + "\" = BACK)";
   bool found = false;
   for (const std::string& line : warnings(k.out)) {
     EXPECT_TRUE(std::regex_match(line, kWarning)) << line;

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <optional>
 
+#include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/model_file.hpp"
 #include "afeis/interpreter/confusion.hpp"
 #include "afeis/interpreter/keymap.hpp"
 #include "commands.hpp"
@@ -13,6 +15,7 @@
 
 namespace afeis::app {
 
+namespace cnn = afeis::cnn;
 namespace ki = afeis::interpreter;
 
 static int run_keymap_check(const std::vector<std::string>& args) {
@@ -29,7 +32,7 @@ static int run_keymap_check(const std::vector<std::string>& args) {
               "when DIR, a file in it, the vocabulary or the model cannot be read.");
   flags.value("vocabulary", "FILE", "gesture names the recognizer knows, one per line")
       .value("model", "FILE", "also check the model's confusions against the set (shipped: models/gestures.afm)")
-      .value("per-class", "N", "with --model: synthetic frames per gesture", "100")
+      .value("per-class", "N", "with --model: synthetic frames per gesture", "200")
       .value("seed", "S", "with --model: synthetic draws", kEvalSeed)
       .value("confusion-threshold", "PCT", "with --model: warn above this share of a pair's samples [%]",
              kConfusionThreshold)
@@ -55,20 +58,18 @@ static int run_keymap_check(const std::vector<std::string>& args) {
     if (!v.ok()) return flags.usage_error(v.error().message);
     vocabulary = std::move(v.value());
   }
-  // The model's answers first: its classes are the vocabulary when none is given.
-  std::optional<ModelConfusion> model;
-  if (flags.has("model")) {
-    auto m = measure_confusion(*flags.get("model"), "synthetic", static_cast<int>(*per_class),
-                               static_cast<std::uint64_t>(*seed), static_cast<int>(*threads));
+  // The model's classes first (they are the vocabulary when none is given);
+  // its frames are rendered only for a set that could be read whole.
+  const std::optional<std::string> model_path = flags.get("model");
+  if (model_path) {
+    auto m = cnn::load_model(*model_path);
     if (!m.ok()) return flags.usage_error("--model " + m.error().message);
-    model.emplace(std::move(m.value()));
     if (!flags.has("vocabulary")) {
-      for (int i = 0; i < model->matrix.classes(); ++i) {
-        if (i != model->matrix.reject) vocabulary.push_back(model->matrix.names[static_cast<std::size_t>(i)]);
-      }
+      vocabulary = m->class_names;
+      if (cnn::reject_class_of(vocabulary) >= 0) vocabulary.pop_back();
     }
   }
-  const bool with_vocabulary = flags.has("vocabulary") || model.has_value();
+  const bool with_vocabulary = flags.has("vocabulary") || model_path.has_value();
   const std::string& dir = flags.args()[0];
   std::vector<ki::Diagnostic> problems;
   ki::KeymapSet set = ki::read_keymap_set(dir, with_vocabulary ? &vocabulary : nullptr, &problems);
@@ -78,7 +79,13 @@ static int run_keymap_check(const std::vector<std::string>& args) {
     unreadable = unreadable || d.unreadable;
   }
   std::size_t warnings = 0;
-  if (model && !unreadable) {
+  if (model_path && !unreadable) {
+    auto model = measure_confusion(*model_path, "synthetic", static_cast<int>(*per_class),
+                                   static_cast<std::uint64_t>(*seed), static_cast<int>(*threads));
+    if (!model.ok()) {
+      std::cerr << "afeis keymap check: --model " << model.error().message << "\n";
+      return kExitFailed;
+    }
     std::cout << "model " << model->model_path << ": accuracy " << ki::percent(model->accuracy) << " on "
               << model->samples << " synthetic frames\n";
     warnings =
@@ -96,7 +103,7 @@ static int run_keymap_check(const std::vector<std::string>& args) {
             << " (slots";
   for (const auto& [slot, km] : set.slots) std::cout << " " << slot;
   std::cout << ")";
-  if (model) {
+  if (model_path) {
     std::cout << "; " << warnings << (warnings == 1 ? " warning" : " warnings") << ": gesture pairs confused more than "
               << ki::percent(*threshold) << " of the time with different meanings in one slot";
   }

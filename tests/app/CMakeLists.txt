@@ -13,3 +13,6 @@ afeis_add_test(collect_cli_test SOURCES collect_cli_test.cpp LINKS opencv_imgcod
 target_compile_definitions(collect_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>"
                            AFEIS_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/test-output")
 add_dependencies(collect_cli_test afeis)
+afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS opencv_imgcodecs)
+target_compile_definitions(model_check_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(model_check_cli_test afeis)

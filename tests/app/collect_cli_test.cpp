@@ -120,9 +120,9 @@ TEST(CollectCli, HeadlessWritesTheLayoutEvalReads) {
   // The shipped model reads the folder as it is (raw/ is not a class).
   const Outcome e = run_afeis("eval --data " + out);
   ASSERT_EQ(e.code, 0) << e.out;
-  const auto at = e.out.find("{\"accuracy\":");
+  const auto at = e.out.find("\"accuracy\":");
   ASSERT_NE(at, std::string::npos) << e.out;
-  EXPECT_GE(std::stod(e.out.substr(at + 12)), 0.9) << e.out;
+  EXPECT_GE(std::stod(e.out.substr(at + 11)), 0.9) << e.out;
   EXPECT_NE(e.out.find("\"samples\":15"), std::string::npos) << e.out;
 }
 

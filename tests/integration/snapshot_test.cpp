@@ -15,8 +15,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "captured_launch.hpp"
 #include "eventually.hpp"
-#include "launch.hpp"
 #include "temp_dir.hpp"
 
 namespace afeis::services {
@@ -62,46 +62,20 @@ TEST(SnapshotTest, TwoSnapshotsOfASignedProgramBecomeTwoPhotosOfTheRecognizersCa
   const std::string config = dir.write("recognizer.yaml",
                                        "width: 640\nheight: 480\nfps: 30\nwait_for_readers: 1\nlead_in_s: 1.0\n");
 
-  std::mutex m;
-  std::string log;
-  LauncherOptions options;
-  options.output = [&](const std::string& service, const std::string& line, bool) {
-    std::lock_guard<std::mutex> lock(m);
-    log += "[" + service + "] " + line + "\n";
-  };
-  options.events = [&](const std::string& e) {
-    std::lock_guard<std::mutex> lock(m);
-    log += "[launch] " + e + "\n";
-  };
-  auto log_text = [&] {
-    std::lock_guard<std::mutex> lock(m);
-    return log;
-  };
-  CommonFlags flags;
-  flags.domain = kDomain;
-  flags.log_level = "info";
-  Launcher launcher(AFEIS_BINARY, flags, options);
-  LaunchFile f;
-  auto service = [](const std::string& name, std::vector<std::string> run) {
-    ServiceSpec s;
-    s.name = name;
-    s.run = std::move(run);
-    return s;
-  };
-  f.services.push_back(service("vehicle", {"vehicle", "--adapter", "sim", "--id", "sim-1", "--time-scale", "10",
-                                           "--state-dir", dir.path()}));
-  f.services.push_back(service("interpreter", {"interpreter", "--keymaps", "keymaps/paper", "--state-dir", dir.path()}));
-  f.services.push_back(service("recognizer", {"recognizer", "--config", config, "--camera", "synthetic:" + script,
-                                              "--snapshot-dir", photos}));
-  ASSERT_TRUE(launcher.start(f).ok());
+  afeis::testing::CapturedLaunch launch(AFEIS_BINARY, kDomain);
+  launch.add("vehicle", {"vehicle", "--adapter", "sim", "--id", "sim-1", "--time-scale", "10", "--state-dir", dir.path()});
+  launch.add("interpreter", {"interpreter", "--keymaps", "keymaps/paper", "--state-dir", dir.path()});
+  launch.add("recognizer",
+             {"recognizer", "--config", config, "--camera", "synthetic:" + script, "--snapshot-dir", photos});
+  ASSERT_TRUE(launch.start().ok());
 
   // The diver signs for about 16 s; the photos follow within a second.
   const bool two = afeis::testing::eventually([&] { return photos_in(photos).size() >= 2; }, 75s, 100ms);
   // The program has completed, and the vehicle took no further photo.
   const bool completed = afeis::testing::eventually(
-      [&] { return log_text().find("completed interpreter/1") != std::string::npos; }, 10s, 100ms);
-  launcher.stop(3s);
-  const std::string out = log_text();
+      [&] { return launch.log().find("completed interpreter/1") != std::string::npos; }, 10s, 100ms);
+  launch.stop();
+  const std::string out = launch.log();
   ASSERT_TRUE(two) << "photos: " << photos_in(photos).size() << "\n" << out;
   EXPECT_TRUE(completed) << out;
   EXPECT_NE(out.find("program interpreter/1: SNAPSHOT; SNAPSHOT"), std::string::npos) << out;

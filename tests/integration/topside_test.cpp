@@ -13,7 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "eventually.hpp"
-#include "launch.hpp"
+#include "captured_launch.hpp"
 #include "node.hpp"
 #include "temp_dir.hpp"
 #include "topics.hpp"
@@ -51,31 +51,10 @@ TEST(TopsideTest, TheRecognizersPreviewsAndTheInterpretersKeymapsReachALateReade
   auto previews = (*node)->open_reader(topic::kPreview);
   ASSERT_TRUE(frames.ok() && previews.ok());
 
-  std::mutex m;
-  std::string log;
-  LauncherOptions options;
-  options.output = [&](const std::string& service, const std::string& line, bool) {
-    std::lock_guard<std::mutex> lock(m);
-    log += "[" + service + "] " + line + "\n";
-  };
-  auto log_text = [&] {
-    std::lock_guard<std::mutex> lock(m);
-    return log;
-  };
-  CommonFlags flags;
-  flags.domain = kDomain;
-  flags.log_level = "info";
-  Launcher launcher(AFEIS_BINARY, flags, options);
-  LaunchFile f;
-  auto service = [](const std::string& name, std::vector<std::string> run) {
-    ServiceSpec s;
-    s.name = name;
-    s.run = std::move(run);
-    return s;
-  };
-  f.services.push_back(service("interpreter", {"interpreter", "--keymaps", "keymaps/paper", "--state-dir", dir.path()}));
-  f.services.push_back(service("recognizer", {"recognizer", "--config", config, "--camera", "synthetic:" + script}));
-  ASSERT_TRUE(launcher.start(f).ok());
+  afeis::testing::CapturedLaunch launch(AFEIS_BINARY, kDomain);
+  launch.add("interpreter", {"interpreter", "--keymaps", "keymaps/paper", "--state-dir", dir.path()});
+  launch.add("recognizer", {"recognizer", "--config", config, "--camera", "synthetic:" + script});
+  ASSERT_TRUE(launch.start().ok());
 
   // Three seconds of previews after the first, and every frame's stamp.
   std::map<std::uint64_t, std::int64_t> frame_stamps;
@@ -92,7 +71,7 @@ TEST(TopsideTest, TheRecognizersPreviewsAndTheInterpretersKeymapsReachALateReade
     }).ok());
   };
   const bool first = afeis::testing::eventually([&] { take(); return !got.empty(); }, 30s, 1ms);
-  ASSERT_TRUE(first) << log_text();
+  ASSERT_TRUE(first) << launch.log();
   const auto start = got.front().at;
   while (std::chrono::steady_clock::now() - start < 3s) take();
 
@@ -105,8 +84,8 @@ TEST(TopsideTest, TheRecognizersPreviewsAndTheInterpretersKeymapsReachALateReade
     EXPECT_TRUE((*keymaps)->take([&](const msg::KeymapSet& s, const auto&) { sets.push_back(s); }).ok());
     return !sets.empty();
   }, 10s, 1ms);
-  launcher.stop(3s);
-  const std::string out = log_text();
+  launch.stop();
+  const std::string out = launch.log();
 
   // At most 4 a second (3 s after the first: 12 more), and not far fewer.
   EXPECT_LE(got.size(), 14u) << out;

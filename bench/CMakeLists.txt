@@ -11,6 +11,6 @@ endforeach()
 target_link_libraries(cnn_bench PRIVATE opencv_dnn)
 target_link_libraries(frame_path_bench PRIVATE opencv_dnn afeis_pipeline)
 # The DDS benchmark starts a real afeis interpreter and speaks the topics itself.
-target_link_libraries(dds_bench PRIVATE afeis_node afeis_launch afeis_vehicle_sim)
+target_link_libraries(dds_bench PRIVATE afeis_node afeis_launch afeis_vehicle_sim PkgConfig::HTTPLIB)
 target_compile_definitions(dds_bench PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(dds_bench afeis)

@@ -2,18 +2,24 @@
 //   frame -> program  a real `afeis interpreter` process; this process plays
 //                     the camera (gesture/frames, gesture/vocabulary) and a
 //                     vehicle (vehicle/capabilities, vehicle/status every
-//                     0.2 s, a reader of vehicle/programs). Latency from the
+//                     0.2 s, a reader of vehicle/programs), and writes
+//                     camera/preview 4 times a second. Latency from the
 //                     publication of the frame that confirms END to the
 //                     program's take() at the vehicle: the confirmation
 //                     window (a chosen delay) is not in it.
+//   ... + console     the same, in alternating blocks of the same run, with
+//                     a real `afeis console --http 127.0.0.1:0` beside the
+//                     interpreter (same launcher, same domain) and N
+//                     browser-like HTTP clients in this process (the page's
+//                     requests, then its /events stream read to the end).
 //   fan-out           one vehicle/programs writer and 1, 4, 16 subscribers,
 //                     each its own participant in its own child process
 //                     (--in-process: threads of this one); time until the
 //                     last subscriber has taken the program.
 // Steady clock throughout (CLOCK_MONOTONIC, the same in every process).
 //
-//   build/bench/dds_bench [--programs N] [--samples N] [--domain N] [--in-process]
-//                         [--profiles FILE] [--state-dir DIR]
+//   build/bench/dds_bench [--programs N] [--browsers N] [--samples N] [--domain N]
+//                         [--in-process] [--profiles FILE] [--state-dir DIR]
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -22,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +46,9 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include <fastrtps/config.h>
 
 #include "afeis/common/flags.hpp"
@@ -48,7 +58,12 @@
 #include "convert.hpp"
 #include "launch.hpp"
 #include "node.hpp"
+#include "afeis/synth/hand.hpp"
+#include "afeis/synth/scene.hpp"
 #include "afeis/vehicle/sim.hpp"
+
+// Last, after OpenCV and Fast DDS (its Windows-style macros and theirs).
+#include <httplib.h>
 
 namespace {
 
@@ -382,30 +397,157 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
   return r;
 }
 
+// ---- the camera's previews and the browsers --------------------------------
+
+constexpr auto kPreviewPeriod = 250ms;     // 4 a second, the recognizer's default preview_fps
+constexpr std::size_t kPreviewMaxBytes = 24000;  // the recognizer's default preview_max_bytes
+constexpr int kBlockPrograms = 10;         // programs per block of the alternating phases
+
+struct PreviewPicture {
+  std::vector<std::uint8_t> jpeg;
+  int width = 0, height = 0, quality = 0;
+};
+
+// The JPEG the camera role sends on camera/preview, made once: a real frame
+// of the synthetic diver (gesture A under water, seed 1) rendered at 320x240,
+// the size the recognizer reduces its frames to, and encoded with cv::imencode
+// at the highest quality that fits the recognizer's 24000-byte limit (about
+// 20 KB: a realistic picture, not random bytes). The same bytes every time.
+afeis::Result<PreviewPicture> make_preview_picture() {
+  afeis::synth::SynthConfig config;
+  config.width = 320;
+  config.height = 240;
+  const afeis::synth::SceneRenderer renderer(config);
+  const auto gesture = afeis::synth::gesture_index("A");
+  if (!gesture) return afeis::Error{"the synthetic diver has no gesture A"};
+  const auto params = afeis::synth::draw_frame_params(config, *gesture, 1, 0);
+  afeis::synth::FrameScratch scratch;
+  cv::Mat3b frame;
+  if (auto st = renderer.render(params, &scratch, &frame); !st.ok()) return afeis::Error{st.message()};
+  for (int quality : {95, 90, 85, 80, 75, 60, 45, 30}) {
+    std::vector<std::uint8_t> jpeg;
+    if (!cv::imencode(".jpg", frame, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality})) {
+      return afeis::Error{"cv::imencode failed"};
+    }
+    if (jpeg.size() <= kPreviewMaxBytes) return PreviewPicture{std::move(jpeg), frame.cols, frame.rows, quality};
+  }
+  return afeis::Error{"the preview does not fit " + std::to_string(kPreviewMaxBytes) + " bytes"};
+}
+
+// One browser, as the page behaves (services/console/web/app.js): GET /,
+// /app.js, /style.css and the pictures of the gestures it shows, then GET
+// /events held open and read to the end, counting bytes and events. Its own
+// thread; an HTTP client of this process, not a browser engine.
+class Browser {
+ public:
+  explicit Browser(int port) : thread_([this, port] { run(port); }) {}
+  ~Browser() { stop(); }
+  Browser(const Browser&) = delete;
+  Browser& operator=(const Browser&) = delete;
+
+  // Ends the stream (at its next data: previews come 4 times a second, a
+  // keep-alive comment every 2 s) and joins the thread.
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+  std::int64_t page_bytes() const { return page_bytes_; }
+  std::int64_t event_bytes() const { return event_bytes_; }
+  int states() const { return states_; }
+  int previews() const { return previews_; }
+  bool failed() const { return failed_; }
+  // Why it failed; read after stop().
+  const std::string& error() const { return error_; }
+
+ private:
+  void run(int port) {
+    httplib::Client c("127.0.0.1", port);
+    c.set_connection_timeout(5, 0);
+    c.set_read_timeout(5, 0);  // the stream sends a keep-alive comment every 2 s
+    for (const char* path : {"/", "/app.js", "/style.css", "/gesture/A.png", "/gesture/1.png",
+                             "/gesture/thumb_down.png", "/gesture/B.png"}) {
+      auto r = c.Get(path);
+      if (!r || r->status != 200) {
+        fail(std::string("GET ") + path + ": " + (r ? "HTTP " + std::to_string(r->status) : httplib::to_string(r.error())));
+        return;
+      }
+      page_bytes_ += static_cast<std::int64_t>(r->body.size());
+    }
+    std::string line;  // the current line's beginning: enough to tell "event: state" from "event: preview"
+    auto r = c.Get("/events", [&](const char* data, std::size_t n) {
+      event_bytes_ += static_cast<std::int64_t>(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (data[i] != '\n') {
+          if (line.size() < 32) line.push_back(data[i]);
+          continue;
+        }
+        if (line == "event: state") ++states_;
+        if (line == "event: preview") ++previews_;
+        line.clear();
+      }
+      return !stop_.load();
+    });
+    if (!stop_) fail(std::string("GET /events ended: ") + (r ? "HTTP " + std::to_string(r->status) : httplib::to_string(r.error())));
+  }
+  void fail(const std::string& why) {
+    error_ = why;
+    failed_ = true;
+  }
+
+  std::atomic<bool> stop_{false}, failed_{false};
+  std::atomic<std::int64_t> page_bytes_{0}, event_bytes_{0};
+  std::atomic<int> states_{0}, previews_{0};
+  std::string error_;
+  std::thread thread_;  // last: starts once the counters exist
+};
+
+// What one browser got over every block of the console phase.
+struct BrowserTotals {
+  std::int64_t page_bytes = 0, event_bytes = 0;
+  int states = 0, previews = 0, streams = 0;
+  int min_states = -1;  // the fewest state events in one stream
+};
+
 // ---- frame -> program at the vehicle ---------------------------------------
 
-struct LatencyResult {
+// One phase of frame -> program: 0 without the console, 1 with it and its browsers.
+struct PhaseResult {
   std::vector<double> ms;   // per program [ms]
   // The same, split at the Program's stamp_ns (the interpreter's clock just
   // before it writes): frame → written, written → taken [ms]. System clock,
   // which every process on the host shares.
   std::vector<double> interpreter_ms, delivery_ms;
+  int blocks = 0;           // blocks of at most kBlockPrograms programs
+};
+
+struct LatencyResult {
+  PhaseResult phase[2];
   int triggers = 0;         // END confirmations the frame stream expected
   int missing = 0;          // ... after which no program came within kProgramWait
+  int between = 0;          // programs of a trigger in a phase change: in neither row
   int unmatched = 0;        // programs that came when none was expected
   int wrong = 0;            // programs that were not DOWN 1
   double discovery_s = 0;   // interpreter start → it knows our camera and vehicle [s]
   // When the interpreter logged: it listens, our vocabulary, capabilities,
   // first status [s after its start]; -1 never.
   double listening_s = -1, camera_s = -1, capabilities_s = -1, alive_s = -1;
-  std::vector<std::string> warnings;  // the interpreter's warnings and errors
+  // The console phase: its starts, each start → every browser has a state
+  // and a preview event [s], the time the browsers streamed [s].
+  int console_starts = 0;
+  std::vector<double> console_ready_s;
+  double streaming_s = 0;
+  std::vector<BrowserTotals> browsers;
+  PreviewPicture preview;   // what the camera sent on camera/preview
+  std::int64_t previews_written = 0;
+  std::vector<std::string> warnings;  // the interpreter's and the console's warnings and errors
   std::string error;
 };
 
 class LatencyBench {
  public:
-  LatencyBench(const sv::CommonOptions& common, int programs, fs::path state_dir)
-      : common_(common), programs_(programs), state_dir_(std::move(state_dir)) {}
+  LatencyBench(const sv::CommonOptions& common, int programs, int browsers, fs::path state_dir)
+      : common_(common), programs_(programs), browsers_(browsers), state_dir_(std::move(state_dir)) {}
 
   LatencyResult run() {
     if (auto st = open(); !st.ok()) {
@@ -425,23 +567,53 @@ class LatencyBench {
     std::this_thread::sleep_for(200ms);
 
     std::thread frames([this] { stream_frames(); });
+    std::thread previews([this] { stream_previews(); });
     // A bound for a run where programs keep going missing.
+    const int phases = browsers_ > 0 ? 2 : 1;
+    const int blocks = phases * ((programs_ + kBlockPrograms - 1) / kBlockPrograms);
     const auto program_s = static_cast<double>(kGestures.size() * (kHoldFrames + kGapFrames)) * 0.010;
-    const auto limit = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(program_s * 2.0 * programs_ + 60.0));
-    pump_until([&] {
-      std::lock_guard<std::mutex> lock(m_);
-      return stop_ || !launcher_->running("interpreter");
-    }, limit - Clock::now());
+    const auto limit = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                          program_s * 2.0 * programs_ * phases + 60.0 + 40.0 * blocks));
+    // Alternating blocks: with the console first (it started beside the
+    // interpreter), then without, and so on, until each phase has its count.
+    int phase = browsers_ > 0 ? 1 : 0;
+    while (result_.error.empty()) {
+      if (count(phase) >= programs_) phase = 1 - phase;
+      if (count(phase) >= programs_ || phase >= phases) break;
+      if (auto st = phase == 1 ? console_up() : console_down(); !st.ok()) {
+        result_.error = st.message();
+        break;
+      }
+      const int target = std::min(programs_, count(phase) + kBlockPrograms);
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        phase_ = phase;
+        ++result_.phase[phase].blocks;
+      }
+      pump_until([&] { return count(phase) >= target || !launcher_->running("interpreter"); }, limit - Clock::now());
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        phase_ = -1;
+      }
+      if (!launcher_->running("interpreter")) {
+        result_.error = "the interpreter stopped:\n" + output_tail();
+      } else if (count(phase) < target) {
+        result_.error = "frame -> program did not finish within its time limit (" + std::to_string(result_.missing) +
+                        " programs missing)";
+      }
+      if (phase == 1) {
+        if (auto st = console_down(); !st.ok() && result_.error.empty()) result_.error = st.message();
+      }
+      phase = 1 - phase;
+    }
     {
       std::lock_guard<std::mutex> lock(m_);
       stop_ = true;
     }
     cv_.notify_all();
     frames.join();
-    if (!launcher_->running("interpreter")) {
-      result_.error = "the interpreter stopped:\n" + output_tail();
-    }
+    previews.join();
+    stop_browsers();
     return finish();
   }
 
@@ -467,14 +639,19 @@ class LatencyBench {
     auto status = vehicle_node_->open_writer(sv::topic::kStatus);
     auto frames = camera_node_->open_writer(sv::topic::kFrames);
     auto vocab = camera_node_->open_writer(sv::topic::kVocabulary);
+    auto preview = camera_node_->open_writer(sv::topic::kPreview);
     for (const afeis::Error* e : {programs.ok() ? nullptr : &programs.error(), caps.ok() ? nullptr : &caps.error(),
                                   status.ok() ? nullptr : &status.error(), frames.ok() ? nullptr : &frames.error(),
-                                  vocab.ok() ? nullptr : &vocab.error()}) {
+                                  vocab.ok() ? nullptr : &vocab.error(), preview.ok() ? nullptr : &preview.error()}) {
       if (e != nullptr) return *e;
     }
     programs_in_ = *programs;
     status_out_ = *status;
     frames_out_ = *frames;
+    preview_out_ = *preview;
+    auto picture = make_preview_picture();
+    if (!picture.ok()) return afeis::Error{"the preview picture: " + picture.error().message};
+    result_.preview = std::move(*picture);
 
     // Both durable (transient local): the interpreter gets them when it joins.
     msg::VehicleCapabilities c;
@@ -512,8 +689,8 @@ class LatencyBench {
     flags.profiles = common_.profiles;
     flags.log_level = "info";
     sv::LauncherOptions lo;
-    lo.output = [this](const std::string&, const std::string& line, bool) { on_output(line); };
-    lo.events = [this](const std::string& message) { on_output("[launch] " + message); };
+    lo.output = [this](const std::string& service, const std::string& line, bool) { on_output(service, line); };
+    lo.events = [this](const std::string& message) { on_output("launch", "[launch] " + message); };
     launcher_ = std::make_unique<sv::Launcher>(AFEIS_BINARY, flags, lo);
     sv::ServiceSpec s;
     s.name = "interpreter";
@@ -521,8 +698,106 @@ class LatencyBench {
              "--state-dir", state_dir_.string()};
     sv::LaunchFile file;
     file.services.push_back(s);
+    if (browsers_ > 0) {
+      // The web console, on a free port of the loopback (it prints which).
+      // It starts with the interpreter, for the first block; between blocks
+      // it is stopped and started again through the same launcher.
+      sv::ServiceSpec c;
+      c.name = "console";
+      c.run = {"console", "--http", "127.0.0.1:0"};
+      c.after = {"interpreter"};
+      file.services.push_back(c);
+      ++result_.console_starts;
+      console_t0_ = Clock::now();
+    }
     t0_ = Clock::now();
     return launcher_->start(file);
+  }
+
+  // Programs counted in `phase` so far.
+  int count(int phase) {
+    std::lock_guard<std::mutex> lock(m_);
+    return static_cast<int>(result_.phase[phase].ms.size());
+  }
+  int console_port() {
+    std::lock_guard<std::mutex> lock(out_m_);
+    return console_port_;
+  }
+
+  // The console running and every browser served (a state and a preview
+  // event each), the vehicle's loop going on meanwhile.
+  afeis::Status console_up() {
+    if (!launcher_->running("console")) {
+      {
+        std::lock_guard<std::mutex> lock(out_m_);
+        console_port_ = 0;
+      }
+      ++result_.console_starts;
+      console_t0_ = Clock::now();
+      if (auto st = launcher_->restart("console", 3s); !st.ok()) return afeis::Error{"console: " + st.message()};
+    }
+    if (!pump_until([&] { return console_port() > 0 || !launcher_->running("console"); }, 30s) ||
+        console_port() == 0) {
+      return afeis::Error{"the console did not say its port within 30 s:\n" + output_tail()};
+    }
+    for (int i = 0; i < browsers_; ++i) browsers_on_.push_back(std::make_unique<Browser>(console_port()));
+    auto served = [&] {
+      for (const auto& b : browsers_on_) {
+        if (b->failed()) return true;
+        if (b->states() == 0 || b->previews() == 0) return false;
+      }
+      return true;
+    };
+    const bool ok = pump_until(served, 30s);
+    for (std::size_t i = 0; i < browsers_on_.size(); ++i) {
+      Browser& b = *browsers_on_[i];
+      if (b.failed() || !ok) {
+        b.stop();  // its error() may be read now
+        const std::string why = b.failed() ? b.error() : "no state and preview event within 30 s";
+        stop_browsers();
+        return afeis::Error{"browser " + std::to_string(i + 1) + " was not served: " + why + "\n" + output_tail()};
+      }
+    }
+    result_.console_ready_s.push_back(seconds_since(console_t0_));
+    streaming_t0_ = Clock::now();
+    return afeis::Status::Ok();
+  }
+
+  // The browsers gone (their counts added up) and the console stopped.
+  afeis::Status console_down() {
+    if (!browsers_on_.empty()) result_.streaming_s += seconds_since(streaming_t0_);
+    if (auto st = stop_browsers(); !st.ok()) return st;
+    if (!launcher_->running("console")) return afeis::Status::Ok();
+    if (auto st = launcher_->kill("console", SIGINT); !st.ok() && launcher_->running("console")) {
+      return afeis::Error{"console: " + st.message()};
+    }
+    if (!pump_until([&] { return !launcher_->running("console"); }, 10s)) {
+      return afeis::Error{"the console did not stop within 10 s of SIGINT"};
+    }
+    return afeis::Status::Ok();
+  }
+
+  // Stops the browsers and adds up what they got; fails when one was not
+  // served all along (its stream ended, or it had no state event).
+  afeis::Status stop_browsers() {
+    std::string error;
+    result_.browsers.resize(static_cast<std::size_t>(browsers_));
+    for (std::size_t i = 0; i < browsers_on_.size(); ++i) {
+      Browser& b = *browsers_on_[i];
+      b.stop();
+      BrowserTotals& t = result_.browsers[i];
+      t.page_bytes += b.page_bytes();
+      t.event_bytes += b.event_bytes();
+      t.states += b.states();
+      t.previews += b.previews();
+      ++t.streams;
+      t.min_states = t.min_states < 0 ? b.states() : std::min(t.min_states, b.states());
+      if (error.empty() && b.failed()) error = "browser " + std::to_string(i + 1) + ": " + b.error();
+      if (error.empty() && b.states() == 0) error = "browser " + std::to_string(i + 1) + " got no state event";
+    }
+    browsers_on_.clear();
+    if (!error.empty()) return afeis::Error{error};
+    return afeis::Status::Ok();
   }
 
   LatencyResult finish() {
@@ -534,11 +809,22 @@ class LatencyBench {
   }
 
   // The interpreter's log, on the launcher's thread.
-  void on_output(const std::string& line) {
+  // The console's too: its port, its warnings.
+  void on_output(const std::string& service, const std::string& raw) {
     std::lock_guard<std::mutex> lock(out_m_);
-    const bool launch_news = line.rfind("[launch]", 0) == 0 && line.find("[launch] started ") == std::string::npos;
+    const std::string line = service == "console" ? "[console] " + raw : raw;
+    // The console's own start and stop (SIGINT, exit code 0) are the bench's doing.
+    const bool expected = line.rfind("[launch] started ", 0) == 0 || line == "[launch] console exited with code 0";
+    const bool launch_news = line.rfind("[launch]", 0) == 0 && !expected;
     if (line.find(" warn: ") != std::string::npos || line.find(" error: ") != std::string::npos || launch_news) {
       if (result_warnings_.size() < 20) result_warnings_.push_back(line);
+    }
+    if (service == "console") {
+      int port = 0;
+      if (std::sscanf(raw.c_str(), "web console on http://127.0.0.1:%d/", &port) == 1) console_port_ = port;
+      tail_.push_back(line);
+      if (tail_.size() > 30) tail_.erase(tail_.begin());
+      return;
     }
     auto mark = [&](const std::string& text, bool* heard, double* at) {
       if (*heard || line.find(text) == std::string::npos) return;
@@ -619,12 +905,44 @@ class LatencyBench {
       ++result_.unmatched;
       return;
     }
-    result_.ms.push_back(static_cast<double>(t - trigger_ns_) / 1e6);
-    result_.interpreter_ms.push_back(static_cast<double>(p.stamp_ns() - trigger_stamp_ns_) / 1e6);
-    result_.delivery_ms.push_back(static_cast<double>(t_sys - p.stamp_ns()) / 1e6);
     arrived_ = true;
-    if (static_cast<int>(result_.ms.size()) >= programs_) stop_ = true;
     cv_.notify_all();
+    // A trigger and its program both inside one block count in its phase.
+    if (trigger_phase_ < 0 || trigger_phase_ != phase_) {
+      ++result_.between;
+      return;
+    }
+    PhaseResult& r = result_.phase[phase_];
+    if (static_cast<int>(r.ms.size()) >= programs_) return;
+    r.ms.push_back(static_cast<double>(t - trigger_ns_) / 1e6);
+    r.interpreter_ms.push_back(static_cast<double>(p.stamp_ns() - trigger_stamp_ns_) / 1e6);
+    r.delivery_ms.push_back(static_cast<double>(t_sys - p.stamp_ns()) / 1e6);
+  }
+
+  // The camera's previews, on their own thread (as the recognizer's come
+  // from its frame loop, but here never in the way of the frame stream): the
+  // same ~20 KB JPEG 4 times a second, named after the newest frame, in
+  // both phases.
+  void stream_previews() {
+    msg::CameraPreview p;
+    p.source_id(camera_id_);
+    p.width(static_cast<std::uint16_t>(result_.preview.width));
+    p.height(static_cast<std::uint16_t>(result_.preview.height));
+    p.frame_width(640);
+    p.frame_height(480);
+    p.jpeg(result_.preview.jpeg);
+    auto next = Clock::now();
+    std::unique_lock<std::mutex> lock(m_);
+    while (!stop_) {
+      if (cv_.wait_until(lock, next, [&] { return stop_; })) break;
+      next += kPreviewPeriod;
+      p.seq(frame_seq_.load());
+      p.stamp_ns(sv::now_ns());
+      lock.unlock();
+      must(preview_out_->write(p));
+      lock.lock();
+      ++result_.previews_written;
+    }
   }
 
   // The camera, on its own thread: a frame every 10 ms, each also pushed
@@ -647,6 +965,7 @@ class LatencyBench {
       msg::GestureFrame f;
       f.source_id(camera_id_);
       f.seq(++seq);
+      frame_seq_ = seq;
       f.stamp_ns(sv::now_ns());
       f.class_index(static_cast<std::int16_t>(class_index));
       f.confidence(class_index >= 0 ? 1.0f : 0.0f);
@@ -679,6 +998,7 @@ class LatencyBench {
             arrived_ = false;
             trigger_ns_ = sent.t;
             trigger_stamp_ns_ = sent.stamp_ns;
+            trigger_phase_ = phase_;
             cv_.wait_for(lock, kProgramWait, [&] { return arrived_ || stop_; });
             if (!arrived_ && !stop_) ++result_.missing;
             awaiting_ = false;
@@ -692,6 +1012,7 @@ class LatencyBench {
 
   sv::CommonOptions common_;
   int programs_;
+  int browsers_;  // 0: no console phase
   fs::path state_dir_;
   const std::string camera_id_ = "dds_bench-camera";
   const std::string vehicle_id_ = "dds_bench-vehicle";
@@ -701,6 +1022,8 @@ class LatencyBench {
   sv::Reader<msg::Program>* programs_in_ = nullptr;
   sv::Writer<msg::VehicleStatus>* status_out_ = nullptr;
   sv::Writer<msg::GestureFrame>* frames_out_ = nullptr;
+  sv::Writer<msg::CameraPreview>* preview_out_ = nullptr;
+  std::atomic<std::uint64_t> frame_seq_{0};
   std::unique_ptr<ip::ConfirmationFilter> mirror_;
   std::unique_ptr<sv::Launcher> launcher_;
   Clock::time_point t0_ = Clock::now();  // the interpreter's start
@@ -712,10 +1035,16 @@ class LatencyBench {
   std::condition_variable cv_;
   bool awaiting_ = false, arrived_ = false, stop_ = false;
   std::int64_t trigger_ns_ = 0, trigger_stamp_ns_ = 0;
+  int phase_ = -1, trigger_phase_ = -1;  // the block's phase; -1 between blocks
+
+  // The console phase, on the vehicle loop's thread.
+  std::vector<std::unique_ptr<Browser>> browsers_on_;
+  Clock::time_point console_t0_, streaming_t0_;
 
   // The interpreter's output.
   std::mutex out_m_;
   bool heard_camera_ = false, heard_capabilities_ = false, heard_alive_ = false;
+  int console_port_ = 0;  // from its "web console on ..." line; 0 until then
   std::vector<std::string> tail_, result_warnings_;
 
   LatencyResult result_;
@@ -777,7 +1106,7 @@ std::string fmt(double v, int digits) {
 }
 
 void print_row(const std::string& path, const Stats& s, const std::string& vs_p50, const std::string& vs_p99) {
-  std::printf("%-38s %-5zu %-8s %-8s %-8s %-9s %s\n", path.c_str(), s.n, fmt(s.p50, 2).c_str(), fmt(s.p99, 2).c_str(),
+  std::printf("%-40s %-5zu %-8s %-8s %-8s %-9s %s\n", path.c_str(), s.n, fmt(s.p50, 2).c_str(), fmt(s.p99, 2).c_str(),
               fmt(s.max, 2).c_str(), vs_p50.c_str(), vs_p99.c_str());
 }
 
@@ -785,12 +1114,16 @@ void print_row(const std::string& path, const Stats& s, const std::string& vs_p5
 
 int main(int argc, char** argv) {
   afeis::Flags flags(
-      "dds_bench", "[--programs N] [--samples N] [--domain N] [--in-process] [--profiles FILE] [--state-dir DIR]",
+      "dds_bench",
+      "[--programs N] [--browsers N] [--samples N] [--domain N] [--in-process] [--profiles FILE] [--state-dir DIR]",
       "The DDS benchmark: the latency from a gesture frame's publication to the program's "
-      "arrival at a vehicle through a real `afeis interpreter` process (confirmation window excluded), and the "
+      "arrival at a vehicle through a real `afeis interpreter` process (confirmation window excluded), the same "
+      "in alternating blocks with a real `afeis console --http` serving N browser-like clients beside it, and the "
       "cost of fanning vehicle/programs out to 1, 4 and 16 subscribers, printed as a table. Takes a few "
       "minutes; see docs/dds.md, \"Benchmark\".");
-  flags.value("programs", "N", "programs to collect for the latency row (about 3.6 s each)", "50")
+  flags.value("programs", "N", "programs to collect for each latency row (about 3.6 s each)", "50")
+      .value("browsers", "N", "browser-like clients of the web console for the second latency row; 0: no console "
+             "row (at most 32, the console's limit of event streams)", "10")
       .value("samples", "N", "programs written per fan-out row", "200")
       .value("domain", "N", "DDS domain id (default: 200 + pid % 30)")
       .value("profiles", "FILE", "Fast DDS QoS profile file", kRoot + "/deploy/afeis-profiles.xml")
@@ -805,9 +1138,10 @@ int main(int argc, char** argv) {
     case afeis::Flags::Outcome::kRun: break;
   }
   auto programs = flags.get_int("programs", 1, 100000);
+  auto browsers = flags.get_int("browsers", 0, 32);
   auto samples = flags.get_int("samples", 1, 100000);
   auto domain = flags.has("domain") ? flags.get_int("domain", 0, 232) : afeis::Result<std::int64_t>(200 + getpid() % 30);
-  for (const auto* r : {&programs, &samples, &domain}) {
+  for (const auto* r : {&programs, &browsers, &samples, &domain}) {
     if (!r->ok()) return flags.usage_error(r->error().message);
   }
   sv::CommonOptions common;
@@ -832,11 +1166,15 @@ int main(int argc, char** argv) {
     return flags.usage_error("--state-dir: cannot create " + state_dir.string() + ": " + ec.message());
   }
 
-  std::fprintf(stderr, "dds_bench: domain %d; frame -> program (%lld programs, about %.0f s), then fan-out...\n",
-               common.domain, static_cast<long long>(*programs), 3.6 * static_cast<double>(*programs));
+  const int phases = *browsers > 0 ? 2 : 1;
+  std::fprintf(stderr, "dds_bench: domain %d; frame -> program (%lld programs%s, about %.0f s), then fan-out...\n",
+               common.domain, static_cast<long long>(*programs),
+               phases == 2 ? (", and as many with the console and " + std::to_string(*browsers) + " browsers").c_str()
+                           : "",
+               3.6 * static_cast<double>(*programs * phases) + (phases == 2 ? 4.0 * static_cast<double>(*programs) / 10.0 : 0.0));
   std::vector<double> syncs;
   time_fdatasync(state_dir, 20, &syncs);
-  LatencyBench latency(common, static_cast<int>(*programs), state_dir);
+  LatencyBench latency(common, static_cast<int>(*programs), static_cast<int>(*browsers), state_dir);
   const LatencyResult lr = latency.run();
   if (!lr.error.empty()) std::fprintf(stderr, "dds_bench: frame -> program: %s\n", lr.error.c_str());
   time_fdatasync(state_dir, 20, &syncs);
@@ -851,9 +1189,14 @@ int main(int argc, char** argv) {
 
   std::printf("dds_bench (domain %d, Fast DDS %s, %s, this machine)\n", common.domain, FASTRTPS_VERSION_STR,
               transports_of(common.profiles).c_str());
-  std::printf("%-38s %-5s %-8s %-8s %-8s %-9s %s\n", "path", "n", "p50 ms", "p99 ms", "max ms", "p50 vs 1",
-              "p99 vs 1");
-  print_row("frame -> program at vehicle", stats_of(lr.ms), "", "");
+  std::printf("%-40s %-5s %-8s %-8s %-8s %-9s %s\n", "path", "n", "p50 ms", "p99 ms", "max ms", "p50 vs", "p99 vs");
+  const Stats without = stats_of(lr.phase[0].ms), with = stats_of(lr.phase[1].ms);
+  const bool console_ratio = without.n > 0 && with.n > 0 && without.p50 > 0 && without.p99 > 0;
+  print_row("frame -> program at vehicle", without, phases == 2 ? "1.00" : "", phases == 2 ? "1.00" : "");
+  if (phases == 2) {
+    print_row("frame -> program, console + " + std::to_string(*browsers) + " browsers", with,
+              console_ratio ? fmt(with.p50 / without.p50, 2) : "-", console_ratio ? fmt(with.p99 / without.p99, 2) : "-");
+  }
   const Stats one = stats_of(fan.front().ms);
   for (const auto& f : fan) {
     const Stats s = stats_of(f.ms);
@@ -867,15 +1210,51 @@ int main(int argc, char** argv) {
               "  edge_window_ms %lld (default 400) and timeout_s %d; \"%s\" (BEGIN 1 DO DOWN 1 END) signed\n"
               "  repeatedly, each gesture %d frames then %d no-hand frames, a frame every %lld ms; from the\n"
               "  publication of the frame that confirms END (the stream waits there) to the program's take() at\n"
-              "  the fake vehicle. %zu of %d confirmations gave a program; %d missing, %d unexpected, %d wrong.\n",
+              "  the fake vehicle. The camera also writes camera/preview %d times a second (one %zu-byte JPEG,\n"
+              "  a %dx%d synthetic frame at quality %d; %lld written). %zu + %zu of %d confirmations gave a program\n"
+              "  counted in a row (%d in a change of phase); %d missing, %d unexpected, %d wrong.\n",
               static_cast<long long>(kEdgeWindowMs), kStatementTimeoutS, kGestureText, kHoldFrames, kGapFrames,
-              static_cast<long long>(kFramePeriod.count()), lr.ms.size(), lr.triggers, lr.missing, lr.unmatched,
-              lr.wrong);
-  if (!lr.ms.empty()) {
-    const Stats in = stats_of(lr.interpreter_ms), out = stats_of(lr.delivery_ms);
-    std::printf("  Split at the program's stamp_ns (system clock): frame -> program written by the interpreter\n"
-                "  p50 %s ms, p99 %s ms; written -> taken at the vehicle p50 %s ms, p99 %s ms.\n",
-                fmt(in.p50, 2).c_str(), fmt(in.p99, 2).c_str(), fmt(out.p50, 2).c_str(), fmt(out.p99, 2).c_str());
+              static_cast<long long>(kFramePeriod.count()), static_cast<int>(1000ms / kPreviewPeriod),
+              lr.preview.jpeg.size(), lr.preview.width, lr.preview.height, lr.preview.quality,
+              static_cast<long long>(lr.previews_written), lr.phase[0].ms.size(), lr.phase[1].ms.size(), lr.triggers,
+              lr.between, lr.missing, lr.unmatched, lr.wrong);
+  for (int ph = 0; ph < phases; ++ph) {
+    const PhaseResult& r = lr.phase[ph];
+    if (r.ms.empty()) continue;
+    const Stats in = stats_of(r.interpreter_ms), out = stats_of(r.delivery_ms);
+    std::printf("  Split at the program's stamp_ns (system clock)%s: frame -> program written by the\n"
+                "  interpreter p50 %s ms, p99 %s ms; written -> taken at the vehicle p50 %s ms, p99 %s ms.\n",
+                ph == 0 ? "" : ", console + browsers", fmt(in.p50, 2).c_str(), fmt(in.p99, 2).c_str(),
+                fmt(out.p50, 2).c_str(), fmt(out.p99, 2).c_str());
+  }
+  if (phases == 2) {
+    std::printf("console + %lld browsers: the same measurement, in alternating blocks of at most %d programs\n"
+                "  (%d with, %d without, with first), with a real `afeis console --http 127.0.0.1:0` beside the\n"
+                "  interpreter, started %d time(s) through the same launcher (%s s from its start until every\n"
+                "  browser had a state and a preview event), and %lld browser-like HTTP clients in this process:\n"
+                "  each GETs /, /app.js, /style.css and 4 gesture pictures, then reads /events to the end.\n",
+                static_cast<long long>(*browsers), kBlockPrograms, lr.phase[1].blocks, lr.phase[0].blocks,
+                lr.console_starts,
+                lr.console_ready_s.empty()
+                    ? "-"
+                    : (fmt(*std::min_element(lr.console_ready_s.begin(), lr.console_ready_s.end()), 1) + "-" +
+                       fmt(*std::max_element(lr.console_ready_s.begin(), lr.console_ready_s.end()), 1))
+                          .c_str(),
+                static_cast<long long>(*browsers));
+    std::printf("  Served over %.0f s of streams (per browser: page and pictures, /events bytes, state and\n"
+                "  preview events, fewest state events in one block):\n",
+                lr.streaming_s);
+    for (std::size_t i = 0; i < lr.browsers.size(); ++i) {
+      const BrowserTotals& b = lr.browsers[i];
+      std::printf("  browser %2zu: %7.1f kB, %8.1f kB, %5d state, %5d preview, min %d\n", i + 1,
+                  static_cast<double>(b.page_bytes) / 1000.0, static_cast<double>(b.event_bytes) / 1000.0, b.states,
+                  b.previews, b.min_states);
+    }
+    if (console_ratio) {
+      std::printf("  console + %lld browsers / without, same run: p50 %s, p99 %s.\n",
+                  static_cast<long long>(*browsers), fmt(with.p50 / without.p50, 2).c_str(),
+                  fmt(with.p99 / without.p99, 2).c_str());
+    }
   }
   if (!syncs.empty()) {
     const Stats sy = stats_of(syncs);
@@ -885,8 +1264,8 @@ int main(int argc, char** argv) {
   }
   std::printf("fan-out: subscribers are %s,\n"
               "  one participant each, taking as a vehicle service does; %d programs written 40-60 ms apart\n"
-              "  after %d not counted; from write() to the last subscriber's take(). vs 1: ratio to the\n"
-              "  1-reader row of this run.\n",
+              "  after %d not counted; from write() to the last subscriber's take(). vs: ratio to the\n"
+              "  1-reader row of this run (and the console row's to the frame -> program row's).\n",
               in_process ? "threads of this process (Fast DDS delivers intra-process)" : "child processes",
               static_cast<int>(*samples), kWarmupPrograms);
   std::printf("discovery: after its start the interpreter listened at %.2f s, had our vocabulary at %.2f s,\n"
@@ -909,11 +1288,15 @@ int main(int argc, char** argv) {
     }
   }
   if (!lr.warnings.empty()) {
-    std::printf("interpreter warnings:\n");
+    std::printf("interpreter and console warnings:\n");
     for (const auto& w : lr.warnings) std::printf("  %s\n", w.c_str());
   }
   std::printf("p99 of fewer than 100 samples is the maximum. The machine is shared and loaded: compare ratios.\n");
-  bool ok = lr.error.empty() && !lr.ms.empty();
+  bool ok = lr.error.empty() && !lr.phase[0].ms.empty() && (phases == 1 || !lr.phase[1].ms.empty());
+  if (phases == 2) {
+    for (const auto& b : lr.browsers) ok = ok && b.streams > 0 && b.min_states > 0;
+    if (lr.browsers.size() != static_cast<std::size_t>(*browsers)) ok = false;
+  }
   for (const auto& f : fan) ok = ok && f.error.empty() && !f.ms.empty();
   return ok ? afeis::kExitOk : afeis::kExitFailed;
 }

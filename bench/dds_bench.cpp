@@ -62,7 +62,7 @@
 #include "afeis/synth/scene.hpp"
 #include "afeis/vehicle/sim.hpp"
 
-// Last, after OpenCV and Fast DDS (its Windows-style macros and theirs).
+// Last: it defines macros that OpenCV's, Eigen's and Fast DDS's headers may trip over.
 #include <httplib.h>
 
 namespace {
@@ -411,8 +411,9 @@ struct PreviewPicture {
 // The JPEG the camera role sends on camera/preview, made once: a real frame
 // of the synthetic diver (gesture A under water, seed 1) rendered at 320x240,
 // the size the recognizer reduces its frames to, and encoded with cv::imencode
-// at the highest quality that fits the recognizer's 24000-byte limit (about
-// 20 KB: a realistic picture, not random bytes). The same bytes every time.
+// at the highest quality (95 at most) that fits the recognizer's 24000-byte
+// limit: about 18 KB at 95, a realistic picture, not random bytes. The same
+// bytes every time.
 afeis::Result<PreviewPicture> make_preview_picture() {
   afeis::synth::SynthConfig config;
   config.width = 320;

@@ -132,6 +132,31 @@ TEST(WebStateTest, TheSnapshotHasTheStatementWithMeaningsTheVehicleAndItsTrackPr
   EXPECT_LT(refused, error);
 }
 
+TEST(WebStateTest, AFaultAndAnAbortAreAlarmsOnceEachAndABackVehicleAWarning) {
+  ConsoleCore c;
+  const std::int64_t t0 = 1'000'000'000'000;
+  msg::VehicleStatus s = status("sim-1", t0, 1.0);
+  s.faults().push_back("autopilot heartbeat lost");
+  c.on_status(s);
+  s.stamp_ns(t0 + 200'000'000);
+  c.on_status(s);  // the same fault again: no second alert
+  msg::Program abort;
+  abort.program_id("console/5");
+  abort.vehicle_id("*");
+  abort.interpreter_id("console");
+  abort.kind(msg::PROGRAM_ABORT);
+  c.on_program(abort);
+  c.on_writer_removed("sim-1");
+  c.on_status(status("sim-1", t0 + 400'000'000, 1.0));
+  std::vector<std::string> texts;
+  for (const auto& a : c.alerts()) texts.push_back(std::string(a.alarm ? "alarm: " : "warn: ") + a.text);
+  EXPECT_EQ(texts, (std::vector<std::string>{"alarm: vehicle sim-1 fault: autopilot heartbeat lost",
+                                             "alarm: ABORT console/5 sent to every vehicle",
+                                             "alarm: vehicle sim-1 lost (its service left)",
+                                             "warn: vehicle sim-1 is back"}));
+  EXPECT_EQ(c.vehicles().at("sim-1").lost_ns, 0);
+}
+
 TEST(WebStateTest, ALongDiveKeepsItsWholeTrackAtHalfTheResolution) {
   ConsoleCore c;
   const std::int64_t t0 = 1'000'000'000'000;

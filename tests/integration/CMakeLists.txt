@@ -44,3 +44,8 @@ afeis_add_test(topside_test SOURCES topside_test.cpp LINKS afeis_launch afeis_no
                LABELS integration)
 target_compile_definitions(topside_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(topside_test afeis)
+
+# `afeis demo --web`: the demo's own web console, read while the demo runs.
+afeis_add_test(demo_web_test SOURCES demo_web_test.cpp LINKS PkgConfig::HTTPLIB LABELS integration)
+target_compile_definitions(demo_web_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(demo_web_test afeis)

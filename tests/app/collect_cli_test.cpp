@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>
@@ -297,8 +298,13 @@ TEST(CollectCli, WindowUnderXvfbShowsTheGesturePicture) {
   fs::create_directories(AFEIS_TEST_OUTPUT_DIR);
   const std::string shot = std::string(AFEIS_TEST_OUTPUT_DIR) + "/collect_window.png";
   fs::remove(shot);
-  const Outcome r = run_shell("cd '" + std::string(AFEIS_SOURCE_DIR) + "' && DISPLAY=:" + std::to_string(display) +
-                              " '" + AFEIS_BINARY + "' " + collect_args(dir, "ab.script", "point_up,B") +
+  // Under AddressSanitizer, strict_string_checks (.ci/run) takes libxkbcommon-x11's
+  // strndup of a counted, unterminated name (Qt's X connection) for an overflow:
+  // the window's run goes without that one check.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string asan_options = std::string("ASAN_OPTIONS='") + (asan ? asan : "") + ":strict_string_checks=0' ";
+  const Outcome r = run_shell("cd '" + std::string(AFEIS_SOURCE_DIR) + "' && " + asan_options + "DISPLAY=:" +
+                              std::to_string(display) + " '" + AFEIS_BINARY + "' " + collect_args(dir, "ab.script", "point_up,B") +
                               " --window-snapshot '" + shot + "' </dev/null 2>&1");
   std::cout << "window screenshot: " << shot << "\n";
   ASSERT_EQ(r.code, 0) << r.out;

@@ -17,13 +17,6 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
   return s;
 }
 
-template <typename Seq>
-std::vector<std::string> strings(const Seq& seq) {
-  std::vector<std::string> out;
-  for (const auto& x : seq) out.push_back(x.to_string());
-  return out;
-}
-
 std::string fixed(double v, int digits) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
@@ -55,12 +48,12 @@ const char* ack_name(msg::AckKind kind) {
 
 std::string ConsoleCore::describe_state(const msg::InterpreterState& s) const {
   std::string line = "interpreter " + s.interpreter_id().to_string() + ": keymap " + std::to_string(s.active_keymap());
-  line += ", entered [" + join(strings(s.pending()), " ") + "]";
+  line += ", entered [" + join(to_strings(s.pending()), " ") + "]";
   std::vector<std::string> kinds;
   for (const auto& k : s.expected_kinds()) kinds.push_back(k.to_string());
   line += ", next: " + (kinds.empty() ? std::string("-") : join(kinds, "|"));
   if (!s.expected_gestures().empty()) {
-    std::vector<std::string> g = strings(s.expected_gestures());
+    std::vector<std::string> g = to_strings(s.expected_gestures());
     if (g.size() > 12) {
       g.resize(12);
       g.push_back("...");
@@ -68,7 +61,7 @@ std::string ConsoleCore::describe_state(const msg::InterpreterState& s) const {
     line += " (" + join(g, " ") + ")";
   }
   std::vector<std::string> fns, vars;
-  for (const auto& f : s.functions()) fns.push_back(std::to_string(f.slot()) + ": " + join(strings(f.source()), " "));
+  for (const auto& f : s.functions()) fns.push_back(std::to_string(f.slot()) + ": " + join(to_strings(f.source()), " "));
   for (const auto& v : s.variables()) vars.push_back(std::to_string(v.slot()) + "=" + interpreter::json_number(v.value()));
   line += ", functions {" + join(fns, "; ") + "}";
   line += ", variables {" + join(vars, ", ") + "}";
@@ -104,7 +97,7 @@ bool ConsoleCore::good_id(const std::string& id, const char* what, std::vector<s
 std::vector<std::string> ConsoleCore::on_vocabulary(const msg::GestureVocabulary& v) {
   std::vector<std::string> bad;
   if (!good_id(v.source_id().to_string(), "a gesture/vocabulary sample's source_id", &bad)) return bad;
-  vocabularies_[v.source_id().to_string()] = strings(v.classes());
+  vocabularies_[v.source_id().to_string()] = to_strings(v.classes());
   cameras_[v.source_id().to_string()].model = v.model().to_string();
   ++version_;
   return {"camera " + v.source_id().to_string() + ": model " + v.model().to_string() + ", " +

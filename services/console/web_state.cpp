@@ -107,13 +107,6 @@ void gestures(Json& j, const char* key, const std::vector<std::string>& names, c
   j.close(']');
 }
 
-template <typename Seq>
-std::vector<std::string> strings(const Seq& seq) {
-  std::vector<std::string> out;
-  for (const auto& x : seq) out.push_back(x.to_string());
-  return out;
-}
-
 void cameras(Json& j, const ConsoleCore& core) {
   j.key("cameras").open('[');
   for (const auto& [id, c] : core.cameras()) {
@@ -158,11 +151,11 @@ void interpreters(Json& j, const ConsoleCore& core) {
   for (const auto& [id, s] : core.interpreters()) {
     const ActiveKeymap k = active_keymap(core, s);
     j.open('{').field("id", id);
-    gestures(j, "pending", strings(s.pending()), k);
+    gestures(j, "pending", to_strings(s.pending()), k);
     j.key("expected_kinds").open('[');
     for (const auto& e : s.expected_kinds()) j.str(e.to_string());
     j.close(']');
-    gestures(j, "expected", strings(s.expected_gestures()), k);
+    gestures(j, "expected", to_strings(s.expected_gestures()), k);
     j.field_int("active_keymap", s.active_keymap()).field("target", s.target().to_string());
     j.key("keymap");
     if (k.table) {

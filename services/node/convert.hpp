@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "afeis/interpreter/interpreter.hpp"
 #include "afeis/interpreter/program.hpp"
@@ -26,6 +27,13 @@ msg::VehicleMode to_msg(VehicleMode mode);
 
 // "DOWN 1; SNAPSHOT" — a program as a person reads it.
 std::string describe(const interpreter::Program& program);
+// An IDL sequence of bounded strings as std::strings.
+template <typename Seq>
+std::vector<std::string> to_strings(const Seq& seq) {
+  std::vector<std::string> out;
+  for (const auto& x : seq) out.push_back(x.to_string());
+  return out;
+}
 std::string describe(const interpreter::Command& command);
 
 }  // namespace afeis::services

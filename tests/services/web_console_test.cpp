@@ -12,6 +12,7 @@
 
 #include "console_core.hpp"
 #include "convert.hpp"
+#include "eventually.hpp"
 #include "web_server.hpp"
 #include "web_state.hpp"
 
@@ -217,14 +218,15 @@ TEST_F(WebServerTest, AStreamGetsTheNewestStateAtOnceThenEachNewOneAndTheApiTheS
   server_->publish_preview("cam", "{\"camera\":\"cam\",\"seq\":5}");
   EXPECT_EQ(client_->Get("/api/state")->body, "{\"version\":2}");
 
-  std::string got;
-  std::atomic<bool> saw_third{false};
+  std::string got;  // the reader's; read here after the join
+  std::atomic<bool> saw_second{false}, saw_third{false};
   std::thread reader([&] {
     httplib::Client c("127.0.0.1", server_->port());
     c.set_read_timeout(5, 0);
     // The browser's header: the stream must come uncompressed anyway.
     c.Get("/events", {{"Accept-Encoding", "gzip, deflate, br"}}, [&](const char* data, std::size_t n) {
       got.append(data, n);
+      if (got.find("{\"version\":2}") != std::string::npos) saw_second = true;
       if (got.find("{\"version\":3}") != std::string::npos) {
         saw_third = true;
         return false;
@@ -232,12 +234,12 @@ TEST_F(WebServerTest, AStreamGetsTheNewestStateAtOnceThenEachNewOneAndTheApiTheS
       return true;
     });
   });
-  // Wait for the stream to open, then publish.
-  for (int i = 0; i < 200 && server_->streams() == 0; ++i) std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(server_->streams(), 1);
-  std::this_thread::sleep_for(100ms);
+  // Once the stream has given the newest state, publish the next.
+  const bool opened = afeis::testing::eventually([&] { return saw_second.load(); }, 5000ms);
+  EXPECT_EQ(server_->streams(), 1);
   server_->publish_state("{\"version\":3}");
   reader.join();
+  ASSERT_TRUE(opened) << got;
   EXPECT_TRUE(saw_third) << got;
   EXPECT_EQ(got.find("version\":1}"), std::string::npos) << got;
   const auto first = got.find("event: state\ndata: {\"version\":2}\n\n");
@@ -247,9 +249,8 @@ TEST_F(WebServerTest, AStreamGetsTheNewestStateAtOnceThenEachNewOneAndTheApiTheS
   ASSERT_NE(preview, std::string::npos) << got;
   ASSERT_NE(third, std::string::npos) << got;
   EXPECT_LT(first, third);
-  // The stream is counted until the server sees it closed.
-  for (int i = 0; i < 400 && server_->streams() != 0; ++i) std::this_thread::sleep_for(10ms);
-  EXPECT_EQ(server_->streams(), 0);
+  // The stream is counted until the server sees it closed (at its next keep-alive, 2 s).
+  EXPECT_TRUE(afeis::testing::eventually([&] { return server_->streams() == 0; }, 5000ms)) << server_->streams();
 }
 
 TEST_F(WebServerTest, StreamsBeyondTheLimitGet503) {
@@ -259,8 +260,7 @@ TEST_F(WebServerTest, StreamsBeyondTheLimitGet503) {
     httplib::Client c("127.0.0.1", server_->port());
     c.Get("/events", [&](const char*, std::size_t) { return !stop.load(); });
   });
-  for (int i = 0; i < 200 && server_->streams() == 0; ++i) std::this_thread::sleep_for(10ms);
-  ASSERT_EQ(server_->streams(), 1);
+  ASSERT_TRUE(afeis::testing::eventually([&] { return server_->streams() == 1; }, 2000ms));
   auto second = client_->Get("/events");
   ASSERT_TRUE(second);
   EXPECT_EQ(second->status, 503);

@@ -332,6 +332,35 @@ void BasicNetwork<T>::backward(int n, const T* in, const int* labels, Activation
   }
 }
 
+Result<Network> replace_last_layer(const Network& net, int classes, uint64_t seed) {
+  if (classes < 1) return Error{"a network needs at least 1 class, not " + std::to_string(classes)};
+  Architecture arch = net.architecture();
+  int last = -1;
+  for (int i = 0; i < static_cast<int>(arch.layers.size()); ++i)
+    if (arch.layers[static_cast<size_t>(i)].kind == LayerKind::kDense) last = i;
+  if (last < 0) return Error{"the network has no dense layer to replace"};
+  arch.layers[static_cast<size_t>(last)].outputs = classes;
+  auto out = Network::create(arch);
+  if (!out.ok()) return out.error();
+  out->init(seed);  // the new layer's He-normal weights, zero biases
+  for (int i = 0; i < last; ++i) {
+    const ParamRange& from = net.ranges()[static_cast<size_t>(i)];
+    const ParamRange& to = out->ranges()[static_cast<size_t>(i)];
+    std::copy_n(net.params().begin() + static_cast<std::ptrdiff_t>(from.weight_offset), from.weight_count,
+                out->params().begin() + static_cast<std::ptrdiff_t>(to.weight_offset));
+    std::copy_n(net.params().begin() + static_cast<std::ptrdiff_t>(from.bias_offset), from.bias_count,
+                out->params().begin() + static_cast<std::ptrdiff_t>(to.bias_offset));
+  }
+  return out;
+}
+
+int conv_prefix_layers(const Architecture& arch) {
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(arch.layers.size()); ++i)
+    if (arch.layers[static_cast<size_t>(i)].kind == LayerKind::kConv) n = i + 1;
+  return n;
+}
+
 template class BasicNetwork<float>;
 template class BasicNetwork<double>;
 template struct Activations<float>;

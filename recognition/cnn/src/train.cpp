@@ -154,6 +154,7 @@ struct Trainer::State {
 
   std::vector<float> grad, m, v;
   std::vector<bool> decay;
+  size_t first_trainable = 0;  // parameters before it belong to frozen layers
   int64_t step = 0;
   double beta1_t = 1.0, beta2_t = 1.0;
   float loss = 0.0f, accuracy = 0.0f;
@@ -174,6 +175,9 @@ Result<Trainer> Trainer::create(Network* net, const Dataset& data, const TrainOp
   if (o.weight_decay < 0.0f) return Error{"the weight decay must not be negative"};
   if (o.validation_fraction < 0.0f || o.validation_fraction >= 1.0f)
     return Error{"the validation fraction must be in [0, 1)"};
+  if (o.frozen_layers < 0 || o.frozen_layers >= net->layer_count())
+    return Error{"frozen layers must be in [0, " + std::to_string(net->layer_count()) + "), not " +
+                 std::to_string(o.frozen_layers)};
   Status fit = check_fit(*net, data, "training data");
   if (!fit.ok()) return Error{fit.message()};
   if (o.validation != nullptr) {
@@ -223,6 +227,11 @@ Result<Trainer> Trainer::create(Network* net, const Dataset& data, const TrainOp
   s->m.assign(net->param_count(), 0.0f);
   s->v.assign(net->param_count(), 0.0f);
   s->decay = net->weight_mask();
+  // Layers are laid out in order in params(): the frozen ones are a prefix.
+  for (int i = 0; i < o.frozen_layers; ++i) {
+    const ParamRange& r = net->ranges()[static_cast<size_t>(i)];
+    s->first_trainable = std::max({s->first_trainable, r.weight_offset + r.weight_count, r.bias_offset + r.bias_count});
+  }
   return Trainer(std::move(s));
 }
 
@@ -344,7 +353,7 @@ void Trainer::update() {
     s.beta2_t *= o.beta2;
     const float c1 = static_cast<float>(1.0 / (1.0 - s.beta1_t));
     const float c2 = static_cast<float>(1.0 / (1.0 - s.beta2_t));
-    for (size_t j = 0; j < p; ++j) {
+    for (size_t j = s.first_trainable; j < p; ++j) {
       const float g = s.grad[j];
       s.m[j] = o.beta1 * s.m[j] + (1.0f - o.beta1) * g;
       s.v[j] = o.beta2 * s.v[j] + (1.0f - o.beta2) * g * g;
@@ -353,7 +362,7 @@ void Trainer::update() {
       w[j] -= lr * (step + decay);
     }
   } else {
-    for (size_t j = 0; j < p; ++j) {
+    for (size_t j = s.first_trainable; j < p; ++j) {
       const float g = s.grad[j] + (s.decay[j] ? o.weight_decay * w[j] : 0.0f);
       s.m[j] = o.momentum * s.m[j] + g;
       w[j] -= lr * s.m[j];

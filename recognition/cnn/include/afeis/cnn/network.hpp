@@ -172,6 +172,15 @@ BasicNetwork<U> BasicNetwork<T>::cast() const {
   return n;
 }
 
+// Fine-tuning to another set of classes: `net` with its last dense layer
+// replaced by one of `classes` outputs, He-normal from `seed` with zero
+// biases; every other parameter is copied. Fails when classes < 1.
+Result<Network> replace_last_layer(const Network& net, int classes, uint64_t seed);
+
+// The number of leading layers up to and including the last convolution
+// (TrainOptions::frozen_layers for "freeze the convolutions"); 0 without one.
+int conv_prefix_layers(const Architecture& arch);
+
 extern template class BasicNetwork<float>;
 extern template class BasicNetwork<double>;
 extern template struct Activations<float>;

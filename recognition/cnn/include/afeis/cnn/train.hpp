@@ -103,6 +103,9 @@ struct TrainOptions {
   // when `validation` is null. 0: no validation.
   float validation_fraction = 0.1f;
   const Dataset* validation = nullptr;  // a separate validation set (must outlive training)
+  // Fine-tuning: the parameters of layers [0, frozen_layers) are not updated
+  // (their gradient is still computed); 0: every layer learns.
+  int frozen_layers = 0;
   AugmentOptions augment;
   std::function<void(const TrainProgress&)> on_progress;  // may be empty
   std::function<void(const EpochStats&)> on_epoch;        // may be empty

@@ -48,6 +48,32 @@ Result<sy::SynthConfig> scene_config(const Flags& flags) {
   } else {
     return Error{"--glove must be 'orange' or 'green', got '" + glove + "'"};
   }
+  // Another team's diver: a glove of another hue, hands of other size, a lens.
+  if (flags.has("glove-hue")) {
+    auto hue = flags.get_double("glove-hue", 0.0, 360.0);
+    if (!hue.ok()) return hue.error();
+    c.glove.h = *hue;
+  }
+  if (flags.has("hand-scale")) {
+    auto hand = flags.get_double("hand-scale", 0.5, 2.0);
+    if (!hand.ok()) return hand.error();
+    c.hand_scale = {c.hand_scale.lo * *hand, c.hand_scale.hi * *hand};
+  }
+  if (flags.has("finger-scale")) {
+    auto fingers = flags.get_double("finger-scale", 0.5, 2.0);
+    if (!fingers.ok()) return fingers.error();
+    c.finger_scale = {c.finger_scale.lo * *fingers, c.finger_scale.hi * *fingers};
+  }
+  if (flags.has("girth-scale")) {
+    auto girth = flags.get_double("girth-scale", 0.5, 2.0);
+    if (!girth.ok()) return girth.error();
+    c.girth_scale = {c.girth_scale.lo * *girth, c.girth_scale.hi * *girth};
+  }
+  if (flags.has("camera-fov")) {
+    auto fov = flags.get_double("camera-fov", 20.0, 150.0);
+    if (!fov.ok()) return fov.error();
+    c.horizontal_fov_deg = *fov;
+  }
   return c;
 }
 
@@ -92,7 +118,12 @@ int run_dataset(const std::vector<std::string>& args) {
       .value("size", "WxH", "frame size [px]", "640x480")
       .value("threads", "T", "rendering threads; 0: every core", "0")
       .value("format", "png|jpg", "image files: lossless PNG, or JPEG q95 (15x faster to write)", "png")
-      .value("glove", "COLOUR", "glove colour: orange or green", "orange");
+      .value("glove", "COLOUR", "glove colour: orange or green", "orange")
+      .value("glove-hue", "DEG", "the glove's hue instead of the colour's [deg, 0-360] (its saturation and value kept)")
+      .value("hand-scale", "X", "hand lengths times X (the drawn range 0.9-1.1 scaled)", "1")
+      .value("finger-scale", "X", "finger lengths times X on top of --hand-scale", "1")
+      .value("girth-scale", "X", "widths and radii (a thicker glove) times X on top of --hand-scale", "1")
+      .value("camera-fov", "DEG", "the lens's horizontal field of view [deg] (default: the camera's ~60)");
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -148,7 +179,12 @@ int run_video(const std::vector<std::string>& args) {
       .value("size", "WxH", "frame size [px]", "640x480")
       .value("seed", "S", "random seed: scene, sway, hidden moments", "1")
       .value("hidden", "P", "chance of a hidden moment between two gestures", "0.1")
-      .value("glove", "COLOUR", "glove colour: orange or green", "orange");
+      .value("glove", "COLOUR", "glove colour: orange or green", "orange")
+      .value("glove-hue", "DEG", "the glove's hue instead of the colour's [deg, 0-360] (its saturation and value kept)")
+      .value("hand-scale", "X", "hand lengths times X (the drawn range 0.9-1.1 scaled)", "1")
+      .value("finger-scale", "X", "finger lengths times X on top of --hand-scale", "1")
+      .value("girth-scale", "X", "widths and radii (a thicker glove) times X on top of --hand-scale", "1")
+      .value("camera-fov", "DEG", "the lens's horizontal field of view [deg] (default: the camera's ~60)");
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;

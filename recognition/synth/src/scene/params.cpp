@@ -8,6 +8,8 @@
 #include "afeis/synth/random.hpp"
 #include "afeis/synth/scene.hpp"
 
+#include <cmath>
+
 namespace afeis::synth {
 
 namespace {
@@ -36,7 +38,13 @@ const std::string& gesture_name(int index) {
 
 }  // namespace
 
-Camera SynthConfig::camera() const { return Camera{}.scaled(width, height); }
+Camera SynthConfig::camera() const {
+  Camera c = Camera{}.scaled(width, height);
+  if (horizontal_fov_deg > 0.0) {
+    c.fx = c.fy = 0.5 * width / std::tan(0.5 * horizontal_fov_deg * 3.14159265358979323846 / 180.0);
+  }
+  return c;
+}
 
 const char* background_name(BackgroundKind kind) {
   switch (kind) {

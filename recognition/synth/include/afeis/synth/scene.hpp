@@ -45,6 +45,9 @@ struct SynthConfig {
   // Frame size [px]; the camera is Camera{} (60 deg horizontal) scaled to it.
   int width = 640;
   int height = 480;
+  // Another lens: the horizontal field of view [deg] (square pixels, centred);
+  // 0 keeps Camera{}'s.
+  double horizontal_fov_deg = 0.0;
   Camera camera() const;
   // Seeds the precomputed background textures (not the per-image draws).
   std::uint64_t texture_seed = 0x5EEDull;

@@ -41,6 +41,10 @@ namespace rec = afeis::pipeline;
 // without --seed measures data never used in training (kEvalSeed:
 // model_check.hpp).
 constexpr const char* kTrainSeed = "1";
+// --init's defaults when --epochs and --lr are not given (docs/recognition.md,
+// "Fine-tuning"): a tenth of a from-scratch run's learning rate, fewer epochs.
+constexpr int kInitEpochs = 15;
+constexpr float kInitLearningRate = 1e-3f;
 
 std::string duration(double s) {
   const long t = std::lround(std::max(0.0, s));
@@ -394,19 +398,23 @@ Flags data_flag_set(Flags flags, const char* default_seed, const char* default_p
 
 int run_train(const std::vector<std::string>& args) {
   Flags flags = data_flag_set(
-      Flags("afeis train", "--data DIR|synthetic --out MODEL [--epochs N] [--seed S] [--per-class N]",
+      Flags("afeis train", "--data DIR|synthetic --out MODEL [--epochs N] [--seed S] [--per-class N]\n"
+            "       [--init MODEL [--freeze none|conv] [--synthetic-mix R]]",
             "Trains the gesture CNN (docs/recognition.md) on the synthetic diver or on a folder\n"
             "of camera frames or silhouettes, holding out a validation share; chooses the\n"
             "unknown-input threshold on held-out and non-gesture silhouettes; writes the model,\n"
             "the loss and accuracy curves and the confusion matrix."),
       kTrainSeed, "1200");
   flags.value("out", "MODEL", "the model file to write (required)")
-      .value("epochs", "N", "passes over the training set", "30")
+      .value("epochs", "N", "passes over the training set (with --init: 15)", "30")
       .value("batch", "N", "mini-batch size", "64")
-      .value("lr", "X", "peak learning rate (AdamW, cosine schedule)", "0.003")
+      .value("lr", "X", "peak learning rate (AdamW, cosine schedule; with --init: 0.001)", "0.003")
       .value("validation", "X", "held-out share of the data", "0.1")
       .value("max-false-reject", "X", "the unknown threshold rejects at most this share of held-out gestures", "0.01")
       .value("reject", "N", "non-gesture silhouettes trained as one more class, 'unknown' (0: no reject class)", "0")
+      .value("init", "MODEL", "fine-tune: start from MODEL's weights (a new set of gestures replaces its last layer)")
+      .value("freeze", "none|conv", "with --init: 'conv' keeps the convolutions' weights as they are", "none")
+      .value("synthetic-mix", "R", "with --init: add synthetic frames of the model's gestures, R x the images of --data", "0")
       .value("channels", "C1,C2,D", "widths of the two convolutions and the hidden dense layer (default: the architecture of docs/recognition.md)")
       .value("curves", "PNG", "loss and accuracy curves (default: MODEL.curves.png)")
       .value("confusion", "PNG", "validation confusion matrix (default: MODEL.confusion.png)");
@@ -456,23 +464,114 @@ int run_train(const std::vector<std::string>& args) {
   if (Status s = check_image_output(curves); !s.ok()) return flags.usage_error("--curves " + s.message());
   if (Status s = check_image_output(confusion); !s.ok()) return flags.usage_error("--confusion " + s.message());
 
-  auto loaded = load_data(d.value(), nullptr, opt.threads);
+  // Fine-tuning (--init): the model's weights; the data's classes decide
+  // whether its last layer is kept (the model's gestures, or some of them)
+  // or replaced (another set of gestures).
+  std::optional<cnn::Model> init;
+  std::vector<std::string> init_gestures;  // the init model's classes less its reject class
+  bool new_vocabulary = false;
+  if (flags.has("init")) {
+    if (channels) return flags.usage_error("--channels and --init: the init model fixes the widths");
+    auto m = cnn::load_model(*flags.get("init"));
+    if (!m.ok()) {
+      std::cerr << "afeis train: --init " << m.error().message << "\n";
+      return kExitFailed;
+    }
+    init.emplace(std::move(m.value()));
+    init_gestures = init->class_names;
+    if (cnn::reject_class_of(init_gestures) >= 0) init_gestures.pop_back();
+    if (d->data != "synthetic") {
+      auto folder = rec::FolderDataset::open(d->data, d->segmentation, nullptr);
+      if (!folder.ok()) {
+        std::cerr << "afeis train: " << folder.error().message << "\n";
+        return kExitFailed;
+      }
+      for (const std::string& c : folder.value()->class_names()) {
+        if (std::find(init_gestures.begin(), init_gestures.end(), c) == init_gestures.end()) new_vocabulary = true;
+      }
+    }
+    if (!flags.has("epochs")) opt.epochs = kInitEpochs;
+    if (!flags.has("lr")) opt.learning_rate = kInitLearningRate;
+    if (!flags.has("reject") && cnn::reject_class_of(init->class_names) >= 0) reject_samples = -1;  // one class's worth
+  } else if (flags.has("freeze") || flags.has("synthetic-mix")) {
+    return flags.usage_error("--freeze and --synthetic-mix fine-tune a model: give --init MODEL");
+  }
+  const std::string freeze = *flags.get("freeze");
+  if (freeze != "none" && freeze != "conv") return flags.usage_error("--freeze must be 'none' or 'conv', got '" + freeze + "'");
+  auto mix = flags.get_double("synthetic-mix", 0.0, 100.0);
+  if (!mix.ok()) return flags.usage_error(mix.error().message);
+  if (*mix > 0.0 && new_vocabulary) {
+    return flags.usage_error("--synthetic-mix keeps the model's gestures; " + d->data +
+                             " has gestures the model does not know (a new vocabulary)");
+  }
+
+  // With --init and the model's gestures, the folder is read under the
+  // model's names (a folder per collected gesture, any subset).
+  auto loaded = load_data(d.value(), init && !new_vocabulary ? &init_gestures : nullptr, opt.threads);
   if (!loaded.ok()) {
     std::cerr << "afeis train: " << loaded.error().message << "\n";
     return kExitFailed;
   }
   cnn::InMemoryDataset* data = &loaded->samples;
+  if (init && !new_vocabulary && data->class_names() != init_gestures) {
+    std::cerr << "afeis train: the data's gestures are not the init model's (" << *flags.get("init") << ")\n";
+    return kExitFailed;
+  }
+  // --synthetic-mix R: round(R x the collected images) synthetic-diver frames,
+  // the same number for each of the model's gestures (rounded up), rendered
+  // with the default scene and segmentation (the shipped model's diver) from
+  // their own seed.
+  std::optional<cnn::InMemoryDataset> synthetic;
+  if (*mix > 0.0) {
+    const auto wanted = static_cast<long long>(std::llround(*mix * static_cast<double>(data->size())));
+    const int per_gesture = static_cast<int>(std::max<long long>(
+        1, (wanted + static_cast<long long>(init_gestures.size()) - 1) / static_cast<long long>(init_gestures.size())));
+    const rec::SyntheticDataset frames(synth::SynthConfig{}, segment::SegmentConfig{}, per_gesture, d->seed + 53);
+    if (frames.class_names() != init_gestures) {
+      std::cerr << "afeis train: --synthetic-mix: the init model's gestures are not the synthetic diver's\n";
+      return kExitFailed;
+    }
+    std::cerr << "  + " << frames.size() << " synthetic frames (" << per_gesture << " per gesture: " << *mix
+              << " x " << data->size() << " collected images over " << init_gestures.size() << " gestures)\n";
+    auto copy = cnn::InMemoryDataset::copy_of(frames, opt.threads);
+    if (!copy.ok()) {
+      std::cerr << "afeis train: " << copy.error().message << "\n";
+      return kExitFailed;
+    }
+    synthetic.emplace(std::move(copy.value()));
+  }
   // With a reject class: the gestures under one more class name, joined to
   // non-gesture silhouettes labelled with it (drawn from their own seed).
+  // Fine-tuning a model with a reject class keeps one: by default as many
+  // non-gestures as the mean images per gesture class.
   std::vector<std::string> names = data->class_names();
   const std::size_t gestures = names.size();
+  const std::size_t gesture_samples = data->size() + (synthetic ? synthetic->size() : 0);
+  if (reject_samples < 0) {
+    std::size_t present = 0;  // classes with at least one image
+    std::vector<bool> seen(gestures, false);
+    for (std::size_t i = 0; i < data->size(); ++i) {
+      int label = 0;
+      std::vector<std::uint8_t> px(static_cast<std::size_t>(data->shape().size()));
+      if (data->get(i, px.data(), &label).ok() && !seen[static_cast<std::size_t>(label)]) {
+        seen[static_cast<std::size_t>(label)] = true;
+        ++present;
+      }
+    }
+    const std::size_t classes = synthetic ? gestures : std::max<std::size_t>(1, present);
+    reject_samples = static_cast<int>(std::max<std::size_t>(1, (gesture_samples + classes / 2) / classes));
+  }
   std::optional<cnn::InMemoryDataset> joined;
-  if (reject_samples > 0) {
-    names.push_back(cnn::kRejectClassName);
+  if (reject_samples > 0 || synthetic) {
+    if (reject_samples > 0) names.push_back(cnn::kRejectClassName);
     const cnn::RenamedDataset renamed(*data, names);
+    std::vector<const cnn::Dataset*> parts{&renamed};
+    std::optional<cnn::RenamedDataset> renamed_synthetic;
+    if (synthetic) parts.push_back(&renamed_synthetic.emplace(*synthetic, names));
     const cnn::NonGestureDataset others(data->shape(), static_cast<std::size_t>(reject_samples), d->seed + 31,
                                         names, static_cast<int>(gestures));
-    auto both = cnn::ConcatDataset::create({&renamed, &others});
+    if (reject_samples > 0) parts.push_back(&others);
+    auto both = cnn::ConcatDataset::create(parts);
     if (!both.ok()) {
       std::cerr << "afeis train: " << both.error().message << "\n";
       return kExitFailed;
@@ -483,10 +582,18 @@ int run_train(const std::vector<std::string>& args) {
       return kExitFailed;
     }
     joined.emplace(std::move(copy.value()));
-    std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
+    if (reject_samples > 0)
+      std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
   }
   const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : *data;
+  if (init && !new_vocabulary && names != init->class_names) {
+    std::cerr << "afeis train: " << names.size() << " classes (--reject adds '" << cnn::kRejectClassName
+              << "', --reject 0 drops it) where the init model " << *flags.get("init") << " has "
+              << init->class_names.size() << "\n";
+    return kExitFailed;
+  }
   cnn::Architecture arch = cnn::default_architecture(static_cast<int>(names.size()));
+  if (init) arch = init->network.architecture();
   if (channels) {
     const auto [c1, c2, dense] = *channels;
     // The same layers as the default, other widths.
@@ -501,12 +608,23 @@ int run_train(const std::vector<std::string>& args) {
       }
     }
   }
-  auto net = cnn::Network::create(arch);
+  Result<cnn::Network> net = Error{"no network"};
+  if (!init) {
+    net = cnn::Network::create(arch);
+    if (net.ok()) net->init(d->seed);
+  } else if (new_vocabulary) {
+    net = cnn::replace_last_layer(init->network, static_cast<int>(names.size()), d->seed);
+    if (net.ok()) std::cerr << "fine-tuning " << *flags.get("init") << " to " << names.size()
+                            << " new classes: the last layer replaced, the rest kept\n";
+  } else {
+    net = init->network;
+    std::cerr << "fine-tuning " << *flags.get("init") << " on its own " << names.size() << " classes\n";
+  }
   if (!net.ok()) {
     std::cerr << "afeis train: " << net.error().message << "\n";
     return kExitFailed;
   }
-  net->init(d->seed);
+  if (freeze == "conv") opt.frozen_layers = cnn::conv_prefix_layers(net->architecture());
   std::cerr << cnn::describe(net->architecture());
   Progress bar("train");
   opt.on_progress = [&bar](const cnn::TrainProgress& p) {

@@ -16,3 +16,7 @@ add_dependencies(collect_cli_test afeis)
 afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS opencv_imgcodecs)
 target_compile_definitions(model_check_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(model_check_cli_test afeis)
+# Fine-tuning the shipped model (afeis train --init): about 30 s in Release.
+afeis_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LINKS afeis_cnn opencv_imgcodecs opencv_imgproc TIMEOUT 360)
+target_compile_definitions(finetune_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(finetune_cli_test afeis)

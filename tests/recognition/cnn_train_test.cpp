@@ -3,6 +3,7 @@
 // augmentation (never a mirror), and evaluation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <numeric>
@@ -157,6 +158,38 @@ TEST(TrainTest, VerbsUpdateTheWeightsAndFollowTheSchedule) {
   EXPECT_EQ(t->step(), 1);
   EXPECT_NE(before, net->params());
   EXPECT_FALSE(t->load_batch(0, 9).ok());  // past the epoch's batches
+}
+
+TEST(TrainTest, FrozenLayersKeepTheirParameters) {
+  const InMemoryDataset data = toy_dataset(3, 20, 12);
+  auto net = Network::create(default_architecture(3));
+  net->init(4);
+  TrainOptions o = quick_options();
+  o.epochs = 1;
+  o.frozen_layers = conv_prefix_layers(net->architecture());
+  ASSERT_GT(o.frozen_layers, 0);
+  const ParamRange& last_conv = net->ranges()[static_cast<size_t>(o.frozen_layers - 1)];
+  const auto conv_end = static_cast<std::ptrdiff_t>(last_conv.bias_offset + last_conv.bias_count);
+  const std::vector<float> before = net->params();
+  ASSERT_TRUE(train(&net.value(), data, o).ok());
+  EXPECT_TRUE(std::equal(before.begin(), before.begin() + conv_end, net->params().begin()));
+  EXPECT_FALSE(std::equal(before.begin() + conv_end, before.end(), net->params().begin() + conv_end));
+  o.frozen_layers = net->layer_count();  // nothing left to learn
+  EXPECT_FALSE(Trainer::create(&net.value(), data, o).ok());
+}
+
+TEST(NetworkTest, ReplaceLastLayerKeepsTheRest) {
+  auto net = Network::create(default_architecture(50));
+  net->init(3);
+  auto five = replace_last_layer(net.value(), 5, 9);
+  ASSERT_TRUE(five.ok()) << five.error().message;
+  EXPECT_EQ(five->classes(), 5);
+  const int last = five->layer_count() - 2;  // dense → softmax
+  const ParamRange& r = five->ranges()[static_cast<size_t>(last)];
+  EXPECT_EQ(r.weight_count, 5u * static_cast<size_t>(five->layer_input(last).size()));
+  EXPECT_TRUE(std::equal(net->params().begin(), net->params().begin() + static_cast<std::ptrdiff_t>(r.weight_offset),
+                         five->params().begin()));
+  EXPECT_FALSE(replace_last_layer(net.value(), 0, 9).ok());
 }
 
 TEST(TrainTest, ReportsProgressAndEpochs) {

@@ -42,8 +42,10 @@ namespace rec = afeis::pipeline;
 // model_check.hpp).
 constexpr const char* kTrainSeed = "1";
 // --init's defaults when --epochs and --lr are not given (docs/recognition.md,
-// "Fine-tuning"): a tenth of a from-scratch run's learning rate, fewer epochs.
+// "Fine-tuning"): a third of a from-scratch run's learning rate, fewer epochs,
+// and at least kInitMinSteps optimizer steps however few the images.
 constexpr int kInitEpochs = 15;
+constexpr std::size_t kInitMinSteps = 200;
 constexpr float kInitLearningRate = 1e-3f;
 
 std::string duration(double s) {
@@ -406,7 +408,7 @@ int run_train(const std::vector<std::string>& args) {
             "the loss and accuracy curves and the confusion matrix."),
       kTrainSeed, "1200");
   flags.value("out", "MODEL", "the model file to write (required)")
-      .value("epochs", "N", "passes over the training set (with --init: 15)", "30")
+      .value("epochs", "N", "passes over the training set (with --init: 15, and at least 200 steps)", "30")
       .value("batch", "N", "mini-batch size", "64")
       .value("lr", "X", "peak learning rate (AdamW, cosine schedule; with --init: 0.001)", "0.003")
       .value("validation", "X", "held-out share of the data", "0.1")
@@ -586,6 +588,15 @@ int run_train(const std::vector<std::string>& args) {
       std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
   }
   const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : *data;
+  if (init && !flags.has("epochs")) {
+    // Few images make few batches: at least kInitMinSteps optimizer steps.
+    const auto held = static_cast<std::size_t>(std::floor(static_cast<double>(train_data.size()) * opt.validation_fraction));
+    const std::size_t batches = std::max<std::size_t>(
+        1, (train_data.size() - held + static_cast<std::size_t>(opt.batch_size) - 1) / static_cast<std::size_t>(opt.batch_size));
+    opt.epochs = std::max(opt.epochs, static_cast<int>((kInitMinSteps + batches - 1) / batches));
+    std::cerr << "  " << opt.epochs << " epochs of " << batches << " batches (--init: " << kInitEpochs
+              << " epochs, at least " << kInitMinSteps << " steps)\n";
+  }
   if (init && !new_vocabulary && names != init->class_names) {
     std::cerr << "afeis train: " << names.size() << " classes (--reject adds '" << cnn::kRejectClassName
               << "', --reject 0 drops it) where the init model " << *flags.get("init") << " has "

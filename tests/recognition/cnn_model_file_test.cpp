@@ -71,6 +71,52 @@ TEST(ModelFileTest, RoundTripKeepsEverything) {
   std::remove(path.c_str());
 }
 
+TEST(ModelFileTest, TheHandRoundTripsAndARightHandModelIsStillVersionOne) {
+  Model left = small_model();
+  left.hand = Hand::kLeft;
+  const auto bytes = encode_model(left).value();
+  EXPECT_EQ(bytes[8], 2);  // the version word: a hand field
+  auto back = decode_model(bytes, "left.afm");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->hand, Hand::kLeft);
+  EXPECT_EQ(back->class_names, left.class_names);
+  EXPECT_EQ(back->reject_threshold, 0.75f);
+  EXPECT_EQ(back->network.params(), left.network.params());
+  EXPECT_STREQ(hand_name(back->hand), "left");
+  // A right-hand model is the version 1 file it always was, 4 bytes shorter.
+  const auto right = encode_model(small_model()).value();
+  EXPECT_EQ(right[8], 1);
+  EXPECT_EQ(right.size() + 4, bytes.size());
+  auto r = decode_model(right, "right.afm");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->hand, Hand::kRight);
+  EXPECT_STREQ(hand_name(r->hand), "right");
+}
+
+TEST(ModelFileTest, AFileWrittenBeforeTheHandFieldReadsAsRight) {
+  // The shipped model was written by a build without the field.
+  auto shipped = load_model(std::string(AFEIS_SOURCE_DIR) + "/models/gestures.afm");
+  ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+  EXPECT_EQ(shipped->hand, Hand::kRight);
+  // Written again, it is the same bytes.
+  const auto bytes = read_all(std::string(AFEIS_SOURCE_DIR) + "/models/gestures.afm");
+  EXPECT_EQ(encode_model(shipped.value()).value(), bytes);
+}
+
+TEST(ModelFileTest, AHandOtherThanRightOrLeftIsNamed) {
+  Model left = small_model();
+  left.hand = Hand::kLeft;
+  auto bytes = encode_model(left).value();
+  // The hand word follows the reject threshold, 4 + 4 P + 8 bytes before the end.
+  const std::size_t at = bytes.size() - 4 - 4 * left.network.param_count() - 8 - 4;
+  ASSERT_EQ(bytes[at], 1);
+  bytes[at] = 7;
+  reseal(&bytes);
+  auto m = decode_model(bytes, "models/x.afm");
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().message, "models/x.afm: hand 7 (0 right, 1 left)");
+}
+
 TEST(ModelFileTest, FlippedByteIsAChecksumMismatch) {
   auto bytes = encode_model(small_model()).value();
   bytes[bytes.size() / 2] ^= 0x10;  // inside the weights
@@ -113,7 +159,7 @@ TEST(ModelFileTest, OtherVersionIsNamed) {
   reseal(&bytes);
   auto m = decode_model(bytes, "models/x.afm");
   ASSERT_FALSE(m.ok());
-  EXPECT_EQ(m.error().message, "models/x.afm: format version 3, this build reads 1");
+  EXPECT_EQ(m.error().message, "models/x.afm: format version 3, this build reads 1 and 2");
 }
 
 TEST(ModelFileTest, ExtraBytesAreAnError) {

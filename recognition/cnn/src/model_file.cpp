@@ -114,6 +114,8 @@ uint32_t read_u32(const std::vector<uint8_t>& b, size_t at) {
 
 }  // namespace
 
+const char* hand_name(Hand hand) { return hand == Hand::kLeft ? "left" : "right"; }
+
 uint32_t crc32(const uint8_t* data, size_t n) {
   static const std::array<uint32_t, 256> table = make_crc_table();
   uint32_t c = 0xFFFFFFFFu;
@@ -128,7 +130,8 @@ Result<std::vector<uint8_t>> encode_model(const Model& model) {
                  std::to_string(net.classes()) + " outputs"};
   Writer w;
   w.raw(kMagic, sizeof kMagic);
-  w.u32(kModelFormatVersion);
+  const bool right = model.hand == Hand::kRight;
+  w.u32(right ? 1u : kModelFormatVersion);
   w.u64(0);  // file size, patched below
   const Shape in = net.input_shape();
   w.u32(static_cast<uint32_t>(in.c));
@@ -157,6 +160,7 @@ Result<std::vector<uint8_t>> encode_model(const Model& model) {
     w.raw(name.data(), name.size());
   }
   w.f32(model.reject_threshold);
+  if (!right) w.u32(static_cast<uint32_t>(model.hand));
   w.u64(net.param_count());
   for (float p : net.params()) w.f32(p);
   const uint64_t size = w.bytes.size() + 4;
@@ -176,8 +180,8 @@ Result<Model> decode_model(const std::vector<uint8_t>& b, const std::string& nam
     return fail("truncated at byte " + std::to_string(size) + " (expected at least " +
                 std::to_string(kMinSize) + ")");
   const uint32_t version = read_u32(b, 8);
-  if (version != kModelFormatVersion)
-    return fail("format version " + std::to_string(version) + ", this build reads " +
+  if (version < 1 || version > kModelFormatVersion)
+    return fail("format version " + std::to_string(version) + ", this build reads 1 and " +
                 std::to_string(kModelFormatVersion));
   uint64_t declared = 0;
   for (int i = 0; i < 8; ++i) declared |= static_cast<uint64_t>(b[12 + i]) << (8 * i);
@@ -249,6 +253,12 @@ Result<Model> decode_model(const std::vector<uint8_t>& b, const std::string& nam
     if (!r.ok()) return malformed();
   }
   m.reject_threshold = r.f32();
+  if (version >= 2) {
+    const uint32_t hand = r.u32();
+    if (!r.ok()) return malformed();
+    if (hand > static_cast<uint32_t>(Hand::kLeft)) return fail("hand " + std::to_string(hand) + " (0 right, 1 left)");
+    m.hand = static_cast<Hand>(hand);
+  }
   const uint64_t count = r.u64();
   if (!r.ok()) return malformed();
   if (count != m.network.param_count())

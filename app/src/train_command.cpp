@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/mirror.hpp"
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/cnn/shapes.hpp"
 #include "afeis/cnn/train.hpp"
@@ -79,6 +80,7 @@ struct DataFlags {
   int per_class = 0;
   std::uint64_t seed = 0;
   segment::SegmentConfig segmentation;
+  bool mirror = false;  // --mirror: every image mirrored, labels by the mirror map (left-hand data)
 };
 
 // Reads --data/--per-class/--seed/--segmentation.
@@ -97,6 +99,7 @@ Result<DataFlags> data_flags(const Flags& flags) {
     if (!c.ok()) return Error{"--segmentation " + c.error().message};
     d.segmentation = c.value();
   }
+  d.mirror = flags.has("mirror");
   return d;
 }
 
@@ -119,7 +122,10 @@ Result<LoadedData> load_data(const DataFlags& d, const std::vector<std::string>*
     std::cerr << "reading " << source->size() << " images of " << d.data << "...\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
-  auto copy = cnn::InMemoryDataset::copy_of(*source, threads);
+  // --mirror: the right hand's images as the left hand's (cnn/mirror.hpp).
+  const cnn::MirroredDataset mirrored(*source);
+  if (d.mirror) std::cerr << "  mirrored left-right as left-hand data (point_left <-> point_right, thumb_left <-> thumb_right)\n";
+  auto copy = cnn::InMemoryDataset::copy_of(d.mirror ? static_cast<const cnn::Dataset&>(mirrored) : *source, threads);
   if (!copy.ok()) return copy.error();
   std::cerr << "  " << copy->size() << " samples in "
             << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
@@ -386,7 +392,9 @@ Flags data_flag_set(Flags flags, const char* default_seed, const char* default_p
       .value("per-class", "N", "synthetic frames per gesture", default_per_class)
       .value("seed", "S", "synthetic draws", default_seed)
       .value("segmentation", "YAML", "the segmentation configuration (afeis calibrate writes one)")
-      .value("threads", "N", "threads; 0: every core", "0");
+      .value("threads", "N", "threads; 0: every core", "0")
+      .toggle("mirror", "mirror every image left-right and swap the names a mirror changes: left-hand data "
+                        "(docs/recognition.md, \"The left hand\")");
   return flags;
 }
 
@@ -535,7 +543,7 @@ int run_train(const std::vector<std::string>& args) {
   // With a reject class its answers count as rejected at every threshold;
   // the held-out non-gestures of the validation split are left out of the
   // gestures, and fresh ones (another seed than training's) measure false accepts.
-  cnn::Model model{net.value(), names, 0.0f};
+  cnn::Model model{net.value(), names, 0.0f, d->mirror ? cnn::Hand::kLeft : cnn::Hand::kRight};
   const int reject_class = cnn::reject_class_of(names);
   const cnn::Evaluation& v = history->validation;
   if (v.samples > 0) {
@@ -638,7 +646,11 @@ int run_eval(const std::vector<std::string>& args) {
   }
   const cnn::Model* model = &run->model;
   const cnn::Evaluation& e = run->evaluation;
-  std::cout << "model " << run->model_path << "\n";
+  std::cout << "model " << run->model_path << " (" << cnn::hand_name(model->hand) << " hand)\n";
+  if ((model->hand == cnn::Hand::kLeft) != d->mirror) {
+    std::cerr << "afeis eval: warning: a " << cnn::hand_name(model->hand) << "-hand model on "
+              << (d->mirror ? "mirrored (left-hand)" : "right-hand") << " data\n";
+  }
   if (*non_gestures > 0) {
     const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
                                         d->seed + 77, model->class_names, 0);

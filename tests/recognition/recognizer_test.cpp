@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "afeis/cnn/mirror.hpp"
 #include "afeis/synth/hand.hpp"
 #include "afeis/synth/hand_render.hpp"
 #include "afeis/synth/scene.hpp"
@@ -113,6 +114,61 @@ cv::Mat3b frame_with_a_hand(Recognizer& recognizer) {
     if (recognizer.recognize(frame).hand) break;
   }
   return frame;
+}
+
+// Both hands: the shipped (right-hand) model in both slots, the left one
+// run on the mirror image. A synthetic right hand's frame is reported as the
+// right hand's gesture; the same frame flipped left-right (a left hand) as
+// the left hand's, named through the mirror map: a left hand pointing right
+// is point_right. Gestures whose mirror image the right model does not
+// confidently take for another gesture (cnn_mirror_test).
+TEST(RecognizerTest, WithTwoModelsTheMoreConfidentNamesTheGestureAndTheHand) {
+  auto model = cnn::load_model(default_model_path());
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  Recognizer both(model.value(), segment::SegmentConfig{}, 5, &model.value());
+  Recognizer right_only(model.value(), segment::SegmentConfig{});
+  EXPECT_EQ(both.models(), 2);
+  EXPECT_EQ(right_only.models(), 1);
+  const int per_class = 3;
+  SyntheticDataset data(synth::SynthConfig{}, segment::SegmentConfig{}, per_class, 21);
+  const std::vector<std::string>& names = both.class_names();
+  int frames = 0;
+  for (const std::string gesture : {"point_left", "point_right", "two_side", "ok"}) {
+    const int g = *synth::gesture_index(gesture);
+    for (int k = 0; k < per_class; ++k) {
+      auto frame = data.frame(static_cast<std::size_t>(g * per_class + k));
+      ASSERT_TRUE(frame.ok()) << frame.error().message;
+      // A frame the right model alone misreads (0.4 % of them) says nothing here.
+      const FrameResult alone = right_only.recognize(frame.value());
+      EXPECT_EQ(alone.side, cnn::Hand::kRight);
+      if (alone.class_index < 0 || names[static_cast<std::size_t>(alone.class_index)] != gesture) continue;
+      ++frames;
+      const FrameResult r = both.recognize(frame.value());
+      ASSERT_TRUE(r.hand);
+      ASSERT_GE(r.class_index, 0) << gesture << " " << k;
+      EXPECT_EQ(names[static_cast<std::size_t>(r.class_index)], gesture) << k;
+      EXPECT_EQ(r.side, cnn::Hand::kRight) << gesture << " " << k;
+      cv::Mat3b flipped;
+      cv::flip(frame.value(), flipped, 1);
+      const FrameResult l = both.recognize(flipped);
+      ASSERT_TRUE(l.hand);
+      ASSERT_GE(l.class_index, 0) << gesture << " " << k;
+      EXPECT_EQ(names[static_cast<std::size_t>(l.class_index)], cnn::mirror_gesture(gesture)) << k;
+      EXPECT_EQ(l.side, cnn::Hand::kLeft) << gesture << " " << k;
+      EXPECT_EQ(l.top.front().first, l.class_index);
+    }
+  }
+  EXPECT_GE(frames, 10);
+}
+
+TEST(RecognizerTest, TwoModelsNameTheSameGesturesOrAreNotRunTogether) {
+  auto model = cnn::load_model(default_model_path());
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  cnn::Model other = model.value();
+  EXPECT_TRUE(same_gestures(model.value(), other));
+  other.class_names.pop_back();  // the reject class: not a gesture
+  other.class_names.push_back("unknown2");
+  EXPECT_FALSE(same_gestures(model.value(), other));
 }
 
 TEST(RecognizerTest, RejectClassAnswersUnknownAndIsNoGestureName) {

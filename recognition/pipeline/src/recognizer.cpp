@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "afeis/cnn/mirror.hpp"
 #include "afeis/synth/hand.hpp"
 
 namespace afeis::pipeline {
@@ -31,14 +32,42 @@ struct SynthScratch {
 
 }  // namespace
 
-Recognizer::Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k)
-    : segmenter_(segmentation), classifier_(model.network), names_(model.class_names),
-      threshold_(model.reject_threshold), reject_class_(cnn::reject_class_of(model.class_names)),
-      top_k_(top_k) {
+// One model of a Recognizer: its network, unknown answer and hand; a
+// right-hand model in the left slot sees the mirror image and its classes
+// are renamed through the mirror map.
+struct Recognizer::Slot {
+  Slot(const cnn::Model& model, cnn::Hand reports, const std::vector<std::string>& gestures)
+      : classifier(model.network), threshold(model.reject_threshold),
+        reject_class(cnn::reject_class_of(model.class_names)), side(reports),
+        mirror_input(reports != model.hand), probs(static_cast<std::size_t>(classifier.classes())) {
+    map.resize(probs.size());
+    for (std::size_t i = 0; i < map.size(); ++i) map[i] = static_cast<int>(i);
+    if (mirror_input) {
+      const std::vector<int> m = cnn::mirror_labels(gestures);
+      std::copy(m.begin(), m.end(), map.begin());
+    }
+  }
+  cnn::Classifier classifier;
+  float threshold;
+  int reject_class;
+  cnn::Hand side;
+  bool mirror_input;
+  std::vector<int> map;      // reported class i is the network's output map[i]
+  std::vector<float> probs;  // the last frame's probabilities, by reported class
+  cv::Mat1b flipped;
+};
+
+Recognizer::Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k,
+                       const cnn::Model* left)
+    : segmenter_(segmentation), names_(model.class_names), top_k_(top_k) {
   // The reject class is the network's last output: the gestures keep their
   // indices and the vocabulary is the gestures alone.
-  if (reject_class_ >= 0) names_.pop_back();
+  if (cnn::reject_class_of(model.class_names) >= 0) names_.pop_back();
+  slots_.push_back(std::make_unique<Slot>(model, model.hand, names_));
+  if (left != nullptr) slots_.push_back(std::make_unique<Slot>(*left, cnn::Hand::kLeft, names_));
 }
+
+Recognizer::~Recognizer() = default;
 
 FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
   FrameResult r;
@@ -50,15 +79,44 @@ FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
   r.hand = true;
   r.box = hand->box;
   r.mask = hand->mask;
-  const float* p =
-      classifier_.classify(hand->input.ptr<std::uint8_t>(), static_cast<int>(hand->input.step));
-  const cnn::Prediction d = cnn::decide(p, classifier_.classes(), threshold_, reject_class_);
-  r.classify_ms = ms_between(t1, std::chrono::steady_clock::now());
-  r.class_index = d.label;
-  // Only gestures are reported as best and in the top list: the reject
-  // class is no index into class_names().
   const int gestures = static_cast<int>(names_.size());
-  r.best = d.best < gestures ? d.best : static_cast<int>(std::max_element(p, p + gestures) - p);
+  const Slot* won = nullptr;
+  cnn::Prediction won_d;
+  int won_best = -1;
+  double won_rest = 2.0;
+  for (const auto& slot : slots_) {
+    const cv::Mat1b* input = &hand->input;
+    if (slot->mirror_input) {
+      cv::flip(hand->input, slot->flipped, 1);
+      input = &slot->flipped;
+    }
+    const float* p = slot->classifier.classify(input->ptr<std::uint8_t>(), static_cast<int>(input->step));
+    for (std::size_t i = 0; i < slot->probs.size(); ++i) slot->probs[i] = p[slot->map[i]];
+    const float* q = slot->probs.data();
+    const cnn::Prediction d = cnn::decide(q, slot->classifier.classes(), slot->threshold, slot->reject_class);
+    // Only gestures are reported as best and in the top list: the reject
+    // class is no index into class_names().
+    const int best = d.best < gestures ? d.best : static_cast<int>(std::max_element(q, q + gestures) - q);
+    // Confidence as the probability left to the other classes, summed: two
+    // models both at 1.0f in float still differ there.
+    double rest = 0.0;
+    for (int i = 0; i < slot->classifier.classes(); ++i) {
+      if (i != best) rest += q[i];
+    }
+    const bool better = won == nullptr || (d.label >= 0 && won_d.label < 0) ||
+                        ((d.label >= 0) == (won_d.label >= 0) && rest < won_rest);
+    if (better) {
+      won = slot.get();
+      won_d = d;
+      won_best = best;
+      won_rest = rest;
+    }
+  }
+  r.classify_ms = ms_between(t1, std::chrono::steady_clock::now());
+  const float* p = won->probs.data();
+  r.side = won->side;
+  r.class_index = won_d.label;
+  r.best = won_best;
   r.confidence = p[r.best];
   std::vector<int> order(static_cast<std::size_t>(gestures));
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -67,6 +125,15 @@ FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
                     [p](int a, int b) { return p[a] > p[b]; });
   for (std::size_t i = 0; i < k; ++i) r.top.emplace_back(order[i], p[order[i]]);
   return r;
+}
+
+bool same_gestures(const cnn::Model& a, const cnn::Model& b) {
+  auto gestures = [](const cnn::Model& m) {
+    std::vector<std::string> g = m.class_names;
+    if (cnn::reject_class_of(g) >= 0) g.pop_back();
+    return g;
+  };
+  return gestures(a) == gestures(b);
 }
 
 std::string default_model_path() {

@@ -32,7 +32,8 @@ struct FrameResult {
   cv::Rect box;                 // the hand [px]
   cv::Mat1b mask;               // the hand's pixels over `box` (segment::Segmentation::mask); empty: no hand
   double segment_ms = 0.0;      // [ms]
-  double classify_ms = 0.0;     // [ms]
+  double classify_ms = 0.0;     // [ms]: every model's, with two models both
+  cnn::Hand side = cnn::Hand::kRight;  // with a hand: the hand of the model whose answer this is
 };
 
 class Recognizer {
@@ -41,21 +42,40 @@ class Recognizer {
   // classes are reported per frame. A model whose last class is
   // cnn::kRejectClassName has a reject class: that answer is unknown (-1),
   // and class_names() and every index reported are the gestures only.
-  Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k = 5);
+  //
+  // `left`, when given, is a second model for the other hand: each
+  // silhouette goes to both and the more confident answer wins (an accepted
+  // gesture before an unknown, then the smaller probability left to the
+  // other classes, summed, which still tells two answers at 1.0f apart; the
+  // first model on a tie), reported with its model's hand (FrameResult::side). A left-hand
+  // model (afeis train --mirror) sees the silhouette as it is; a right-hand
+  // one sees it mirrored and its answer is named through the mirror map
+  // (cnn/mirror.hpp), which makes the shipped model a left-hand one too. Its
+  // gestures must be the first model's, in the same order
+  // (same_gestures()).
+  Recognizer(const cnn::Model& model, const segment::SegmentConfig& segmentation, int top_k = 5,
+             const cnn::Model* left = nullptr);
+  ~Recognizer();
 
   // Recognises one BGR frame. Not thread-safe: one Recognizer per camera.
   FrameResult recognize(const cv::Mat3b& frame);
   // The gestures, indexed by FrameResult::class_index (the reject class not among them).
   const std::vector<std::string>& class_names() const { return names_; }
+  // How many models each frame goes to: 1, or 2 with a left-hand model.
+  int models() const { return static_cast<int>(slots_.size()); }
 
  private:
+  struct Slot;
   segment::Segmenter segmenter_;
-  cnn::Classifier classifier_;
+  std::vector<std::unique_ptr<Slot>> slots_;
   std::vector<std::string> names_;
-  float threshold_;
-  int reject_class_;  // the network output meaning unknown; -1: none
   int top_k_;
 };
+
+// Whether models `a` and `b` name the same gestures in the same order (a
+// reject class, cnn::kRejectClassName last, not counted): the condition for
+// running them side by side in one Recognizer.
+bool same_gestures(const cnn::Model& a, const cnn::Model& b);
 
 // The model `afeis eval` and the services use when none is given: $AFEIS_MODEL,
 // else models/gestures.afm of the source tree this binary was built from.

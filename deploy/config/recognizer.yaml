@@ -7,6 +7,10 @@ camera: synthetic:recognition/synth/scripts/paper_worked_example.script
                              # v4l2:/dev/video0, file:PATH, rtsp://..., gst:PIPELINE,
                              # bluerov:5600, folder:DIR, synthetic:SCRIPT
 # model: models/gestures.afm # default: the shipped model ($AFEIS_MODEL overrides)
+# left_model: left.afm       # the left hand too (afeis train --mirror makes one; a right-hand
+                             # model here runs on the mirror image): every frame goes to both
+                             # models, the more confident answer wins and gesture/frames says
+                             # which hand. Default none: the right hand only (--left-model)
 # segmentation: glove.yaml   # afeis calibrate writes one for your glove
 width: 640                   # [px]
 height: 480                  # [px]

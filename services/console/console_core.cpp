@@ -129,13 +129,15 @@ std::vector<std::string> ConsoleCore::on_frame(const msg::GestureFrame& f) {
   } else if (f.hand().width() > 0) {
     seen = "?";
   }
+  // A recognizer with a left-hand model says which hand answered: "(left, 0.97)".
+  const bool left = f.class_index() >= 0 && f.handedness().to_string() == "left";
   auto& last = last_seen_[source];
-  if (seen == last) return {};
-  last = seen;
+  if (seen + (left ? " left" : "") == last) return {};
+  last = seen + (left ? " left" : "");
   return {"camera " + source + ": " +
           (seen == "-" ? std::string("no hand")
            : seen == "?" ? std::string("a hand, no gesture it knows")
-                         : seen + " (" + fixed(f.confidence(), 2) + ")") +
+                         : seen + " (" + (left ? "left, " : "") + fixed(f.confidence(), 2) + ")") +
           ", " + fixed(f.segment_ms() + f.classify_ms(), 2) + " ms"};
 }
 

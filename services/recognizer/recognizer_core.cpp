@@ -127,7 +127,7 @@ int SnapshotTaker::expire(std::int64_t now_ms) {
 RecognizerCore::RecognizerCore(RecognizerSettings settings)
     : s_(std::move(settings)),
       snapshots_(s_.snapshot_dir, s_.snapshot_vehicles),
-      recognizer_(*s_.model, s_.segmentation, s_.top_k),
+      recognizer_(*s_.model, s_.segmentation, s_.top_k, s_.left_model ? &*s_.left_model : nullptr),
       preview_(s_.preview) {
   const std::string spec = s_.camera;
   camera::SourceOptions options = s_.source;
@@ -184,8 +184,10 @@ Result<std::optional<FrameReport>> RecognizerCore::next(std::chrono::millisecond
   out.capture_ms = capture_ms;
   out.segment_ms = f.segment_ms;
   out.classify_ms = f.classify_ms;
+  if (f.hand) out.handedness = cnn::hand_name(f.side);
   const std::string seen =
-      f.class_index >= 0 ? class_names()[static_cast<std::size_t>(f.class_index)] : (f.hand ? "?" : "-");
+      (f.class_index >= 0 ? class_names()[static_cast<std::size_t>(f.class_index)] : (f.hand ? "?" : "-")) +
+      (f.hand && f.side == cnn::Hand::kLeft ? " (left)" : "");
   if (seen != last_seen_) {
     log_debug("frame " + std::to_string(seq_) + ": " + seen);
     last_seen_ = seen;

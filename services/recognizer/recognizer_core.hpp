@@ -34,6 +34,7 @@ struct FrameReport {
   cv::Rect box;                  // the hand [px]; empty: none
   int width = 0, height = 0;     // the frame [px]
   double capture_ms = 0.0, segment_ms = 0.0, classify_ms = 0.0;  // [ms]
+  std::string handedness;        // "right" or "left": whose model answered; "" no hand
 };
 
 // A photo a vehicle took (vehicle/snapshots).

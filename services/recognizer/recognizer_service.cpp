@@ -123,6 +123,7 @@ class RecognizerService : public Service {
     out_.capture_ms(static_cast<float>(f.capture_ms));
     out_.segment_ms(static_cast<float>(f.segment_ms));
     out_.classify_ms(static_cast<float>(f.classify_ms));
+    out_.handedness(f.handedness);
     // A best-effort stream: a lost frame is what the confirmation window is
     // for. A failed write is logged once per run of failures.
     auto st = frames_out_->write(out_);

@@ -26,6 +26,10 @@ Flags recognizer_flags() {
       .value("id", "ID", "source id (default: config 'id', else 'camera')")
       .value("camera", "SPEC", "the camera (default: config 'camera')")
       .value("model", "MODEL", "the model file (default: config 'model', else the shipped model)")
+      .value("left-model", "MODEL",
+             "a left-hand model (afeis train --mirror) run beside --model on every frame; the more confident "
+             "answer wins and gesture/frames says which hand (default: config 'left_model', else none: the right "
+             "hand only)")
       .value("segmentation", "YAML", "segmentation configuration (afeis calibrate writes one)")
       .toggle("loop", "start a scripted or file source over at its end")
       .toggle("exit-at-end", "exit when the camera ends (a file or a script)")
@@ -68,12 +72,13 @@ Result<std::vector<std::string>> parse_vehicles(const std::string& list, const s
 Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
-  AFEIS_CHECK(c.only({"id", "camera", "model", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
+  AFEIS_CHECK(c.only({"id", "camera", "model", "left_model", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
                       "top_k", "wait_for_readers", "lead_in_s", "exit_at_end", "snapshot_dir",
                       "snapshot_vehicles", "preview_fps", "preview_width", "preview_max_bytes"}));
   AFEIS_TRY(id, c.text("id", "camera"));
   AFEIS_TRY(camera, c.text("camera", ""));
   AFEIS_TRY(model, c.text("model", pipeline::default_model_path()));
+  AFEIS_TRY(left_model, c.text("left_model", ""));
   AFEIS_TRY(segmentation, c.text("segmentation", ""));
   AFEIS_TRY(width, c.integer("width", 16, 8192, 640));
   AFEIS_TRY(height, c.integer("height", 16, 8192, 480));
@@ -94,6 +99,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   s.id = flags.get("id").value_or(*id);
   s.camera = flags.get("camera").value_or(*camera);
   s.model_path = flags.get("model").value_or(*model);
+  s.left_model_path = flags.get("left-model").value_or(*left_model);
   const std::string segmentation_path = flags.get("segmentation").value_or(*segmentation);
   s.source.width = static_cast<int>(*width);
   s.source.height = static_cast<int>(*height);
@@ -124,6 +130,18 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
 
   AFEIS_TRY(m, cnn::load_model(s.model_path));
   s.model.emplace(std::move(*m));
+  if (!s.left_model_path.empty()) {
+    const std::string what = flags.has("left-model") ? std::string("--left-model") : c.where("left_model");
+    if (s.model->hand == cnn::Hand::kLeft) {
+      return Error{what + ": the model " + s.model_path + " is a left-hand one already; give the right hand's as --model"};
+    }
+    AFEIS_TRY(left, cnn::load_model(s.left_model_path));
+    if (!pipeline::same_gestures(*s.model, *left)) {
+      return Error{what + " " + s.left_model_path + ": its gestures are not those of " + s.model_path +
+                   " (the same names in the same order)"};
+    }
+    s.left_model.emplace(std::move(*left));
+  }
   if (!segmentation_path.empty()) {
     AFEIS_TRY(seg, segment::read_segment_config(segmentation_path));
     s.segmentation = *seg;

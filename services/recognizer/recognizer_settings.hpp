@@ -21,6 +21,11 @@ struct RecognizerSettings {
   std::string camera;         // the camera spec (camera::open_camera)
   std::string model_path;
   std::optional<cnn::Model> model;  // loaded from model_path (always set by read_recognizer_settings)
+  // The left hand (docs/recognition.md, "The left hand"): a second model each
+  // frame also goes to, the more confident answer winning; "" none (the
+  // right hand only). A right-hand model here is run on the mirror image.
+  std::string left_model_path;
+  std::optional<cnn::Model> left_model;  // loaded from left_model_path when set
   segment::SegmentConfig segmentation;
   camera::SourceOptions source;
   int top_k = 5;

@@ -44,6 +44,14 @@ TEST(ConsoleCoreTest, AGestureChangeIsOneLineAndARepeatedFrameNone) {
   EXPECT_EQ(lines.front().rfind("camera cam: B (0.90)", 0), 0u) << lines.front();
   EXPECT_TRUE(c.on_frame(f).empty());
   EXPECT_EQ(c.frames(), 2u);
+  // The same gesture by the left hand (a recognizer with a left-hand model) is a change.
+  f.handedness("left");
+  const auto left = c.on_frame(f);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left.front().rfind("camera cam: B (left, 0.90)", 0), 0u) << left.front();
+  f.handedness("right");
+  ASSERT_EQ(c.on_frame(f).size(), 1u);
+  EXPECT_EQ(c.on_frame(f).size(), 0u);
 }
 
 TEST(ConsoleCoreTest, ExecutedCountsCompletedProgramsWhicheverCameFirst) {

@@ -3,13 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
 #include <set>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "afeis/cnn/mirror.hpp"
+#include "afeis/synth/hand.hpp"
 
 #include "recognizer_core.hpp"
 #include "recognizer_settings.hpp"
@@ -93,6 +98,79 @@ TEST(RecognizerSettingsTest, ABadCameraOrModelIsAUsageErrorNamingIt) {
   auto c = settings({"--camera", "synthetic:recognition/synth/scripts/task1_down_photo.script", "--model", model});
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().message.find("bad.afm"), std::string::npos) << c.error().message;
+}
+
+// Both hands: frames of a synthetic right hand, then the same frames
+// flipped left-right (a left hand), through a folder camera, with the shipped
+// model as --model and as --left-model (there run on the mirror image).
+// Each report names its hand; the flipped ones are the left's, and a point
+// to the left mirrored is a point to the right.
+TEST(RecognizerCoreTest, WithALeftModelAFlippedHandIsReportedAsTheLeft) {
+  TempDir dir("recognizer_core_left");
+  const std::filesystem::path d = std::filesystem::path(dir.write("frames/.keep", "")).parent_path();
+  std::filesystem::remove(d / ".keep");
+  const int per_class = 2;
+  pipeline::SyntheticDataset data(synth::SynthConfig{}, segment::SegmentConfig{}, per_class, 33);
+  const std::vector<std::string> gestures = {"point_left", "ok"};
+  int n = 0;
+  for (bool flip : {false, true}) {
+    for (const std::string& g : gestures) {
+      for (int k = 0; k < per_class; ++k) {
+        auto frame = data.frame(static_cast<std::size_t>(*synth::gesture_index(g) * per_class + k));
+        ASSERT_TRUE(frame.ok()) << frame.error().message;
+        cv::Mat3b out = frame.value();
+        if (flip) cv::flip(frame.value(), out, 1);
+        char name[32];
+        std::snprintf(name, sizeof name, "%02d.png", n++);
+        ASSERT_TRUE(cv::imwrite((d / name).string(), out));
+      }
+    }
+  }
+  const std::string config = dir.write("r.yaml", "realtime: false\nleft_model: models/gestures.afm\n");
+  auto s = settings({"--config", config, "--camera", "folder:" + d.string()});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_TRUE(s->left_model.has_value());
+  RecognizerCore core(std::move(*s));
+  std::vector<FrameReport> reports;
+  for (int i = 0; i < 1000 && !core.ended(); ++i) {
+    auto r = core.next(std::chrono::milliseconds(10));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    if (*r) reports.push_back(**r);
+  }
+  ASSERT_EQ(reports.size(), 8u);
+  int right_ok = 0, left_ok = 0;
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    const FrameReport& f = reports[i];
+    const bool flipped = i >= 4;
+    const std::string& g = gestures[(i % 4) / per_class];
+    const std::string want = flipped ? cnn::mirror_gesture(g) : g;
+    ASSERT_GE(f.class_index, 0) << i;
+    const std::string seen = core.class_names()[static_cast<std::size_t>(f.class_index)];
+    if (seen == want && f.handedness == (flipped ? "left" : "right")) ++(flipped ? left_ok : right_ok);
+    EXPECT_GT(f.classify_ms, 0.0);
+  }
+  EXPECT_EQ(right_ok, 4);
+  EXPECT_EQ(left_ok, 4);
+}
+
+TEST(RecognizerSettingsTest, ALeftModelMustNameTheSameGestures) {
+  TempDir dir("recognizer_settings_left");
+  auto net = cnn::Network::create(cnn::default_architecture(2));
+  ASSERT_TRUE(net.ok());
+  const std::string other = dir.file("two.afm");
+  ASSERT_TRUE(cnn::save_model(cnn::Model{net.value(), {"a", "b"}, 0.0f, cnn::Hand::kLeft}, other).ok());
+  const std::string script = "synthetic:recognition/synth/scripts/task1_down_photo.script";
+  auto a = settings({"--camera", script, "--left-model", other});
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.error().message.find("--left-model " + other + ": its gestures are not those of"), std::string::npos)
+      << a.error().message;
+  // A left-hand model as the first: the right hand's goes there.
+  auto b = settings({"--camera", script, "--model", other, "--left-model", "models/gestures.afm"});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("is a left-hand one already"), std::string::npos) << b.error().message;
+  auto none = settings({"--camera", script});
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_FALSE(none->left_model.has_value());
 }
 
 // The files in `dir`, hidden ones too, sorted.

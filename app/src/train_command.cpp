@@ -409,6 +409,7 @@ int run_train(const std::vector<std::string>& args) {
             "the loss and accuracy curves and the confusion matrix."),
       kTrainSeed, "1200");
   flags.value("out", "MODEL", "the model file to write (required)")
+      .value("hand", "right|left", "the hand the model is for, recorded in it (default: left with --mirror, else right)")
       .value("epochs", "N", "passes over the training set", "30")
       .value("batch", "N", "mini-batch size", "64")
       .value("lr", "X", "peak learning rate (AdamW, cosine schedule)", "0.003")
@@ -427,6 +428,9 @@ int run_train(const std::vector<std::string>& args) {
   if (!d.ok()) return flags.usage_error(d.error().message);
   if (!flags.has("out")) return flags.usage_error("missing --out MODEL");
   const std::string out = *flags.get("out");
+  const std::string hand = flags.get("hand").value_or(d->mirror ? "left" : "right");
+  if (hand != "right" && hand != "left") return flags.usage_error("--hand must be right or left, got '" + hand + "'");
+  if (d->mirror && hand != "left") return flags.usage_error("--mirror makes a left-hand model (--hand left)");
   cnn::TrainOptions opt;
   int reject_samples = 0;
   for (auto [name, field, lo, hi] : {std::tuple{"epochs", &opt.epochs, 1, 100000}, std::tuple{"batch", &opt.batch_size, 1, 4096},
@@ -543,7 +547,7 @@ int run_train(const std::vector<std::string>& args) {
   // With a reject class its answers count as rejected at every threshold;
   // the held-out non-gestures of the validation split are left out of the
   // gestures, and fresh ones (another seed than training's) measure false accepts.
-  cnn::Model model{net.value(), names, 0.0f, d->mirror ? cnn::Hand::kLeft : cnn::Hand::kRight};
+  cnn::Model model{net.value(), names, 0.0f, hand == "left" ? cnn::Hand::kLeft : cnn::Hand::kRight};
   const int reject_class = cnn::reject_class_of(names);
   const cnn::Evaluation& v = history->validation;
   if (v.samples > 0) {

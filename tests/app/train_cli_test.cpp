@@ -107,6 +107,32 @@ TEST(TrainCliTest, TrainsAndEvaluatesOnAnImageFolder) {
   expect_errors_written(dir.file("errors"), accuracy_of(json), 300, /*with_source=*/true);
 }
 
+// --mirror: a left-hand model from the synthetic (right-hand) diver. The
+// file says so (format version 2, docs/recognition.md); eval names the
+// model's hand and warns when the data is the other hand's.
+TEST(TrainCliTest, MirrorTrainsALeftHandModelThatEvalMeasuresOnMirroredFrames) {
+  const TempDir dir("train_mirror");
+  const std::string model = dir.file("left.afm");
+  Outcome t = run_afeis("train --data synthetic --per-class 8 --epochs 1 --seed 5 --mirror --out " + model);
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("mirrored left-right as left-hand data"), std::string::npos) << t.out;
+  std::ifstream f(model, std::ios::binary);
+  char head[12] = {};
+  ASSERT_TRUE(f.read(head, sizeof head));
+  EXPECT_EQ(std::string(head, 8), "AFEISCNN");
+  EXPECT_EQ(head[8], 2) << "a left-hand model is format version 2";
+
+  Outcome e = run_afeis("eval --model " + model + " --data synthetic --per-class 2 --mirror");
+  ASSERT_EQ(e.code, 0) << e.out;
+  EXPECT_NE(e.out.find("model " + model + " (left hand)"), std::string::npos) << e.out;
+  EXPECT_EQ(e.out.find("warning"), std::string::npos) << e.out;
+  EXPECT_NE(last_line(e.out).find("\"classes\":50,\"samples\":100}"), std::string::npos) << e.out;
+  Outcome unmirrored = run_afeis("eval --model " + model + " --data synthetic --per-class 1");
+  ASSERT_EQ(unmirrored.code, 0) << unmirrored.out;
+  EXPECT_NE(unmirrored.out.find("warning: a left-hand model on right-hand data"), std::string::npos)
+      << unmirrored.out;
+}
+
 TEST(TrainCliTest, ShippedModelNamesFreshFrames) {
   // 1 000 frames of a seed training never used; the shipped model scores
   // 99.6 % or more on 10 000 (README), so 98 % leaves room for chance only.

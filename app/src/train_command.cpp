@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/mirror.hpp"
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/cnn/shapes.hpp"
 #include "afeis/cnn/train.hpp"
@@ -85,6 +86,7 @@ struct DataFlags {
   int per_class = 0;
   std::uint64_t seed = 0;
   segment::SegmentConfig segmentation;
+  bool mirror = false;  // --mirror: every image mirrored, labels by the mirror map (left-hand data)
 };
 
 // Reads --data/--per-class/--seed/--segmentation.
@@ -103,6 +105,7 @@ Result<DataFlags> data_flags(const Flags& flags) {
     if (!c.ok()) return Error{"--segmentation " + c.error().message};
     d.segmentation = c.value();
   }
+  d.mirror = flags.has("mirror");
   return d;
 }
 
@@ -125,7 +128,10 @@ Result<LoadedData> load_data(const DataFlags& d, const std::vector<std::string>*
     std::cerr << "reading " << source->size() << " images of " << d.data << "...\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
-  auto copy = cnn::InMemoryDataset::copy_of(*source, threads);
+  // --mirror: the right hand's images as the left hand's (cnn/mirror.hpp).
+  const cnn::MirroredDataset mirrored(*source);
+  if (d.mirror) std::cerr << "  mirrored left-right as left-hand data (point_left <-> point_right, thumb_left <-> thumb_right)\n";
+  auto copy = cnn::InMemoryDataset::copy_of(d.mirror ? static_cast<const cnn::Dataset&>(mirrored) : *source, threads);
   if (!copy.ok()) return copy.error();
   std::cerr << "  " << copy->size() << " samples in "
             << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
@@ -392,7 +398,9 @@ Flags data_flag_set(Flags flags, const char* default_seed, const char* default_p
       .value("per-class", "N", "synthetic frames per gesture", default_per_class)
       .value("seed", "S", "synthetic draws", default_seed)
       .value("segmentation", "YAML", "the segmentation configuration (afeis calibrate writes one)")
-      .value("threads", "N", "threads; 0: every core", "0");
+      .value("threads", "N", "threads; 0: every core", "0")
+      .toggle("mirror", "mirror every image left-right and swap the names a mirror changes: left-hand data "
+                        "(docs/recognition.md, \"The left hand\")");
   return flags;
 }
 
@@ -408,6 +416,7 @@ int run_train(const std::vector<std::string>& args) {
             "the loss and accuracy curves and the confusion matrix."),
       kTrainSeed, "1200");
   flags.value("out", "MODEL", "the model file to write (required)")
+      .value("hand", "right|left", "the hand the model is for, recorded in it (default: left with --mirror, else right)")
       .value("epochs", "N", "passes over the training set (with --init: 15, and at least 200 steps)", "30")
       .value("batch", "N", "mini-batch size", "64")
       .value("lr", "X", "peak learning rate (AdamW, cosine schedule; with --init: 0.001)", "0.003")
@@ -429,6 +438,9 @@ int run_train(const std::vector<std::string>& args) {
   if (!d.ok()) return flags.usage_error(d.error().message);
   if (!flags.has("out")) return flags.usage_error("missing --out MODEL");
   const std::string out = *flags.get("out");
+  const std::string hand = flags.get("hand").value_or(d->mirror ? "left" : "right");
+  if (hand != "right" && hand != "left") return flags.usage_error("--hand must be right or left, got '" + hand + "'");
+  if (d->mirror && hand != "left") return flags.usage_error("--mirror makes a left-hand model (--hand left)");
   cnn::TrainOptions opt;
   int reject_samples = 0;
   for (auto [name, field, lo, hi] : {std::tuple{"epochs", &opt.epochs, 1, 100000}, std::tuple{"batch", &opt.batch_size, 1, 4096},
@@ -664,7 +676,7 @@ int run_train(const std::vector<std::string>& args) {
   // With a reject class its answers count as rejected at every threshold;
   // the held-out non-gestures of the validation split are left out of the
   // gestures, and fresh ones (another seed than training's) measure false accepts.
-  cnn::Model model{net.value(), names, 0.0f};
+  cnn::Model model{net.value(), names, 0.0f, hand == "left" ? cnn::Hand::kLeft : cnn::Hand::kRight};
   const int reject_class = cnn::reject_class_of(names);
   const cnn::Evaluation& v = history->validation;
   if (v.samples > 0) {
@@ -767,7 +779,11 @@ int run_eval(const std::vector<std::string>& args) {
   }
   const cnn::Model* model = &run->model;
   const cnn::Evaluation& e = run->evaluation;
-  std::cout << "model " << run->model_path << "\n";
+  std::cout << "model " << run->model_path << " (" << cnn::hand_name(model->hand) << " hand)\n";
+  if ((model->hand == cnn::Hand::kLeft) != d->mirror) {
+    std::cerr << "afeis eval: warning: a " << cnn::hand_name(model->hand) << "-hand model on "
+              << (d->mirror ? "mirrored (left-hand)" : "right-hand") << " data\n";
+  }
   if (*non_gestures > 0) {
     const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
                                         d->seed + 77, model->class_names, 0);

@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/cnn/classifier.hpp"
+#include "afeis/cnn/mirror.hpp"
 #include "afeis/cnn/model_file.hpp"
 #include "afeis/cnn/shapes.hpp"
 #include "afeis/cnn/train.hpp"
@@ -41,6 +42,12 @@ namespace rec = afeis::pipeline;
 // without --seed measures data never used in training (kEvalSeed:
 // model_check.hpp).
 constexpr const char* kTrainSeed = "1";
+// --init's defaults when --epochs and --lr are not given (docs/recognition.md,
+// "Fine-tuning"): a third of a from-scratch run's learning rate, fewer epochs,
+// and at least kInitMinSteps optimizer steps however few the images.
+constexpr int kInitEpochs = 15;
+constexpr std::size_t kInitMinSteps = 200;
+constexpr float kInitLearningRate = 1e-3f;
 
 std::string duration(double s) {
   const long t = std::lround(std::max(0.0, s));
@@ -79,6 +86,7 @@ struct DataFlags {
   int per_class = 0;
   std::uint64_t seed = 0;
   segment::SegmentConfig segmentation;
+  bool mirror = false;  // --mirror: every image mirrored, labels by the mirror map (left-hand data)
 };
 
 // Reads --data/--per-class/--seed/--segmentation.
@@ -97,6 +105,7 @@ Result<DataFlags> data_flags(const Flags& flags) {
     if (!c.ok()) return Error{"--segmentation " + c.error().message};
     d.segmentation = c.value();
   }
+  d.mirror = flags.has("mirror");
   return d;
 }
 
@@ -119,7 +128,10 @@ Result<LoadedData> load_data(const DataFlags& d, const std::vector<std::string>*
     std::cerr << "reading " << source->size() << " images of " << d.data << "...\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
-  auto copy = cnn::InMemoryDataset::copy_of(*source, threads);
+  // --mirror: the right hand's images as the left hand's (cnn/mirror.hpp).
+  const cnn::MirroredDataset mirrored(*source);
+  if (d.mirror) std::cerr << "  mirrored left-right as left-hand data (point_left <-> point_right, thumb_left <-> thumb_right)\n";
+  auto copy = cnn::InMemoryDataset::copy_of(d.mirror ? static_cast<const cnn::Dataset&>(mirrored) : *source, threads);
   if (!copy.ok()) return copy.error();
   std::cerr << "  " << copy->size() << " samples in "
             << duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) << "\n";
@@ -386,7 +398,9 @@ Flags data_flag_set(Flags flags, const char* default_seed, const char* default_p
       .value("per-class", "N", "synthetic frames per gesture", default_per_class)
       .value("seed", "S", "synthetic draws", default_seed)
       .value("segmentation", "YAML", "the segmentation configuration (afeis calibrate writes one)")
-      .value("threads", "N", "threads; 0: every core", "0");
+      .value("threads", "N", "threads; 0: every core", "0")
+      .toggle("mirror", "mirror every image left-right and swap the names a mirror changes: left-hand data "
+                        "(docs/recognition.md, \"The left hand\")");
   return flags;
 }
 
@@ -394,19 +408,24 @@ Flags data_flag_set(Flags flags, const char* default_seed, const char* default_p
 
 int run_train(const std::vector<std::string>& args) {
   Flags flags = data_flag_set(
-      Flags("afeis train", "--data DIR|synthetic --out MODEL [--epochs N] [--seed S] [--per-class N]",
+      Flags("afeis train", "--data DIR|synthetic --out MODEL [--epochs N] [--seed S] [--per-class N]\n"
+            "       [--init MODEL [--freeze none|conv] [--synthetic-mix R]]",
             "Trains the gesture CNN (docs/recognition.md) on the synthetic diver or on a folder\n"
             "of camera frames or silhouettes, holding out a validation share; chooses the\n"
             "unknown-input threshold on held-out and non-gesture silhouettes; writes the model,\n"
             "the loss and accuracy curves and the confusion matrix."),
       kTrainSeed, "1200");
   flags.value("out", "MODEL", "the model file to write (required)")
-      .value("epochs", "N", "passes over the training set", "30")
+      .value("hand", "right|left", "the hand the model is for, recorded in it (default: left with --mirror, else right)")
+      .value("epochs", "N", "passes over the training set (with --init: 15, and at least 200 steps)", "30")
       .value("batch", "N", "mini-batch size", "64")
-      .value("lr", "X", "peak learning rate (AdamW, cosine schedule)", "0.003")
+      .value("lr", "X", "peak learning rate (AdamW, cosine schedule; with --init: 0.001)", "0.003")
       .value("validation", "X", "held-out share of the data", "0.1")
       .value("max-false-reject", "X", "the unknown threshold rejects at most this share of held-out gestures", "0.01")
       .value("reject", "N", "non-gesture silhouettes trained as one more class, 'unknown' (0: no reject class)", "0")
+      .value("init", "MODEL", "fine-tune: start from MODEL's weights (a new set of gestures replaces its last layer)")
+      .value("freeze", "none|conv", "with --init: 'conv' keeps the convolutions' weights as they are", "none")
+      .value("synthetic-mix", "R", "with --init: add synthetic frames of the model's gestures, R x the images of --data", "0")
       .value("channels", "C1,C2,D", "widths of the two convolutions and the hidden dense layer (default: the architecture of docs/recognition.md)")
       .value("curves", "PNG", "loss and accuracy curves (default: MODEL.curves.png)")
       .value("confusion", "PNG", "validation confusion matrix (default: MODEL.confusion.png)");
@@ -419,6 +438,9 @@ int run_train(const std::vector<std::string>& args) {
   if (!d.ok()) return flags.usage_error(d.error().message);
   if (!flags.has("out")) return flags.usage_error("missing --out MODEL");
   const std::string out = *flags.get("out");
+  const std::string hand = flags.get("hand").value_or(d->mirror ? "left" : "right");
+  if (hand != "right" && hand != "left") return flags.usage_error("--hand must be right or left, got '" + hand + "'");
+  if (d->mirror && hand != "left") return flags.usage_error("--mirror makes a left-hand model (--hand left)");
   cnn::TrainOptions opt;
   int reject_samples = 0;
   for (auto [name, field, lo, hi] : {std::tuple{"epochs", &opt.epochs, 1, 100000}, std::tuple{"batch", &opt.batch_size, 1, 4096},
@@ -456,23 +478,114 @@ int run_train(const std::vector<std::string>& args) {
   if (Status s = check_image_output(curves); !s.ok()) return flags.usage_error("--curves " + s.message());
   if (Status s = check_image_output(confusion); !s.ok()) return flags.usage_error("--confusion " + s.message());
 
-  auto loaded = load_data(d.value(), nullptr, opt.threads);
+  // Fine-tuning (--init): the model's weights; the data's classes decide
+  // whether its last layer is kept (the model's gestures, or some of them)
+  // or replaced (another set of gestures).
+  std::optional<cnn::Model> init;
+  std::vector<std::string> init_gestures;  // the init model's classes less its reject class
+  bool new_vocabulary = false;
+  if (flags.has("init")) {
+    if (channels) return flags.usage_error("--channels and --init: the init model fixes the widths");
+    auto m = cnn::load_model(*flags.get("init"));
+    if (!m.ok()) {
+      std::cerr << "afeis train: --init " << m.error().message << "\n";
+      return kExitFailed;
+    }
+    init.emplace(std::move(m.value()));
+    init_gestures = init->class_names;
+    if (cnn::reject_class_of(init_gestures) >= 0) init_gestures.pop_back();
+    if (d->data != "synthetic") {
+      auto folder = rec::FolderDataset::open(d->data, d->segmentation, nullptr);
+      if (!folder.ok()) {
+        std::cerr << "afeis train: " << folder.error().message << "\n";
+        return kExitFailed;
+      }
+      for (const std::string& c : folder.value()->class_names()) {
+        if (std::find(init_gestures.begin(), init_gestures.end(), c) == init_gestures.end()) new_vocabulary = true;
+      }
+    }
+    if (!flags.has("epochs")) opt.epochs = kInitEpochs;
+    if (!flags.has("lr")) opt.learning_rate = kInitLearningRate;
+    if (!flags.has("reject") && cnn::reject_class_of(init->class_names) >= 0) reject_samples = -1;  // one class's worth
+  } else if (flags.has("freeze") || flags.has("synthetic-mix")) {
+    return flags.usage_error("--freeze and --synthetic-mix fine-tune a model: give --init MODEL");
+  }
+  const std::string freeze = *flags.get("freeze");
+  if (freeze != "none" && freeze != "conv") return flags.usage_error("--freeze must be 'none' or 'conv', got '" + freeze + "'");
+  auto mix = flags.get_double("synthetic-mix", 0.0, 100.0);
+  if (!mix.ok()) return flags.usage_error(mix.error().message);
+  if (*mix > 0.0 && new_vocabulary) {
+    return flags.usage_error("--synthetic-mix keeps the model's gestures; " + d->data +
+                             " has gestures the model does not know (a new vocabulary)");
+  }
+
+  // With --init and the model's gestures, the folder is read under the
+  // model's names (a folder per collected gesture, any subset).
+  auto loaded = load_data(d.value(), init && !new_vocabulary ? &init_gestures : nullptr, opt.threads);
   if (!loaded.ok()) {
     std::cerr << "afeis train: " << loaded.error().message << "\n";
     return kExitFailed;
   }
   cnn::InMemoryDataset* data = &loaded->samples;
+  if (init && !new_vocabulary && data->class_names() != init_gestures) {
+    std::cerr << "afeis train: the data's gestures are not the init model's (" << *flags.get("init") << ")\n";
+    return kExitFailed;
+  }
+  // --synthetic-mix R: round(R x the collected images) synthetic-diver frames,
+  // the same number for each of the model's gestures (rounded up), rendered
+  // with the default scene and segmentation (the shipped model's diver) from
+  // their own seed.
+  std::optional<cnn::InMemoryDataset> synthetic;
+  if (*mix > 0.0) {
+    const auto wanted = static_cast<long long>(std::llround(*mix * static_cast<double>(data->size())));
+    const int per_gesture = static_cast<int>(std::max<long long>(
+        1, (wanted + static_cast<long long>(init_gestures.size()) - 1) / static_cast<long long>(init_gestures.size())));
+    const rec::SyntheticDataset frames(synth::SynthConfig{}, segment::SegmentConfig{}, per_gesture, d->seed + 53);
+    if (frames.class_names() != init_gestures) {
+      std::cerr << "afeis train: --synthetic-mix: the init model's gestures are not the synthetic diver's\n";
+      return kExitFailed;
+    }
+    std::cerr << "  + " << frames.size() << " synthetic frames (" << per_gesture << " per gesture: " << *mix
+              << " x " << data->size() << " collected images over " << init_gestures.size() << " gestures)\n";
+    auto copy = cnn::InMemoryDataset::copy_of(frames, opt.threads);
+    if (!copy.ok()) {
+      std::cerr << "afeis train: " << copy.error().message << "\n";
+      return kExitFailed;
+    }
+    synthetic.emplace(std::move(copy.value()));
+  }
   // With a reject class: the gestures under one more class name, joined to
   // non-gesture silhouettes labelled with it (drawn from their own seed).
+  // Fine-tuning a model with a reject class keeps one: by default as many
+  // non-gestures as the mean images per gesture class.
   std::vector<std::string> names = data->class_names();
   const std::size_t gestures = names.size();
+  const std::size_t gesture_samples = data->size() + (synthetic ? synthetic->size() : 0);
+  if (reject_samples < 0) {
+    std::size_t present = 0;  // classes with at least one image
+    std::vector<bool> seen(gestures, false);
+    for (std::size_t i = 0; i < data->size(); ++i) {
+      int label = 0;
+      std::vector<std::uint8_t> px(static_cast<std::size_t>(data->shape().size()));
+      if (data->get(i, px.data(), &label).ok() && !seen[static_cast<std::size_t>(label)]) {
+        seen[static_cast<std::size_t>(label)] = true;
+        ++present;
+      }
+    }
+    const std::size_t classes = synthetic ? gestures : std::max<std::size_t>(1, present);
+    reject_samples = static_cast<int>(std::max<std::size_t>(1, (gesture_samples + classes / 2) / classes));
+  }
   std::optional<cnn::InMemoryDataset> joined;
-  if (reject_samples > 0) {
-    names.push_back(cnn::kRejectClassName);
+  if (reject_samples > 0 || synthetic) {
+    if (reject_samples > 0) names.push_back(cnn::kRejectClassName);
     const cnn::RenamedDataset renamed(*data, names);
+    std::vector<const cnn::Dataset*> parts{&renamed};
+    std::optional<cnn::RenamedDataset> renamed_synthetic;
+    if (synthetic) parts.push_back(&renamed_synthetic.emplace(*synthetic, names));
     const cnn::NonGestureDataset others(data->shape(), static_cast<std::size_t>(reject_samples), d->seed + 31,
                                         names, static_cast<int>(gestures));
-    auto both = cnn::ConcatDataset::create({&renamed, &others});
+    if (reject_samples > 0) parts.push_back(&others);
+    auto both = cnn::ConcatDataset::create(parts);
     if (!both.ok()) {
       std::cerr << "afeis train: " << both.error().message << "\n";
       return kExitFailed;
@@ -483,10 +596,27 @@ int run_train(const std::vector<std::string>& args) {
       return kExitFailed;
     }
     joined.emplace(std::move(copy.value()));
-    std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
+    if (reject_samples > 0)
+      std::cerr << "  + " << reject_samples << " non-gesture silhouettes as class '" << cnn::kRejectClassName << "'\n";
   }
   const cnn::Dataset& train_data = joined ? static_cast<const cnn::Dataset&>(*joined) : *data;
+  if (init && !flags.has("epochs")) {
+    // Few images make few batches: at least kInitMinSteps optimizer steps.
+    const auto held = static_cast<std::size_t>(std::floor(static_cast<double>(train_data.size()) * opt.validation_fraction));
+    const std::size_t batches = std::max<std::size_t>(
+        1, (train_data.size() - held + static_cast<std::size_t>(opt.batch_size) - 1) / static_cast<std::size_t>(opt.batch_size));
+    opt.epochs = std::max(opt.epochs, static_cast<int>((kInitMinSteps + batches - 1) / batches));
+    std::cerr << "  " << opt.epochs << " epochs of " << batches << " batches (--init: " << kInitEpochs
+              << " epochs, at least " << kInitMinSteps << " steps)\n";
+  }
+  if (init && !new_vocabulary && names != init->class_names) {
+    std::cerr << "afeis train: " << names.size() << " classes (--reject adds '" << cnn::kRejectClassName
+              << "', --reject 0 drops it) where the init model " << *flags.get("init") << " has "
+              << init->class_names.size() << "\n";
+    return kExitFailed;
+  }
   cnn::Architecture arch = cnn::default_architecture(static_cast<int>(names.size()));
+  if (init) arch = init->network.architecture();
   if (channels) {
     const auto [c1, c2, dense] = *channels;
     // The same layers as the default, other widths.
@@ -501,12 +631,23 @@ int run_train(const std::vector<std::string>& args) {
       }
     }
   }
-  auto net = cnn::Network::create(arch);
+  Result<cnn::Network> net = Error{"no network"};
+  if (!init) {
+    net = cnn::Network::create(arch);
+    if (net.ok()) net->init(d->seed);
+  } else if (new_vocabulary) {
+    net = cnn::replace_last_layer(init->network, static_cast<int>(names.size()), d->seed);
+    if (net.ok()) std::cerr << "fine-tuning " << *flags.get("init") << " to " << names.size()
+                            << " new classes: the last layer replaced, the rest kept\n";
+  } else {
+    net = init->network;
+    std::cerr << "fine-tuning " << *flags.get("init") << " on its own " << names.size() << " classes\n";
+  }
   if (!net.ok()) {
     std::cerr << "afeis train: " << net.error().message << "\n";
     return kExitFailed;
   }
-  net->init(d->seed);
+  if (freeze == "conv") opt.frozen_layers = cnn::conv_prefix_layers(net->architecture());
   std::cerr << cnn::describe(net->architecture());
   Progress bar("train");
   opt.on_progress = [&bar](const cnn::TrainProgress& p) {
@@ -535,7 +676,7 @@ int run_train(const std::vector<std::string>& args) {
   // With a reject class its answers count as rejected at every threshold;
   // the held-out non-gestures of the validation split are left out of the
   // gestures, and fresh ones (another seed than training's) measure false accepts.
-  cnn::Model model{net.value(), names, 0.0f};
+  cnn::Model model{net.value(), names, 0.0f, hand == "left" ? cnn::Hand::kLeft : cnn::Hand::kRight};
   const int reject_class = cnn::reject_class_of(names);
   const cnn::Evaluation& v = history->validation;
   if (v.samples > 0) {
@@ -638,7 +779,11 @@ int run_eval(const std::vector<std::string>& args) {
   }
   const cnn::Model* model = &run->model;
   const cnn::Evaluation& e = run->evaluation;
-  std::cout << "model " << run->model_path << "\n";
+  std::cout << "model " << run->model_path << " (" << cnn::hand_name(model->hand) << " hand)\n";
+  if ((model->hand == cnn::Hand::kLeft) != d->mirror) {
+    std::cerr << "afeis eval: warning: a " << cnn::hand_name(model->hand) << "-hand model on "
+              << (d->mirror ? "mirrored (left-hand)" : "right-hand") << " data\n";
+  }
   if (*non_gestures > 0) {
     const cnn::NonGestureDataset others(model->network.input_shape(), static_cast<std::size_t>(*non_gestures),
                                         d->seed + 77, model->class_names, 0);

@@ -19,3 +19,7 @@ afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS openc
 set_source_files_properties(model_check_cli_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_compile_definitions(model_check_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(model_check_cli_test afeis)
+# Fine-tuning the shipped model (afeis train --init): about 30 s in Release.
+afeis_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LINKS afeis_cnn opencv_imgcodecs opencv_imgproc TIMEOUT 360)
+target_compile_definitions(finetune_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(finetune_cli_test afeis)

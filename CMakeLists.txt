@@ -20,6 +20,7 @@ endif()
 option(AFEIS_WERROR "Treat compiler warnings as errors" ${_afeis_werror_default})
 option(AFEIS_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(AFEIS_BENCH "Build the benchmarks" ON)
+option(AFEIS_INTEGRATION_TESTS "Build the integration tests (the sanitizer build in CI runs only the unit tests)" ON)
 
 # The Sanitize build type: AddressSanitizer + UndefinedBehaviorSanitizer, any error fatal.
 set(_afeis_san "-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer")
@@ -39,24 +40,40 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn highgui)
 find_package(benchmark REQUIRED)
 
-# afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label ...] [TIMEOUT S]): one
-# GoogleTest binary, its tests discovered by ctest, run from the source tree so
-# golden files resolve. LABELS (default "unit") are what `ctest -L` selects:
-# the sanitizer build runs `-L unit`; integration tests pass LABELS
+# afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label ...] [TIMEOUT S] [SHARES_CPU]):
+# one GoogleTest binary, its tests discovered by ctest, run from the source
+# tree so golden files resolve. LABELS (default "unit") are what `ctest -L`
+# selects: the sanitizer build runs `-L unit`; integration tests pass LABELS
 # integration; MAVLink tests add mavlink (LABELS unit mavlink). TIMEOUT: each
 # test's limit in seconds (default 120).
+# `ctest -j2` (the README's test command) runs unit tests two at a time and an
+# integration test alone (RUN_SERIAL: its deadlines are for a quiet machine),
+# unless it is SHARES_CPU: it mostly waits on a real-time simulation and may run
+# beside one other test. With AFEIS_INTEGRATION_TESTS off an integration test's
+# target is still defined (so its CMake lines stay valid) but not built.
 # The labels are set by a ctest include file of our own on the tests that
 # gtest_discover_tests listed in NAME_TESTS, not through its PROPERTIES: those
 # go through a custom command and a generated script, where (cmake 3.25) a
 # list value is split into separate arguments and only a generator-dependent
 # number of backslashes before each ';' would survive.
 function(afeis_add_test name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LINKS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SHARES_CPU" "TIMEOUT" "SOURCES;LINKS;LABELS" ${ARGN})
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
+  endif()
+  set(_serial FALSE)
+  if("integration" IN_LIST T_LABELS)
+    if(NOT AFEIS_INTEGRATION_TESTS)
+      add_executable(${name} EXCLUDE_FROM_ALL ${T_SOURCES})
+      target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
+      return()
+    endif()
+    if(NOT T_SHARES_CPU)
+      set(_serial TRUE)
+    endif()
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
@@ -68,7 +85,8 @@ function(afeis_add_test name)
   set(_labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
   file(WRITE "${_labels_file}"
        "if(DEFINED ${name}_TESTS)\n"
-       "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS [==[${T_LABELS}]==] TIMEOUT ${T_TIMEOUT})\n"
+       "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS [==[${T_LABELS}]==] TIMEOUT ${T_TIMEOUT}"
+       " RUN_SERIAL ${_serial})\n"
        "endif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_labels_file}")
 endfunction()

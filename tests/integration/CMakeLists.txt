@@ -28,15 +28,25 @@ afeis_add_test(snapshot_test SOURCES snapshot_test.cpp LINKS afeis_launch opencv
 target_compile_definitions(snapshot_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(snapshot_test afeis)
 
-# The MAVLink vehicle on the fake ArduSub through the whole system: the paper's
-# tasks by `afeis demo` (up to ~2 min each), ABORT, a cut heartbeat, a refused arm.
+# The MAVLink vehicle on the fake ArduSub through the whole system: ABORT, a
+# cut heartbeat, a refused arm, the position estimate.
 afeis_add_test(mavlink_system_test
   SOURCES mavlink_system_test.cpp
   LINKS afeis_console afeis_launch afeis_interpreter
-  LABELS integration mavlink
-  TIMEOUT 200)
+  LABELS integration mavlink)
 target_compile_definitions(mavlink_system_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(mavlink_system_test afeis)
+
+# The paper's tasks by `afeis demo` on the fake ArduSub (up to ~2 min each,
+# about half a core: two run side by side under ctest -j2).
+afeis_add_test(mavlink_demo_test
+  SOURCES mavlink_demo_test.cpp
+  LINKS afeis_console afeis_launch afeis_interpreter
+  LABELS integration mavlink
+  TIMEOUT 200
+  SHARES_CPU)
+target_compile_definitions(mavlink_demo_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(mavlink_demo_test afeis)
 
 # The topside's pictures: the real recognizer's camera/preview (rate, size,
 # the frame's stamp) and the real interpreter's afeis/keymaps, read late.

@@ -1,10 +1,8 @@
 // The MAVLink vehicle in the whole system over real DDS: `afeis vehicle
 // --adapter mavlink` driving the fake ArduSub (tests/peers/mavlink,
-// node-mavlink) over TCP. The paper's worked example and tasks go from the
-// synthetic camera through the recognizer and the interpreter (`afeis demo`
-// with tests/peers/mavlink/demo-fake-ardusub.yaml); ABORT, a cut heartbeat
-// and a refused arm are signed by this test as a camera, and the fake's own
-// state says what the vehicle did.
+// node-mavlink) over TCP: ABORT, a cut heartbeat and a refused arm are signed
+// by this test as a camera, and the fake's own state says what the vehicle
+// did. The paper's tasks through the whole system: mavlink_demo_test.cpp.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -37,53 +35,6 @@ bool has_fault(const msg::VehicleStatus* s, const std::string& text) {
   }
   return false;
 }
-
-struct DemoCase {
-  const char* script;   // recognition/synth/scripts/
-  const char* keymaps;
-  friend void PrintTo(const DemoCase& c, std::ostream* os) { *os << c.script << " with " << c.keymaps; }
-};
-
-class MavlinkDemoTest : public ::testing::TestWithParam<DemoCase> {};
-
-// The worked example and the paper's tasks 1-6 and 8, each signed by the
-// synthetic diver to the synthetic camera, end where the diver said, with the
-// photos the diver asked for (the demo checks both against the signs).
-TEST_P(MavlinkDemoTest, ThePapersTaskRunsOnTheFakeArduSubThroughTheWholeSystem) {
-  const afeis::testing::TempDir dir("mavlink-demo");
-  const std::string report = dir.file("report.json");
-  ServiceSpec demo;
-  demo.name = "demo";
-  demo.exec = {AFEIS_BINARY, "demo", "--launch", "tests/peers/mavlink/demo-fake-ardusub.yaml", "--script",
-               std::string("recognition/synth/scripts/") + GetParam().script, "--keymaps", GetParam().keymaps,
-               "--depth-tolerance", "0.15", "--timeout", "170", "--report", report};
-  const Finished r = run_until_exit(CommonFlags{}, demo, 180s);
-  std::ifstream in(report);
-  std::stringstream json;
-  json << in.rdbuf();
-  EXPECT_EQ(r.code, 0) << json.str() << "\n" << r.out;
-  EXPECT_EQ(json.str().rfind("{\"ok\":true,\"vehicles\":[{\"id\":\"bluerov-fake\"", 0), 0u) << json.str();
-  if (std::string(GetParam().script) == "paper_worked_example.script") {
-    EXPECT_NEAR(afeis::testing::json_number(json.str(), "depth"), 3.0, 0.15) << json.str();
-    EXPECT_EQ(afeis::testing::json_number(json.str(), "snapshots"), 3) << json.str();
-  }
-}
-
-INSTANTIATE_TEST_SUITE_P(Tasks, MavlinkDemoTest,
-                         ::testing::Values(DemoCase{"paper_worked_example.script", "keymaps/paper"},
-                                           DemoCase{"task1_down_photo.script", "keymaps/field"},
-                                           DemoCase{"task2_left_photo.script", "keymaps/field"},
-                                           DemoCase{"task3_surface_photo_back.script", "keymaps/field"},
-                                           DemoCase{"task4_circle_forward_photo_back.script", "keymaps/field"},
-                                           DemoCase{"task5_down_photo_each_meter.script", "keymaps/field"},
-                                           DemoCase{"task6_locations.script", "keymaps/field"},
-                                           DemoCase{"task8_function.script", "keymaps/field"}),
-                         [](const ::testing::TestParamInfo<DemoCase>& i) {
-                           std::string n = i.param.script;
-                           n = n.substr(0, n.find('.'));
-                           for (char& c : n) if (c == '_') c = 'X';
-                           return n;
-                         });
 
 // The field keymap: A BEGIN, B END, D CMD_SEP, palm ABORT, thumb_down DOWN.
 

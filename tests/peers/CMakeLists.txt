@@ -1,6 +1,10 @@
 # Third-party DDS peers speaking our IDL, and the tests that make AFEIS talk
 # to them over real DDS (docs/cyclone-peer.md).
-add_subdirectory(cyclone)
+if(AFEIS_INTEGRATION_TESTS)
+  add_subdirectory(cyclone)
+else()
+  add_subdirectory(cyclone EXCLUDE_FROM_ALL)  # only integration tests use it
+endif()
 
 # The Fast DDS side (our generated types, our profile file) against the
 # Cyclone DDS vehicle, a real process on a private domain.

@@ -1,10 +1,9 @@
-// Training: a toy problem learnt in a few seconds, bit-identical weights for
+// Training: a toy problem learnt in a counted number of steps, bit-identical weights for
 // a seed whatever the thread count, the verbs and their schedule, the
 // augmentation (never a mirror), and evaluation.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <numeric>
 
@@ -40,20 +39,18 @@ TrainOptions quick_options() {
   return o;
 }
 
-TEST(TrainTest, LearnsToyShapesInAFewSeconds) {
+// Counted in steps, not seconds (speed is bench/'s business): 6 epochs of 17 batches.
+TEST(TrainTest, LearnsToyShapesInSixEpochsOf17Steps) {
   const InMemoryDataset train_set = toy_dataset(3, 200, 1000);
   const InMemoryDataset test_set = toy_dataset(3, 100, 900000);  // seeds never used in training
   auto net = Network::create(default_architecture(3));
   ASSERT_TRUE(net.ok());
   net->init(1);
-  const auto t0 = std::chrono::steady_clock::now();
   auto history = train(&net.value(), train_set, quick_options());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(history.ok()) << history.error().message;
   auto eval = evaluate(*net, test_set);
   ASSERT_TRUE(eval.ok()) << eval.error().message;
   EXPECT_GT(eval->accuracy, 0.95) << "loss " << eval->loss;
-  EXPECT_LT(seconds, 30.0);  // ~1 s in Release, ~5 s with sanitizers
   // The curves: loss falls, the validation split was used.
   ASSERT_EQ(history->epochs.size(), 6u);
   EXPECT_LT(history->epochs.back().train_loss, history->epochs.front().train_loss);
@@ -61,7 +58,7 @@ TEST(TrainTest, LearnsToyShapesInAFewSeconds) {
   EXPECT_EQ(history->train_samples, 540u);
   EXPECT_EQ(history->batch_loss.size(), 6u * 17u);  // ceil(540 / 32) batches per epoch
   EXPECT_EQ(history->validation.samples, 60u);
-  std::printf("toy: %.1f s, test accuracy %.4f, final validation %.4f\n", seconds, eval->accuracy,
+  std::printf("toy: test accuracy %.4f, final validation %.4f\n", eval->accuracy,
               history->epochs.back().val_accuracy);
 }
 

@@ -21,6 +21,8 @@ using namespace std::chrono_literals;
 struct DemoCase {
   const char* script;   // recognition/synth/scripts/
   const char* keymaps;
+  int port;             // the fake's TCP port and (port - 15680) the DDS domain, 81-88: its own
+                        // per task, so that two tasks can run at once
   friend void PrintTo(const DemoCase& c, std::ostream* os) { *os << c.script << " with " << c.keymaps; }
 };
 
@@ -32,11 +34,26 @@ class MavlinkDemoTest : public ::testing::TestWithParam<DemoCase> {};
 TEST_P(MavlinkDemoTest, ThePapersTaskRunsOnTheFakeArduSubThroughTheWholeSystem) {
   const afeis::testing::TempDir dir("mavlink-demo");
   const std::string report = dir.file("report.json");
+  // The shipped launch file with this task's port for the fake and the vehicle's link.
+  std::ifstream shipped("tests/peers/mavlink/demo-fake-ardusub.yaml");
+  std::stringstream text;
+  text << shipped.rdbuf();
+  std::string launch = text.str();
+  const std::string port = std::to_string(GetParam().port);
+  const std::string fake = "--tcp, \"15760\"";
+  const std::string vehicle = "tests/peers/mavlink/vehicle-fake.yaml]";
+  ASSERT_NE(launch.find(fake), std::string::npos) << launch;
+  ASSERT_NE(launch.find(vehicle), std::string::npos) << launch;
+  launch.replace(launch.find(fake), fake.size(), "--tcp, \"" + port + "\"");
+  launch.replace(launch.find(vehicle), vehicle.size(),
+                 "tests/peers/mavlink/vehicle-fake.yaml, --link, \"tcp:127.0.0.1:" + port + "\"]");
+  const std::string launch_file = dir.file("demo-fake-ardusub.yaml");
+  std::ofstream(launch_file) << launch;
   ServiceSpec demo;
   demo.name = "demo";
-  demo.exec = {AFEIS_BINARY, "demo", "--launch", "tests/peers/mavlink/demo-fake-ardusub.yaml", "--script",
+  demo.exec = {AFEIS_BINARY, "demo", "--launch", launch_file, "--script",
                std::string("recognition/synth/scripts/") + GetParam().script, "--keymaps", GetParam().keymaps,
-               "--depth-tolerance", "0.15", "--timeout", "170", "--report", report};
+               "--domain", std::to_string(GetParam().port - 15680), "--depth-tolerance", "0.15", "--timeout", "170", "--report", report};
   const Finished r = run_until_exit(CommonFlags{}, demo, 180s);
   std::ifstream in(report);
   std::stringstream json;
@@ -50,14 +67,14 @@ TEST_P(MavlinkDemoTest, ThePapersTaskRunsOnTheFakeArduSubThroughTheWholeSystem) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, MavlinkDemoTest,
-                         ::testing::Values(DemoCase{"paper_worked_example.script", "keymaps/paper"},
-                                           DemoCase{"task1_down_photo.script", "keymaps/field"},
-                                           DemoCase{"task2_left_photo.script", "keymaps/field"},
-                                           DemoCase{"task3_surface_photo_back.script", "keymaps/field"},
-                                           DemoCase{"task4_circle_forward_photo_back.script", "keymaps/field"},
-                                           DemoCase{"task5_down_photo_each_meter.script", "keymaps/field"},
-                                           DemoCase{"task6_locations.script", "keymaps/field"},
-                                           DemoCase{"task8_function.script", "keymaps/field"}),
+                         ::testing::Values(DemoCase{"paper_worked_example.script", "keymaps/paper", 15761},
+                                           DemoCase{"task1_down_photo.script", "keymaps/field", 15762},
+                                           DemoCase{"task2_left_photo.script", "keymaps/field", 15763},
+                                           DemoCase{"task3_surface_photo_back.script", "keymaps/field", 15764},
+                                           DemoCase{"task4_circle_forward_photo_back.script", "keymaps/field", 15765},
+                                           DemoCase{"task5_down_photo_each_meter.script", "keymaps/field", 15766},
+                                           DemoCase{"task6_locations.script", "keymaps/field", 15767},
+                                           DemoCase{"task8_function.script", "keymaps/field", 15768}),
                          [](const ::testing::TestParamInfo<DemoCase>& i) {
                            std::string n = i.param.script;
                            n = n.substr(0, n.find('.'));

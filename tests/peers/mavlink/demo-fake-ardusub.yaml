@@ -3,7 +3,8 @@
 # --depth-tolerance 0.15` runs the paper's worked example (or --script TASK)
 # from the synthetic camera through the recognizer and the interpreter to
 # `afeis vehicle --adapter mavlink`, which drives the fake autopilot over TCP
-# 15760 (one such demo at a time on a host). Run from the source tree.
+# 15760 (one such demo at a time on a host; mavlink_demo_test gives each task
+# its own port in a copy of this file). Run from the source tree.
 
 domain: 0
 restart_limit: {restarts: 5, within: 60}

@@ -209,7 +209,9 @@ TEST(MavlinkVehicleTest, TheAutopilotsHeartbeatCutIsAFaultThatFailsTheCommandAnd
   const auto cut = std::chrono::steady_clock::now();
   ASSERT_TRUE(v.until([&] { return v.last.kind == Progress::Kind::kFailed; }, 6s)) << v.log;
   const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
-  EXPECT_GE(after, 2.5);
+  // The timeout (3 s) runs from the last heartbeat, which came up to 1 s (its
+  // period) before the cut.
+  EXPECT_GE(after, 1.9);
   EXPECT_LE(after, 4.5);
   EXPECT_NE(v.last.reason.find("autopilot heartbeat lost"), std::string::npos) << v.last.reason;
   const auto faults = v.adapter->state().faults;

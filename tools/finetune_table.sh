@@ -10,7 +10,7 @@
 #   tools/finetune_table.sh [--quick] [--afeis BIN] [--work DIR] [--threads T]
 #
 # --quick: 5, 10, 20 images per gesture and 10 test frames per gesture
-# (about 10 min on a quiet 2-core machine); full: 5, 10, 20, 50, 100 and 20
+# (about 10 min on a quiet 2-core machine); full (about 50 min): 5, 10, 20, 50, 100 and 20
 # test frames per gesture. Everything is seeded: the same command gives the
 # same table (the thread count changes no number).
 set -euo pipefail

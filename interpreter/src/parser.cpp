@@ -1050,6 +1050,9 @@ StatementParser::StatementParser(int keymap, const ParseContext& context) {
 StatementParser::~StatementParser() = default;
 StatementParser::StatementParser(StatementParser&&) noexcept = default;
 StatementParser& StatementParser::operator=(StatementParser&&) noexcept = default;
+// The states are immutable and shared: a copy shares them.
+StatementParser::StatementParser(const StatementParser&) = default;
+StatementParser& StatementParser::operator=(const StatementParser&) = default;
 
 NeedMore StatementParser::need() const {
   const ParserState& s = *states_.back();

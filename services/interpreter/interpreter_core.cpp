@@ -73,24 +73,78 @@ InterpreterCore::InterpreterCore(InterpreterSettings settings, LineJournal journ
 
 Status InterpreterCore::restore() {
   std::int64_t n = 0;
+  std::size_t skipped = 0;
+  // The last program sent to each target, to send again below. An old
+  // journal's "program SEQ" line names the program of the signal before it.
+  std::map<std::string, ProgramOutput> last_sent;
+  std::optional<ProgramOutput> unnamed;
+  const auto sent = [&](ProgramOutput p, std::uint64_t seq) {
+    p.seq = seq;
+    p.program_id = s_.id + "/" + std::to_string(seq);
+    last_sent[p.vehicle_id] = std::move(p);
+  };
   for (std::size_t i = 0; i < journal_.lines().size(); ++i) {
+    const std::string at = journal_.path() + ":" + std::to_string(i + 1) + ": ";
     auto entry = parse_signal_journal_line(journal_.lines()[i]);
-    if (!entry.ok()) return Error{journal_.path() + ":" + std::to_string(i + 1) + ": " + entry.error().message};
+    if (!entry.ok()) {
+      // One unreadable line costs what it held, not the rest (docs/faults.md).
+      log_warn(at + entry.error().message + "; skipped, the other lines are kept");
+      ++skipped;
+      continue;
+    }
     if (const auto* signal = std::get_if<SignalEntry>(&*entry)) {
       interp_.tick(signal->t_ms);
-      interp_.feed(signal->gesture, signal->t_ms);
+      const ip::FeedResult result = interp_.feed(signal->gesture, signal->t_ms);
       ++signal_index_;
       ++n;
+      unnamed.reset();
+      std::optional<ProgramOutput> out;
+      for (const auto& e : result.events) {
+        if (e.kind != ip::Event::Kind::kProgram && e.kind != ip::Event::Kind::kAbort) continue;
+        const bool abort = e.kind == ip::Event::Kind::kAbort;
+        auto t = abort ? Result<std::string>(std::string(kAllVehicles)) : target();
+        if (t.ok()) out = ProgramOutput{*t, "", 0, abort, e.program, signal->t_ms};
+      }
+      if (signal->program_seq > 0 && out) sent(std::move(*out), signal->program_seq);
+      else if (signal->program_seq > 0) {
+        log_warn(at + "this signal sent program " + s_.id + "/" + std::to_string(signal->program_seq) +
+                 ", but with these keymaps it completes none; it is not sent again");
+      } else {
+        unnamed = std::move(out);
+      }
+      seq_ = std::max(seq_, signal->program_seq);
     } else {
       // At most kMaxProgramSeq, so the ++ of the next program cannot wrap.
-      seq_ = std::max<std::uint64_t>(seq_, std::get<ProgramEntry>(*entry).seq);
+      const std::uint64_t seq = std::get<ProgramEntry>(*entry).seq;
+      seq_ = std::max(seq_, seq);
+      if (unnamed) sent(std::move(*unnamed), seq);
+      unnamed.reset();
     }
+  }
+  if (skipped > 0) {
+    // Each skipped line may have named the newest program: ids are skipped
+    // past all of them, so that none a vehicle may have run is handed out
+    // again (a vehicle ignores an id it has run).
+    seq_ = std::min<std::uint64_t>(kMaxProgramSeq, seq_ + skipped);
+    log_warn(journal_.path() + ": " + std::to_string(skipped) + " line(s) skipped; the next program id is " + s_.id +
+             "/" + std::to_string(seq_ + 1) + " (past any id a skipped line may have held)");
   }
   if (n > 0) {
     log_info("restored " + std::to_string(n) + " signals from " + journal_.path() + ": " +
              std::to_string(interp_.functions().size()) + " functions, " +
              std::to_string(interp_.variables().size()) + " variables, keymap " +
              std::to_string(interp_.active_keymap()) + ", " + std::to_string(seq_) + " programs sent");
+  }
+  // The last program to each target is sent again, with its own id and time:
+  // the one journalled just before a kill may never have left this process,
+  // and a vehicle ignores an id it has run (and refuses a stale one).
+  std::vector<ProgramOutput> again;
+  for (auto& [to, p] : last_sent) again.push_back(std::move(p));
+  std::sort(again.begin(), again.end(), [](const auto& a, const auto& b) { return a.seq < b.seq; });
+  for (auto& p : again) {
+    log_info("sending " + std::string(p.abort ? "ABORT " : "program ") + p.program_id +
+             " again (the last one sent before the restart; a vehicle that has it ignores it)");
+    programs_.push_back(std::move(p));
   }
   changed_ = true;
   return Status::Ok();
@@ -207,7 +261,10 @@ void InterpreterCore::on_send_failed(const std::string& message) {
   log_error(message);
 }
 
-// One confirmed signal: journal it, feed it, say what became of it.
+// One confirmed signal: feed it, journal it with the id of the program it
+// completes (one line: a kill leaves both or neither), then act on it. A
+// signal that cannot be journalled is taken back and refused, so that what
+// the diver sees is what a restart restores.
 void InterpreterCore::accept(const std::string& gesture, const std::string& source, std::int64_t now) {
   if (gesture == last_gesture_ && source != last_source_ && now - last_accept_ms_ < s_.merge_ms) {
     log_debug("signal " + gesture + " from " + source + " is the one " + last_source_ + " confirmed");
@@ -216,27 +273,73 @@ void InterpreterCore::accept(const std::string& gesture, const std::string& sour
   last_gesture_ = gesture;
   last_source_ = source;
   last_accept_ms_ = now;
-  if (auto st = journal_.append(signal_line(now, gesture)); !st.ok()) {
-    log_error(st.message() + " (the signal is used but would not survive a restart)");
-  }
-  const std::int64_t index = signal_index_++;
+  const std::int64_t index = signal_index_;
+  ip::Interpreter before = interp_;
   ip::FeedResult result = interp_.feed(gesture, now);
+  // The program or ABORT this signal completes (one at most), where it goes,
+  // and whether it may be sent.
+  const ip::Event* out = nullptr;
+  for (const auto& e : result.events) {
+    if (e.kind == ip::Event::Kind::kProgram || e.kind == ip::Event::Kind::kAbort) out = &e;
+  }
+  const bool abort = out != nullptr && out->kind == ip::Event::Kind::kAbort;
+  std::string to = kAllVehicles;
+  Status sendable = Status::Ok();
+  if (out != nullptr && !abort) {
+    auto t = target();
+    sendable = t.ok() ? check(*t, out->program) : Status(t.error());
+    if (t.ok()) to = *t;
+  }
+  if (out != nullptr && sendable.ok() && seq_ >= kMaxProgramSeq) {
+    // restore() refuses more; never wrap onto ids vehicles have run
+    sendable = Error{std::to_string(kMaxProgramSeq) + " programs sent, the most ids can count"};
+  }
+  const std::uint64_t seq = out != nullptr && sendable.ok() ? seq_ + 1 : 0;
+  if (const Status st = journal_.append(signal_line(now, gesture, seq)); !st.ok()) {
+    if (!abort) {
+      interp_ = std::move(before);
+      set_error("signal " + std::to_string(index) + " (" + gesture + ") refused: " + st.message() +
+                    "; everything entered before it is kept",
+                index);
+      log_error(last_error_);
+      signals_.push_back(SignalOutput{index, gesture, ip::Disposition::kRejected, source});
+      return;
+    }
+    // Stopping matters more; this process never hands the id out again.
+    log_error(st.message() + " (the ABORT is sent all the same)");
+  }
+  ++signal_index_;
+  if (seq > 0) seq_ = seq;
   // The events first: a program that is not sent makes the signal that
   // completed it a rejected one, so the diver hears of it (the vehicle
   // signs a rejection for it).
   bool refused = false;
-  for (const auto& e : result.events) refused |= !handle(e);
+  for (const auto& e : result.events) {
+    if (&e != out) {
+      handle(e);
+    } else if (seq == 0) {
+      set_error("program not sent (" + describe(e.program) + "): " + sendable.message(), index);
+      log_warn(last_error_);
+      refused = true;
+    } else {
+      ProgramOutput p{to, s_.id + "/" + std::to_string(seq), seq, abort, e.program, now};
+      log_info(std::string(abort ? "ABORT" : "program") + " " + p.program_id + " → " +
+               (to == kAllVehicles ? "all vehicles" : to) + (abort ? "" : ": " + describe(e.program)));
+      programs_.push_back(std::move(p));
+    }
+  }
   if (refused) result.disposition = ip::Disposition::kRejected;
   signals_.push_back(SignalOutput{index, gesture, result.disposition, source});
   log_info("signal " + std::to_string(index) + ": " + gesture + " " + disposition_text(result.disposition));
   changed_ = true;
 }
 
-// Acts on one event; false when a finished program could not be sent.
-bool InterpreterCore::handle(const ip::Event& e) {
+// Logs one event that sends nothing (accept() sends programs and ABORTs:
+// only a signal completes one).
+void InterpreterCore::handle(const ip::Event& e) {
   switch (e.kind) {
-    case ip::Event::Kind::kProgram: return send_program(e.program);
-    case ip::Event::Kind::kAbort: publish(kAllVehicles, true, {}); break;
+    case ip::Event::Kind::kProgram:
+    case ip::Event::Kind::kAbort: break;
     case ip::Event::Kind::kError:
       set_error("signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message, e.error.index);
       log_warn(last_error_);
@@ -251,7 +354,6 @@ bool InterpreterCore::handle(const ip::Event& e) {
       log_info("signal " + std::to_string(e.error.index) + " (" + e.error.gesture + "): " + e.error.message);
       break;
   }
-  return true;
 }
 
 // The vehicle the next program goes to, or an error.
@@ -300,46 +402,6 @@ Status InterpreterCore::check(const std::string& target_id, const ip::Program& p
     }
   }
   return Status::Ok();
-}
-
-bool InterpreterCore::send_program(const ip::Program& program) {
-  auto t = target();
-  const Status ok = t.ok() ? check(*t, program) : Status(t.error());
-  if (!ok.ok()) {
-    set_error("program not sent (" + describe(program) + "): " + ok.message(), signal_index_ - 1);
-    log_warn(last_error_);
-    return false;
-  }
-  return publish(*t, false, program);
-}
-
-bool InterpreterCore::publish(const std::string& vehicle_id, bool abort, const ip::Program& program) {
-  if (seq_ >= kMaxProgramSeq) {  // restore() refuses more; never wrap onto ids vehicles have run
-    set_error("program not sent: " + std::to_string(kMaxProgramSeq) + " programs sent, the most ids can count",
-              signal_index_ - 1);
-    log_error(last_error_);
-    return false;
-  }
-  const std::uint64_t seq = ++seq_;
-  // Journalled before it is sent, so a restart never reuses the id. A
-  // program whose id could not be journalled is not sent (after a restart
-  // its id could be handed out again, and a vehicle would take the new
-  // program for one it has run); an ABORT is sent all the same: stopping
-  // matters more, and this process never reuses the id.
-  if (auto st = journal_.append(program_line(seq)); !st.ok()) {
-    if (!abort) {
-      set_error("program not sent (" + describe(program) + "): " + st.message(), signal_index_ - 1);
-      log_error(last_error_);
-      return false;
-    }
-    log_error(st.message() + " (the ABORT is sent all the same)");
-  }
-  ProgramOutput p{vehicle_id, s_.id + "/" + std::to_string(seq), seq, abort, program};
-  log_info(std::string(abort ? "ABORT" : "program") + " " + p.program_id + " → " +
-           (vehicle_id == kAllVehicles ? "all vehicles" : vehicle_id) + (abort ? "" : ": " + describe(program)));
-  programs_.push_back(std::move(p));
-  changed_ = true;
-  return true;
 }
 
 void InterpreterCore::set_error(std::string message, std::int64_t index) {

@@ -55,6 +55,7 @@ struct ProgramOutput {
   std::uint64_t seq = 0;
   bool abort = false;
   interpreter::Program program;
+  std::int64_t stamp_ms = 0;  // when the signal that completed it was accepted [ms since the epoch]
 };
 
 // What the diver has entered and defined (afeis/state).
@@ -95,8 +96,12 @@ class InterpreterCore {
   InterpreterCore(InterpreterSettings settings, LineJournal journal);
 
   // Replays the journal: restores the diver's functions, variables and keymap
-  // and the count of programs sent; produces no output. Errors name the
-  // journal's file and line (a corrupt line).
+  // and the count of programs sent. A line it cannot read is logged with
+  // the journal's file and line and skipped; the next program id then skips
+  // one id per skipped line. Its one output: the last program sent to each
+  // target, queued to be sent again with its own id and time (take_programs),
+  // since a kill may have come between its journal line and its sample.
+  // Always Ok.
   Status restore();
 
   // A recognizer's class names (gesture/vocabulary); its frames are read
@@ -110,7 +115,10 @@ class InterpreterCore {
   // An ack; those of other interpreters' programs are ignored. A rejection
   // becomes the last error.
   void on_ack(const AckInput& ack);
-  // One frame, received at `now_ms` (our clock) [ms].
+  // One frame, received at `now_ms` (our clock) [ms]. A signal it confirms
+  // is journalled before anything else happens; one that cannot be (a full
+  // disk) is refused: afeis/signals REJECTED, the state's last error names
+  // the journal and the reason, and nothing the diver entered is changed.
   void on_frame(const FrameInput& frame, std::int64_t now_ms);
   // Time passes: confirmation windows close, a statement idle past the
   // timeout is dropped.
@@ -136,13 +144,10 @@ class InterpreterCore {
 
   std::int64_t source_now(const std::string& source, std::int64_t now) const;
   void accept(const std::string& gesture, const std::string& source, std::int64_t now);
-  bool handle(const interpreter::Event& e);
+  void handle(const interpreter::Event& e);
   Result<std::string> target() const;
   std::string target_text() const;
   Status check(const std::string& target_id, const interpreter::Program& program) const;
-  bool send_program(const interpreter::Program& program);
-  // Journals the program's id and queues it; false when the id could not be journalled.
-  bool publish(const std::string& vehicle_id, bool abort, const interpreter::Program& program);
   void set_error(std::string message, std::int64_t index);
   // False (and a warning, once per id) when a sample names `id` badly.
   bool good_id(const std::string& id, const char* what);

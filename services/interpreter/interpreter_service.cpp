@@ -93,7 +93,7 @@ class InterpreterService : public Service {
       m.program_id(p.program_id);
       m.interpreter_id(core_.settings().id);
       m.seq(p.seq);
-      m.stamp_ns(now_ns());
+      m.stamp_ns(p.stamp_ms * 1000000);  // when it was signed: a program sent again after a restart ages
       m.kind(p.abort ? msg::PROGRAM_ABORT : msg::PROGRAM_EXECUTE);
       to_msg(p.program, &m.commands());
       if (auto st = programs_out_->write(m); !st.ok()) {

@@ -53,7 +53,8 @@ Result<SignalJournalEntry> parse_signal_journal_line(const std::string& line) {
   const std::size_t space = line.find(' ');
   const std::string_view word = std::string_view(line).substr(0, space);
   std::string_view rest = std::string_view(line).substr(word.size());
-  if (word == "program") {
+  // " SEQ" after 'program', to the end of the line.
+  auto program_seq = [&]() -> Result<std::uint64_t> {
     const auto seq_text = take_field(rest);
     if (!seq_text) return Error{bad + "no program sequence number after 'program'"};
     const auto seq = whole_number<std::uint64_t>(*seq_text, 1, kMaxProgramSeq);
@@ -62,6 +63,10 @@ Result<SignalJournalEntry> parse_signal_journal_line(const std::string& line) {
                    std::to_string(kMaxProgramSeq)};
     }
     if (!rest.empty()) return Error{bad + "trailing " + quoted(rest) + " after the program sequence number"};
+    return *seq;
+  };
+  if (word == "program") {
+    AFEIS_TRY(seq, program_seq());
     return SignalJournalEntry{ProgramEntry{*seq}};
   }
   if (word == "signal") {
@@ -78,14 +83,25 @@ Result<SignalJournalEntry> parse_signal_journal_line(const std::string& line) {
       return Error{bad + "the gesture " + quoted(*gesture) + " is not 1 to " + std::to_string(kMaxGestureLength) +
                    " printable characters"};
     }
-    if (!rest.empty()) return Error{bad + "trailing " + quoted(rest) + " after the gesture"};
-    return SignalJournalEntry{SignalEntry{*t, std::string(*gesture)}};
+    SignalEntry entry{*t, std::string(*gesture), 0};
+    if (!rest.empty()) {
+      std::string_view after = rest;
+      if (take_field(after) != std::string_view("program")) {
+        return Error{bad + "trailing " + quoted(rest) + " after the gesture"};
+      }
+      rest = after;
+      AFEIS_TRY(seq, program_seq());
+      entry.program_seq = *seq;
+    }
+    return SignalJournalEntry{std::move(entry)};
   }
   return Error{bad + "unknown entry " + quoted(word) + ", expected 'signal TIME GESTURE' or 'program SEQ'"};
 }
 
-std::string signal_line(std::int64_t t_ms, const std::string& gesture) {
-  return "signal " + std::to_string(t_ms) + " " + gesture;
+std::string signal_line(std::int64_t t_ms, const std::string& gesture, std::uint64_t program_seq) {
+  std::string line = "signal " + std::to_string(t_ms) + " " + gesture;
+  if (program_seq > 0) line += " program " + std::to_string(program_seq);
+  return line;
 }
 
 std::string program_line(std::uint64_t seq) { return "program " + std::to_string(seq); }

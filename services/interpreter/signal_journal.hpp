@@ -3,7 +3,14 @@
 //
 //   signal <t> <gesture>   a confirmed signal, fed at t [ms since the Unix
 //                          epoch, the interpreter's clock]
-//   program <seq>          program id "<interpreter id>/<seq>" was handed out
+//   signal <t> <gesture> program <seq>
+//                          the same, and the program (or ABORT) it completed
+//                          was handed out as id "<interpreter id>/<seq>": the
+//                          signal and its program are one line, so that a
+//                          kill can never leave one without the other
+//   program <seq>          (written by earlier versions, still read) program
+//                          id "<interpreter id>/<seq>" was handed out for the
+//                          signal before it
 #pragma once
 
 #include <cstddef>
@@ -32,6 +39,7 @@ inline constexpr std::size_t kMaxGestureLength = 64;
 struct SignalEntry {
   std::int64_t t_ms = 0;  // [ms since the Unix epoch], 0 to kMaxSignalTimeMs
   std::string gesture;    // 1 to kMaxGestureLength bytes, no spaces or control characters
+  std::uint64_t program_seq = 0;  // the program it completed was sent as this id; 0: none
 };
 struct ProgramEntry {
   std::uint64_t seq = 0;  // 1 to kMaxProgramSeq
@@ -46,8 +54,10 @@ using SignalJournalEntry = std::variant<SignalEntry, ProgramEntry>;
 // ' x' after the gesture", ...). The line is shown escaped (shown_bytes).
 Result<SignalJournalEntry> parse_signal_journal_line(const std::string& line);
 
-// The lines, as the interpreter appends them.
-std::string signal_line(std::int64_t t_ms, const std::string& gesture);
+// The line the interpreter appends for a signal; `program_seq` > 0: the
+// program it completed was sent with that sequence number.
+std::string signal_line(std::int64_t t_ms, const std::string& gesture, std::uint64_t program_seq = 0);
+// The line earlier versions appended after the signal that completed a program.
 std::string program_line(std::uint64_t seq);
 
 }  // namespace afeis::services

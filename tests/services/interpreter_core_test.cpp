@@ -14,6 +14,7 @@
 #include "ids.hpp"
 #include "interpreter_core.hpp"
 #include "interpreter_settings.hpp"
+#include "signal_journal.hpp"
 #include "faulty_file_system.hpp"
 #include "temp_dir.hpp"
 
@@ -200,6 +201,9 @@ TEST_F(InterpreterCoreTest, ARestartRestoresFunctionsAndNeverReusesAProgramId) {
   StateOutput st = core->state();
   EXPECT_EQ(st.programs_sent, 1u);
   ASSERT_EQ(st.functions.size(), 1u);
+  const auto again = core->take_programs();  // the last one, sent again (a vehicle that has it ignores it)
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].program_id, "interpreter/1");
   for (const auto& g : {"A", "1", "A", "C", "1", "B"}) sign(*core, g);  // BEGIN 1 DO CALL 1 END
   const auto programs = core->take_programs();
   ASSERT_EQ(programs.size(), 1u);
@@ -208,78 +212,97 @@ TEST_F(InterpreterCoreTest, ARestartRestoresFunctionsAndNeverReusesAProgramId) {
   EXPECT_EQ(core->take_signals().front().index, static_cast<std::int64_t>(kWorkedExample.size()));
 }
 
-TEST_F(InterpreterCoreTest, ACorruptJournalLineIsNamedByFileAndLine) {
-  TempDir dir("interpreter_core_corrupt");
-  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
-  dir.write("interpreter.signals", "signal 10 A\nprogram x\n");
-  auto journal = LineJournal::open(s.journal_path());
-  ASSERT_TRUE(journal.ok());
-  InterpreterCore core(std::move(s), std::move(*journal));
-  const Status st = core.restore();
-  ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("interpreter.signals:2: bad line 'program x'"), std::string::npos) << st.message();
-}
-
-// Restores a core from a journal holding `content`; the error, or "" when it
-// was restored. `programs_sent` gets the count of programs it restored.
-std::string restore_from(const std::string& content, std::uint64_t* programs_sent = nullptr) {
+// Restores a core from a journal holding `content`; what it logged (its
+// path cut off the front of each line). `programs_sent` gets the count of
+// programs it restored, `again` the programs it sends again.
+std::string restore_from(const std::string& content, std::uint64_t* programs_sent = nullptr,
+                         std::vector<ProgramOutput>* again = nullptr) {
   TempDir dir("interpreter_core_restore");
   InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
   dir.write("interpreter.signals", content);
   auto journal = LineJournal::open(s.journal_path());
   if (!journal.ok()) return journal.error().message;
   InterpreterCore core(std::move(s), std::move(*journal));
+  ::testing::internal::CaptureStderr();
   const Status st = core.restore();
+  std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(st.ok()) << st.message();
   if (programs_sent != nullptr) *programs_sent = core.state().programs_sent;
-  return st.ok() ? "" : st.message();
+  if (again != nullptr) *again = core.take_programs();
+  for (std::size_t at = log.find(dir.path() + "/"); at != std::string::npos; at = log.find(dir.path() + "/")) {
+    log.erase(at, dir.path().size() + 1);
+  }
+  return log;
 }
 
-// The message `restore_from` gives, after the journal's path.
-std::string after_path(const std::string& message) {
-  const std::size_t at = message.find("interpreter.signals:");
-  return at == std::string::npos ? message : message.substr(at);
-}
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-TEST_F(InterpreterCoreTest, ANegativeProgramNumberInTheJournalIsRefusedNotWrapped) {
+TEST_F(InterpreterCoreTest, ACorruptJournalLineIsSkippedNamedByFileAndLineAndTheRestIsKept) {
+  // DEF 1 (DOWN 1; SNAPSHOT) END, with a corrupt line in the middle of nothing
+  // that matters, then line 3 of garbage: the function is restored.
+  std::string journal;
+  std::int64_t t = 1000;
+  const std::vector<std::string> def = {"A", "1", "D", "A", "1", "D", "1", "1", "D", "2", "D", "A", "0", "B"};
+  for (std::size_t i = 0; i < def.size(); ++i) {
+    journal += "signal " + std::to_string(t += 500) + " " + def[i] + "\n";
+    if (i == 2) journal += "program x\nsig\x01nal 7 A\n";
+  }
   std::uint64_t sent = 0;
-  EXPECT_EQ(after_path(restore_from("signal 1000 A\nprogram -5\n", &sent)),
-            "interpreter.signals:2: bad line 'program -5': the program sequence number '-5' is not a whole number "
-            "from 1 to 9007199254740991");
-  EXPECT_NE(sent, 18446744073709551611u) << "-5 read as unsigned: the next ids would wrap onto ids already run";
+  const std::string log = restore_from(journal, &sent);
+  EXPECT_TRUE(has(log, "interpreter.signals:4: bad line 'program x': the program sequence number 'x' is not a whole "
+                       "number from 1 to 9007199254740991; skipped, the other lines are kept"))
+      << log;
+  EXPECT_TRUE(has(log, "interpreter.signals:5: bad line 'sig\\x01nal 7 A': unknown entry 'sig\\x01nal'")) << log;
+  EXPECT_TRUE(has(log, "restored 14 signals")) << log;
+  EXPECT_TRUE(has(log, "1 functions")) << log;
+  // Either skipped line may have named a program: the next id is past both.
+  EXPECT_EQ(sent, 2u);
+  EXPECT_TRUE(has(log, "2 line(s) skipped; the next program id is interpreter/3")) << log;
 }
 
-TEST_F(InterpreterCoreTest, AProgramNumberWhoseIncrementWouldWrapIsRefused) {
-  EXPECT_EQ(after_path(restore_from("program 18446744073709551615\n")),
-            "interpreter.signals:1: bad line 'program 18446744073709551615': the program sequence number "
-            "'18446744073709551615' is not a whole number from 1 to 9007199254740991");
+TEST_F(InterpreterCoreTest, ANegativeProgramNumberInTheJournalIsSkippedNotWrapped) {
+  std::uint64_t sent = 0;
+  EXPECT_TRUE(has(restore_from("signal 1000 A\nprogram -5\n", &sent),
+                  "interpreter.signals:2: bad line 'program -5': the program sequence number '-5' is not a whole "
+                  "number from 1 to 9007199254740991; skipped"));
+  EXPECT_EQ(sent, 1u) << "-5 read as unsigned would wrap the next ids onto ids already run";
+}
+
+TEST_F(InterpreterCoreTest, AProgramNumberWhoseIncrementWouldWrapIsSkipped) {
+  EXPECT_TRUE(has(restore_from("program 18446744073709551615\n"),
+                  "interpreter.signals:1: bad line 'program 18446744073709551615': the program sequence number "
+                  "'18446744073709551615' is not a whole number from 1 to 9007199254740991; skipped"));
 }
 
 TEST_F(InterpreterCoreTest, TheLargestProgramNumberIsRestoredAndTheNextIdFollowsIt) {
   std::uint64_t sent = 0;
-  EXPECT_EQ(restore_from("program 3\nprogram 9007199254740991\nprogram 7\n", &sent), "");
+  restore_from("program 3\nprogram 9007199254740991\nprogram 7\n", &sent);
+  EXPECT_EQ(sent, 9007199254740991u);
+  restore_from("signal 1000 A program 9007199254740991\n", &sent);
   EXPECT_EQ(sent, 9007199254740991u);
 }
 
-TEST_F(InterpreterCoreTest, ANegativeSignalTimeInTheJournalIsRefused) {
-  EXPECT_EQ(after_path(restore_from("signal -5 A\n")),
-            "interpreter.signals:1: bad line 'signal -5 A': the signal time '-5' is not a whole number of ms from 0 "
-            "to 253402300799999 (since the Unix epoch, up to the year 9999)");
+TEST_F(InterpreterCoreTest, ANegativeSignalTimeInTheJournalIsSkipped) {
+  EXPECT_TRUE(has(restore_from("signal -5 A\n"),
+                  "interpreter.signals:1: bad line 'signal -5 A': the signal time '-5' is not a whole number of ms "
+                  "from 0 to 253402300799999 (since the Unix epoch, up to the year 9999); skipped"));
 }
 
-TEST_F(InterpreterCoreTest, AJournalLineWithTrailingGarbageIsRefused) {
-  EXPECT_EQ(after_path(restore_from("signal 1000 A\nprogram 3 x\n")),
-            "interpreter.signals:2: bad line 'program 3 x': trailing ' x' after the program sequence number");
-  EXPECT_EQ(after_path(restore_from("signal 1000 A B\n")),
-            "interpreter.signals:1: bad line 'signal 1000 A B': trailing ' B' after the gesture");
-  EXPECT_EQ(after_path(restore_from("program 3x\n")),
-            "interpreter.signals:1: bad line 'program 3x': the program sequence number '3x' is not a whole number "
-            "from 1 to 9007199254740991");
+TEST_F(InterpreterCoreTest, AJournalLineWithTrailingGarbageIsSkipped) {
+  EXPECT_TRUE(has(restore_from("signal 1000 A\nprogram 3 x\n"),
+                  "interpreter.signals:2: bad line 'program 3 x': trailing ' x' after the program sequence number"));
+  EXPECT_TRUE(has(restore_from("signal 1000 A B\n"),
+                  "interpreter.signals:1: bad line 'signal 1000 A B': trailing ' B' after the gesture"));
+  EXPECT_TRUE(has(restore_from("signal 1000 A program 3 x\n"),
+                  "interpreter.signals:1: bad line 'signal 1000 A program 3 x': trailing ' x' after the program "
+                  "sequence number"));
 }
 
-TEST_F(InterpreterCoreTest, ARefusedJournalIsLeftByteForByteAsItWas) {
-  // A bad number, then a torn line: restore() refuses it, and the file is
-  // what it was, so the person who looks at it sees what the service saw.
-  TempDir dir("interpreter_core_refused");
+TEST_F(InterpreterCoreTest, ASkippedLineIsLeftInTheFileAsItWas) {
+  // The journal is only read at start: the person who looks at it later sees
+  // what the service saw, the torn last line included (cut off only by the
+  // next append).
+  TempDir dir("interpreter_core_skipped");
   InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir.path()});
   const std::string content = "signal 1000 A\nprogram -5\nsignal 2000 1\nsig";
   dir.write("interpreter.signals", content);
@@ -287,11 +310,57 @@ TEST_F(InterpreterCoreTest, ARefusedJournalIsLeftByteForByteAsItWas) {
     auto journal = LineJournal::open(s.journal_path());
     ASSERT_TRUE(journal.ok()) << journal.error().message;
     InterpreterCore core(std::move(s), std::move(*journal));
-    EXPECT_FALSE(core.restore().ok());
+    ::testing::internal::CaptureStderr();
+    EXPECT_TRUE(core.restore().ok());
+    ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(core.state().pending, (std::vector<std::string>{"A", "1"}));
   }
   std::ifstream in(dir.file("interpreter.signals"), std::ios::binary);
   const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(after, content);
+}
+
+TEST_F(InterpreterCoreTest, AProgramJournalledButNeverPublishedIsSentAfterTheRestart) {
+  // The kill comes between the END's journal line and the DDS write: the
+  // core that journalled it is gone before its programs were taken.
+  {
+    auto core = make();
+    core->on_vocabulary("camera-1", names_, "test");
+    connect(*core);
+    for (const auto& g : kWorkedExample) sign(*core, g);
+  }
+  const std::int64_t end_ms = t_;  // the END was confirmed while it was signed, its 24 frames before this
+  ::testing::internal::CaptureStderr();
+  auto core = make();
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  const auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_EQ(programs[0].program_id, "interpreter/1");
+  EXPECT_EQ(programs[0].vehicle_id, kAllVehicles);
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT");
+  // Stamped when it was signed, so a vehicle refuses it if that is too long ago.
+  EXPECT_GE(programs[0].stamp_ms, end_ms - 24 * 33);
+  EXPECT_LE(programs[0].stamp_ms, end_ms);
+  EXPECT_TRUE(has(log, "sending program interpreter/1 again")) << log;
+  // One line holds the END and its program's id: a kill leaves both or neither.
+  std::ifstream in(dir_.file("interpreter.signals"));
+  std::string line, last;
+  while (std::getline(in, line)) last = line;
+  EXPECT_NE(last.find(" B program 1"), std::string::npos) << last;
+  EXPECT_TRUE(core->take_programs().empty()) << "sent again once";
+}
+
+TEST_F(InterpreterCoreTest, AnOldJournalsProgramLinesNameTheProgramSentAgain) {
+  std::vector<ProgramOutput> again;
+  std::string journal;
+  std::int64_t t = 1000;
+  for (const auto& g : kWorkedExample) journal += "signal " + std::to_string(t += 500) + " " + g + "\n";
+  restore_from(journal + "program 4\n", nullptr, &again);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].program_id, "interpreter/4");
+  EXPECT_EQ(describe(again[0].program), "DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT");
+  restore_from(journal, nullptr, &again);
+  EXPECT_TRUE(again.empty()) << "a program with no id was never sent";
 }
 
 TEST_F(InterpreterCoreTest, TheTargetVariablePicksOneVehicle) {
@@ -353,7 +422,7 @@ TEST_F(InterpreterCoreTest, SamplesNamingAVehicleOrCameraBadlyAreIgnored) {
   EXPECT_EQ(core->take_signals().size(), kWorkedExample.size());  // none from ../cam
 }
 
-TEST_F(InterpreterCoreTest, AProgramWhoseIdCannotBeJournalledIsNotSent) {
+TEST_F(InterpreterCoreTest, ASignalThatCannotBeJournalledIsRefusedAndNothingEnteredIsLost) {
   afeis::testing::FaultyFileSystem disk;
   names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
   InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
@@ -363,15 +432,57 @@ TEST_F(InterpreterCoreTest, AProgramWhoseIdCannotBeJournalledIsNotSent) {
   ASSERT_TRUE(core.restore().ok());
   core.on_vocabulary("camera-1", names_, "test");
   connect(core);
-  // Every signal's line is written; the program's line (the 21st write) fails.
-  disk.fail_write(static_cast<int>(kWorkedExample.size()) + 1, ENOSPC);
+  // Every signal's line is written but the END's, the 20th write.
+  disk.fail_write(static_cast<int>(kWorkedExample.size()), ENOSPC);
   for (const auto& g : kWorkedExample) sign(core, g);
   EXPECT_TRUE(core.take_programs().empty());
-  EXPECT_NE(core.state().last_error.find("program not sent"), std::string::npos) << core.state().last_error;
-  EXPECT_NE(core.state().last_error.find("No space left on device"), std::string::npos) << core.state().last_error;
+  const StateOutput st = core.state();
+  EXPECT_NE(st.last_error.find("signal 19 (B) refused: journal " + dir_.file("interpreter.signals") +
+                               ": cannot write: No space left on device"),
+            std::string::npos)
+      << st.last_error;
+  EXPECT_EQ(st.last_error_index, 19);
+  EXPECT_EQ(st.pending, (std::vector<std::string>{"A", "3", "A", "C", "1"})) << "as it was before the END";
+  EXPECT_EQ(st.programs_sent, 0u);
   const auto signals = core.take_signals();
   ASSERT_EQ(signals.size(), kWorkedExample.size());
   EXPECT_EQ(signals.back().disposition, ip::Disposition::kRejected);
+  // The diver signs END again: it goes in, with the index the refused one had.
+  sign(core, "B");
+  const auto programs = core.take_programs();
+  ASSERT_EQ(programs.size(), 1u);
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT; DOWN 1; SNAPSHOT");
+  EXPECT_EQ(core.take_signals().back().index, 19);
+}
+
+TEST_F(InterpreterCoreTest, AFullDiskRefusesSignalsUntilSpaceReturnsAndLeavesNoHalfLine) {
+  afeis::testing::FaultyFileSystem disk;
+  names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
+  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
+  auto journal = LineJournal::open(s.journal_path(), disk);
+  ASSERT_TRUE(journal.ok());
+  InterpreterCore core(std::move(s), std::move(*journal));
+  ASSERT_TRUE(core.restore().ok());
+  core.on_vocabulary("camera-1", names_, "test");
+  connect(core);
+  for (std::size_t i = 0; i < 14; ++i) sign(core, kWorkedExample[i]);  // DEF 1 ... END
+  ASSERT_EQ(core.state().functions.size(), 1u);
+  disk.fill_disk_after(5);  // part of the next line fits
+  for (const auto& g : {"A", "3", "A"}) sign(core, g);
+  auto refused = core.take_signals();
+  ASSERT_EQ(refused.size(), 17u);
+  for (std::size_t i = 14; i < 17; ++i) EXPECT_EQ(refused[i].disposition, ip::Disposition::kRejected) << i;
+  EXPECT_TRUE(core.state().pending.empty());
+  EXPECT_EQ(core.state().functions.size(), 1u) << "what it had is kept";
+  disk.heal();
+  for (std::size_t i = 14; i < kWorkedExample.size(); ++i) sign(core, kWorkedExample[i]);
+  ASSERT_EQ(core.take_programs().size(), 1u);
+  // On disk: whole lines only, each one a signal that went in.
+  auto reopened = LineJournal::open(dir_.file("interpreter.signals"));
+  ASSERT_TRUE(reopened.ok());
+  EXPECT_FALSE(reopened->torn_line().has_value());
+  EXPECT_EQ(reopened->lines().size(), kWorkedExample.size());
+  for (const auto& line : reopened->lines()) EXPECT_TRUE(parse_signal_journal_line(line).ok()) << line;
 }
 
 TEST(KeymapTablesTest, EachSlotHasItsFileNameAndEveryGestureItNamesByName) {

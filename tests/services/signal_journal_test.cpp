@@ -31,6 +31,28 @@ TEST(SignalJournalTest, ReadsBackWhatItWrites) {
   EXPECT_EQ(std::get<ProgramEntry>(*p).seq, 42u);
 }
 
+TEST(SignalJournalTest, ASignalAndTheProgramItSentAreOneLine) {
+  EXPECT_EQ(signal_line(1000, "B", 7), "signal 1000 B program 7");
+  EXPECT_EQ(signal_line(1000, "B", 0), "signal 1000 B") << "0: it sent none";
+  auto s = parse_signal_journal_line("signal 1000 B program 7");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(std::get<SignalEntry>(*s).gesture, "B");
+  EXPECT_EQ(std::get<SignalEntry>(*s).program_seq, 7u);
+  EXPECT_EQ(std::get<SignalEntry>(*parse_signal_journal_line("signal 1000 B")).program_seq, 0u);
+}
+
+TEST(SignalJournalTest, ABadProgramPartOfASignalLineIsRefused) {
+  EXPECT_EQ(refusal("signal 1000 B program"), "bad line 'signal 1000 B program': no program sequence number after "
+                                              "'program'");
+  EXPECT_EQ(refusal("signal 1000 B program 0"),
+            "bad line 'signal 1000 B program 0': the program sequence number '0' is not a whole number from 1 to "
+            "9007199254740991");
+  EXPECT_EQ(refusal("signal 1000 B programme 3"),
+            "bad line 'signal 1000 B programme 3': trailing ' programme 3' after the gesture");
+  EXPECT_EQ(refusal("signal 1000 B program 3 4"),
+            "bad line 'signal 1000 B program 3 4': trailing ' 4' after the program sequence number");
+}
+
 TEST(SignalJournalTest, ReadsTheEndsOfEachRange) {
   EXPECT_TRUE(parse_signal_journal_line("signal 0 A").ok());
   EXPECT_TRUE(parse_signal_journal_line("signal 253402300799999 A").ok()) << "9999-12-31T23:59:59.999Z";

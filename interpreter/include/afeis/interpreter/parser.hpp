@@ -166,6 +166,10 @@ class StatementParser {
   ~StatementParser();
   StatementParser(StatementParser&&) noexcept;
   StatementParser& operator=(StatementParser&&) noexcept;
+  // A copy goes on from the same point on its own (the interpreter service
+  // keeps one to take a signal back that it could not journal).
+  StatementParser(const StatementParser&);
+  StatementParser& operator=(const StatementParser&);
 
   // Adds the next signal; amortised O(1) time and memory, except the signal
   // that completes the statement, which builds it in O(signals). After a

@@ -42,7 +42,15 @@ VehicleCore::VehicleCore(VehicleSettings settings, std::unique_ptr<vehicle::Adap
     : s_(std::move(settings)), adapter_(std::move(adapter)), executor_(*adapter_), journal_(std::move(journal)),
       snapshots_(adapter_->state().snapshots) {}
 
-void VehicleCore::start() {
+void VehicleCore::start(std::int64_t now_ns) {
+  for (const auto& line : journal_.skipped()) log_warn(line + "; skipped, the other lines are kept");
+  if (!journal_.skipped().empty()) {
+    // A skipped line may have been an "accepted ID": a program sent before
+    // this start may have run already, so none of them runs now.
+    distrust_before_ns_ = now_ns;
+    log_warn(journal_.path() + ": " + std::to_string(journal_.skipped().size()) +
+             " line(s) skipped; programs sent before this start are refused (they may have run already)");
+  }
   for (const auto& id : journal_.unfinished()) {
     log_warn("program " + id + " was interrupted by a restart of this service; it is not run again");
     ack(id, AckKind::kAborted, -1, "interrupted by a restart of the vehicle service");
@@ -63,6 +71,14 @@ void VehicleCore::on_program(const ProgramInput& p, std::int64_t now) {
   }
   if (journal_.seen(id)) {
     if (reported_seen_.insert(id).second) log_info("program " + id + " has been run already; not again");
+    return;
+  }
+  if (p.stamp_ns < distrust_before_ns_) {
+    log_warn("program " + id + " was sent before this start, and the program journal had unreadable lines; refused");
+    if (auto st = journal_.record_accepted(id); st.ok()) record_done(id);
+    ack(id, AckKind::kRejected, -1,
+        "sent before the vehicle service started, and its program journal had unreadable lines (" + journal_.path() +
+            "): it may have run already");
     return;
   }
   const double age_s = static_cast<double>(now - p.stamp_ns) / 1e9;

@@ -63,12 +63,15 @@ class VehicleCore {
   // The adapter must match settings.adapter; the journal is opened at settings.journal_path().
   VehicleCore(VehicleSettings settings, std::unique_ptr<vehicle::Adapter> adapter, vehicle::ProgramJournal journal);
 
-  // After a restart: the programs the journal holds as accepted but not
-  // finished were interrupted; each is acked ABORTED and recorded done,
-  // never run again.
-  void start();
+  // After a restart, at `now_ns` [ns since the epoch]: the programs the
+  // journal holds as accepted but not finished were interrupted; each is
+  // acked ABORTED and recorded done, never run again. The lines the journal
+  // skipped are logged; when there are any, every program sent before
+  // `now_ns` is refused (one of them may be an id the journal lost).
+  void start(std::int64_t now_ns);
   // A program arrived at `now_ns` [ns since the epoch]. Another vehicle's is
-  // ignored; one run already is ignored (once logged); one older than
+  // ignored; one run already is ignored (once logged); one the journal cannot
+  // vouch for (start) is rejected; one older than
   // max_program_age_s is rejected as stale; ABORT stops everything and holds
   // (acked COMPLETED "stopped and holding"); else it is queued (acked
   // ACCEPTED, or REJECTED with the executor's reason).
@@ -109,6 +112,7 @@ class VehicleCore {
   vehicle::Executor executor_;
   vehicle::ProgramJournal journal_;
   bool held_ = false;
+  std::int64_t distrust_before_ns_ = 0;  // programs sent before: refused (start)
   std::set<std::string> reported_seen_;
   std::vector<AckOutput> acks_;
   std::optional<vehicle::Capabilities> published_;  // returned last by take_capabilities

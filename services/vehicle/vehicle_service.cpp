@@ -26,7 +26,7 @@ class VehicleService : public Service {
     AFEIS_CHECK(node.open(topic::kSnapshots, &snapshots_out_));
     AFEIS_CHECK(node.open(topic::kCapabilities, &capabilities_out_));
     AFEIS_CHECK(publish_capabilities());
-    core_.start();
+    core_.start(now_ns());
     last_ = next_status_ = clock::now();
     return Status::Ok();
   }

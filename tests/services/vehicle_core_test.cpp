@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <memory>
 
 #include "afeis/vehicle/journal.hpp"
@@ -47,7 +48,7 @@ class VehicleCoreTest : public ::testing::Test {
     auto journal = vehicle::ProgramJournal::open(s->journal_path());
     EXPECT_TRUE(journal.ok());
     auto core = std::make_unique<VehicleCore>(std::move(*s), std::move(*adapter), std::move(*journal));
-    core->start();
+    core->start(kNow);
     return core;
   }
   // Ticks until the core says nothing more (at most `ticks` of 0.1 s).
@@ -109,6 +110,32 @@ TEST_F(VehicleCoreTest, ARestartedCoreNeverRunsAProgramAgain) {
   core->on_program({"sim-1", "i/1", false, kNow, program("DOWN", 1)}, kNow);
   EXPECT_TRUE(core->take_acks().empty());
   EXPECT_EQ(core->status().mode, VehicleMode::kIdle);
+}
+
+TEST_F(VehicleCoreTest, AfterACorruptJournalLineAProgramSentBeforeTheStartIsRefused) {
+  // Line 2 was "accepted i/2" before it was damaged: i/2 ran. The journal
+  // cannot say so, so nothing sent before this start runs; later ones do.
+  std::ofstream(dir_.file("sim-1.programs")) << "accepted i/1\ndone i/1\nacc\x01pted i/2\n";
+  ::testing::internal::CaptureStderr();
+  auto core = make();
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find(dir_.file("sim-1.programs") + ":3: corrupt line 'acc\\x01pted i/2', expected 'accepted ID' or "
+                                                   "'done ID'; skipped, the other lines are kept"),
+            std::string::npos)
+      << log;
+  core->on_program({"sim-1", "i/2", false, kNow - 1'000'000'000, program("DOWN", 1)}, kNow);
+  auto acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kRejected);
+  EXPECT_NE(acks[0].reason.find("sent before the vehicle service started, and its program journal had unreadable "
+                                "lines"),
+            std::string::npos)
+      << acks[0].reason;
+  EXPECT_EQ(core->status().mode, VehicleMode::kIdle);
+  core->on_program({"sim-1", "i/3", false, kNow + 1'000'000'000, program("DOWN", 1)}, kNow + 1'000'000'000);
+  acks = core->take_acks();
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kAccepted);
 }
 
 TEST_F(VehicleCoreTest, AProgramInterruptedByARestartIsAckedAbortedAtStart) {
@@ -214,7 +241,7 @@ class VehicleCoreChangingTest : public VehicleCoreTest {
     EXPECT_TRUE(journal.ok());
     auto core = std::make_unique<VehicleCore>(std::move(*s), std::make_unique<ChangingAdapter>(knobs_),
                                               std::move(*journal));
-    core->start();
+    core->start(kNow);
     return core;
   }
   static std::vector<std::string> names(const vehicle::Capabilities& c) {

@@ -1,7 +1,7 @@
 // The program journal on real files in a fresh temporary directory: records
 // survive a reopen, a torn last line counts as not written and is reported
-// (and stays in the file until the next record), corruption is named by file,
-// line and field and leaves the file as it was, and a record the disk failed
+// (and stays in the file until the next record), a corrupt line is skipped,
+// named by file, line and field, and left in the file, and a record the disk failed
 // to take (through FaultyFileSystem) is neither remembered nor left on disk.
 #include "afeis/vehicle/journal.hpp"
 
@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "faulty_file_system.hpp"
 #include "temp_dir.hpp"
@@ -128,67 +129,79 @@ TEST_F(JournalTest, ReportsTheTornLastLineItIgnores) {
   EXPECT_FALSE(whole->torn_line().has_value());
 }
 
-TEST_F(JournalTest, ARefusedJournalIsLeftByteForByteAsItWas) {
-  // A corrupt line, then a torn one: refused, and not a byte shorter, so the
-  // person who looks at it sees what the service saw.
+// What open() skipped in a journal holding `content`, one line each ("" when
+// it failed to open at all, with the error after it).
+std::string skipped_in(const std::string& p, const std::string& content) {
+  std::ofstream(p, std::ios::binary) << content;
+  auto j = ProgramJournal::open(p);
+  if (!j.ok()) return "open failed: " + j.error().message;
+  std::string out;
+  for (const auto& s : j->skipped()) out += s + "\n";
+  return out;
+}
+
+TEST_F(JournalTest, ASkippedLineIsLeftInTheFileAsItWas) {
+  // A corrupt line, then a torn one: the journal opens, and not a byte of the
+  // file changes, so the person who looks at it sees what the service saw.
   const std::string content = "accepted a/1\naccepted a/2 \x01\ndone a/";
   write(path(), content);
   afeis::testing::FaultyFileSystem fs;
   auto j = ProgramJournal::open(path(), fs);
-  ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.error().message,
-            path() + ":2: corrupt line 'accepted a/2 \\x01': trailing ' \\x01' after the program id");
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  ASSERT_EQ(j->skipped().size(), 1u);
+  EXPECT_EQ(j->skipped()[0], path() + ":2: corrupt line 'accepted a/2 \\x01': trailing ' \\x01' after the program id");
+  EXPECT_TRUE(j->torn_line().has_value());
+  EXPECT_TRUE(j->seen("a/1"));
+  EXPECT_FALSE(j->seen("a/2"));
   EXPECT_EQ(fs.writes() + fs.truncates() + fs.syncs(), 0);
   EXPECT_EQ(read(path()), content);
 }
 
 TEST_F(JournalTest, AProgramIdIsCheckedAsAWholeField) {
-  write(path(), "accepted a/1 extra\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'accepted a/1 extra': trailing ' extra' after the program id");
-  write(path(), "done a/1 \n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'done a/1 ': trailing ' ' after the program id");
-  write(path(), "accepted  a/1\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'accepted  a/1', expected 'accepted ID' or 'done ID'");
-  write(path(), "accepted a/1\r\n");  // edited on another system
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+  EXPECT_EQ(skipped_in(path(), "accepted a/1 extra\n"),
+            path() + ":1: corrupt line 'accepted a/1 extra': trailing ' extra' after the program id\n");
+  EXPECT_EQ(skipped_in(path(), "done a/1 \n"), path() + ":1: corrupt line 'done a/1 ': trailing ' ' after the program id\n");
+  EXPECT_EQ(skipped_in(path(), "accepted  a/1\n"),
+            path() + ":1: corrupt line 'accepted  a/1', expected 'accepted ID' or 'done ID'\n");
+  EXPECT_EQ(skipped_in(path(), "accepted a/1\r\n"),  // edited on another system
             path() + ":1: corrupt line 'accepted a/1\\x0d': the program id 'a/1\\x0d' is not 1 to 96 printable "
-                     "characters");
-  write(path(), "accepted " + std::string(97, 'x') + "\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
+                     "characters\n");
+  EXPECT_EQ(skipped_in(path(), "accepted " + std::string(97, 'x') + "\n"),
             path() + ":1: corrupt line 'accepted " + std::string(51, 'x') + "...': the program id '" +
-                std::string(60, 'x') + "...' is not 1 to 96 printable characters");
-  write(path(), "accepted " + std::string(96, 'x') + "\n");
-  EXPECT_TRUE(ProgramJournal::open(path()).ok()) << "96, the IDL's string<96>, is the longest";
+                std::string(60, 'x') + "...' is not 1 to 96 printable characters\n");
+  EXPECT_EQ(skipped_in(path(), "accepted " + std::string(96, 'x') + "\n"), "")
+      << "96, the IDL's string<96>, is the longest";
 }
 
-TEST_F(JournalTest, ACorruptLineIsNamedByFileAndLine) {
-  write(path(), "accepted a/1\nacepted a/2\n");
+TEST_F(JournalTest, ACorruptLineIsSkippedNamedByFileAndLineAndTheRestIsKept) {
+  write(path(), "accepted a/1\nacepted a/2\naccepted a/3\ndone a/3\n");
   auto j = ProgramJournal::open(path());
-  ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.error().message, path() + ":2: corrupt line 'acepted a/2', expected 'accepted ID' or 'done ID'");
+  ASSERT_TRUE(j.ok()) << j.error().message;
+  EXPECT_EQ(j->skipped(),
+            std::vector<std::string>{path() + ":2: corrupt line 'acepted a/2', expected 'accepted ID' or 'done ID'"});
+  EXPECT_TRUE(j->seen("a/1"));
+  EXPECT_TRUE(j->done("a/3"));
+  EXPECT_EQ(j->unfinished(), std::vector<std::string>{"a/1"});
 
-  write(path(), "accepted\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'accepted', expected 'accepted ID' or 'done ID'");
-  write(path(), "accepted a/1\n\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":2: corrupt line '', expected 'accepted ID' or 'done ID'");
-  write(path(), "accepted a b\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message,
-            path() + ":1: corrupt line 'accepted a b': trailing ' b' after the program id")
+  EXPECT_EQ(skipped_in(path(), "accepted\n"),
+            path() + ":1: corrupt line 'accepted', expected 'accepted ID' or 'done ID'\n");
+  EXPECT_EQ(skipped_in(path(), "accepted a/1\n\n"),
+            path() + ":2: corrupt line '', expected 'accepted ID' or 'done ID'\n");
+  EXPECT_EQ(skipped_in(path(), "accepted a b\n"),
+            path() + ":1: corrupt line 'accepted a b': trailing ' b' after the program id\n")
       << "an id has no spaces";
 }
 
-TEST_F(JournalTest, AnImpossibleOrderIsCorrupt) {
+TEST_F(JournalTest, AnImpossibleOrderIsSkippedAndADoneWithoutItsAcceptedCountsAsRun) {
   write(path(), "accepted a/1\ndone a/2\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":2: 'done a/2' before 'accepted a/2'");
-  write(path(), "accepted a/1\naccepted a/1\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":2: program a/1 accepted twice");
-  write(path(), "accepted a/1\ndone a/1\ndone a/1\n");
-  EXPECT_EQ(ProgramJournal::open(path()).error().message, path() + ":3: program a/1 done twice");
+  auto j = ProgramJournal::open(path());
+  ASSERT_TRUE(j.ok());
+  EXPECT_EQ(j->skipped(), std::vector<std::string>{path() + ":2: 'done a/2' before 'accepted a/2' (a lost line): "
+                                                            "counted as accepted and done"});
+  EXPECT_TRUE(j->seen("a/2")) << "it ran: never again";
+  EXPECT_TRUE(j->done("a/2"));
+  EXPECT_EQ(skipped_in(path(), "accepted a/1\naccepted a/1\n"), path() + ":2: program a/1 accepted twice\n");
+  EXPECT_EQ(skipped_in(path(), "accepted a/1\ndone a/1\ndone a/1\n"), path() + ":3: program a/1 done twice\n");
 }
 
 TEST_F(JournalTest, RefusesRecordsThatWouldCorruptIt) {

@@ -48,10 +48,19 @@ Result<ProgramJournal> ProgramJournal::open(const std::string& path, FileSystem&
     const std::string at = path + ":" + std::to_string(line_no) + ": ";
     std::string word, id;
     if (const Status parsed = parse_line(line, word, id); !parsed.ok()) {
-      return Error{at + "corrupt line '" + printable(line) + "'" + parsed.message()};
+      journal.skipped_.push_back(at + "corrupt line '" + printable(line) + "'" + parsed.message());
+      continue;
     }
-    Status s = journal.apply(word, id);
-    if (!s.ok()) return Error{at + s.message()};
+    if (Status s = journal.apply(word, id); !s.ok()) {
+      // "done ID" whose "accepted ID" was lost: the program was run.
+      if (word == "done" && !journal.seen(id)) {
+        journal.done_.emplace(id, true);
+        journal.accepted_.push_back(id);
+        journal.skipped_.push_back(at + s.message() + " (a lost line): counted as accepted and done");
+      } else {
+        journal.skipped_.push_back(at + s.message());
+      }
+    }
   }
   return Result<ProgramJournal>(std::move(journal));
 }

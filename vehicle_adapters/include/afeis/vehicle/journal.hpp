@@ -26,15 +26,17 @@ namespace afeis::vehicle {
 class ProgramJournal {
  public:
   // Opens the journal at `path`, creating it (and its parent directories)
-  // when missing, and reads what it holds; changes nothing in the file, so a
-  // journal refused here is left as it was. Errors: the file cannot be
-  // created or read; a corrupt line, named as "PATH:LINE: corrupt line
-  // 'LINE': WHAT" (unknown word, missing or bad id, more after the id) or
-  // "PATH:LINE: WHAT" ("done" before "accepted", an id accepted twice). A
-  // last line without '\n' is what a kill during a write leaves behind: it
-  // counts as not written, is reported (torn_line()), and is cut off by the
-  // next record, so that the record starts on a line of its own. The file is
-  // read and written through `fs`, which must outlive the journal.
+  // when missing, and reads what it holds; changes nothing in the file.
+  // Errors: the file cannot be created or read. A line it cannot use is
+  // skipped and reported (skipped()), the others are kept: a corrupt line,
+  // "PATH:LINE: corrupt line 'LINE': WHAT" (unknown word, missing or bad id,
+  // more after the id), or one out of order, "PATH:LINE: WHAT" (an id
+  // accepted twice, done twice; "done" before "accepted" is reported too,
+  // and the program counts as accepted and done). A last line without '\n'
+  // is what a kill during a write leaves behind: it counts as not written, is
+  // reported (torn_line()), and is cut off by the next record, so that the
+  // record starts on a line of its own. The file is read and written through
+  // `fs`, which must outlive the journal.
   static Result<ProgramJournal> open(const std::string& path, FileSystem& fs = FileSystem::posix());
 
   ProgramJournal(ProgramJournal&&) noexcept = default;
@@ -62,6 +64,10 @@ class ProgramJournal {
   // The unfinished last line open() ignored, for the service to log; nullopt
   // when there was none.
   const std::optional<LineJournal::TornLine>& torn_line() const { return lines_.torn_line(); }
+  // The complete lines open() skipped, each "PATH:LINE: what is wrong", in
+  // file order, for the service to log. A skipped line may have been an
+  // "accepted ID": seen() cannot vouch for that id.
+  const std::vector<std::string>& skipped() const { return skipped_; }
 
  private:
   explicit ProgramJournal(LineJournal lines) : lines_(std::move(lines)) {}
@@ -70,6 +76,7 @@ class ProgramJournal {
   LineJournal lines_;                           // the file: one fsync'd line per record
   std::unordered_map<std::string, bool> done_;  // id -> finished
   std::vector<std::string> accepted_;           // ids in the order accepted
+  std::vector<std::string> skipped_;            // lines open() could not use
 };
 
 }  // namespace afeis::vehicle

@@ -49,3 +49,10 @@ add_dependencies(topside_test afeis)
 afeis_add_test(demo_web_test SOURCES demo_web_test.cpp LINKS PkgConfig::HTTPLIB LABELS integration)
 target_compile_definitions(demo_web_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(demo_web_test afeis)
+
+# A full disk for real: the interpreter's and the vehicle's state directory
+# on a 16 KiB tmpfs in a private mount namespace (root, as in CI).
+afeis_add_test(full_disk_test SOURCES full_disk_test.cpp LINKS afeis_console afeis_launch
+               LABELS integration faults)
+target_compile_definitions(full_disk_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(full_disk_test afeis)

@@ -39,11 +39,12 @@ class System {
   // `discovery_server` ("127.0.0.1:PORT"): this process's participant is a
   // client of that Fast DDS discovery server (ROS_DISCOVERY_SERVER) instead
   // of discovering by multicast.
-  explicit System(const std::string& discovery_server = "") {
+  // `domain`: the test file's own DDS domain, else one of 200-229.
+  explicit System(const std::string& discovery_server = "", std::optional<int> domain = std::nullopt) {
     // A domain per test process and test, away from 0 and from the other
     // suites' ranges (peers: 100-199).
     static int counter = 0;
-    domain_ = 200 + static_cast<int>((getpid() * 7 + counter++) % 30);
+    domain_ = domain ? *domain : 200 + static_cast<int>((getpid() * 7 + counter++) % 30);
     if (!discovery_server.empty()) setenv("ROS_DISCOVERY_SERVER", discovery_server.c_str(), 1);
     CommonOptions common;
     common.domain = domain_;

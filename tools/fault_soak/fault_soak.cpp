@@ -1,0 +1,528 @@
+// fault_soak: kill -9 a service of the real system at a random moment while
+// the synthetic diver programs the vehicle, let the launcher restart it, and
+// check from the services' own records that nothing was lost or done twice
+// (docs/faults.md, "The fault soak"). One trial per kill; a table of counts
+// per killed service at the end; exit 1 on any loss, duplicate or wrong
+// program, 2 for bad flags.
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "afeis/common/flags.hpp"
+#include "afeis/interpreter/interpreter.hpp"
+#include "afeis/interpreter/keymap.hpp"
+#include "afeis/synth/script.hpp"
+#include "convert.hpp"
+#include "launch.hpp"
+#include "node.hpp"
+#include "observer.hpp"
+#include "signal_journal.hpp"
+
+namespace afeis::services {
+namespace {
+
+namespace ip = afeis::interpreter;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+const char* const kVehicle = "sim-1";
+const std::vector<std::string> kServices = {"recognizer", "interpreter", "vehicle"};
+
+struct Options {
+  int trials = 50;
+  std::uint64_t seed = 1;
+  int domain = 50;
+  std::string script = "tools/fault_soak/calls.script";
+  std::string keymaps = "keymaps/field";
+  std::vector<std::string> kill;  // the services to choose from
+  std::string afeis;
+  bool verbose = false;
+};
+
+// The complete lines of a journal file (a torn last line is no line).
+std::vector<std::string> complete_lines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  for (std::size_t nl = text.find('\n'); nl != std::string::npos; nl = text.find('\n', begin)) {
+    out.push_back(text.substr(begin, nl - begin));
+    begin = nl + 1;
+  }
+  return out;
+}
+
+// What the interpreter's journal says the diver did: the programs it sent
+// (by sequence number), the ones whose last signal was refused, and the
+// functions defined. Replayed here through the AFEIS library itself, apart
+// from the service's own restore, as a second reading of the same record.
+struct Signed {
+  std::map<std::uint64_t, std::string> sent;  // seq → describe(program)
+  int refused = 0;                            // completed, not sent (no vehicle, ...)
+  std::map<int, std::vector<std::string>> functions;
+  std::vector<std::string> unreadable;
+};
+
+Signed replay(const std::string& path, const ip::KeymapSet& keymaps) {
+  Signed out;
+  ip::Interpreter interp(keymaps);
+  std::optional<std::string> unnamed;  // a program an old "program SEQ" line may name
+  for (const std::string& line : complete_lines(path)) {
+    auto entry = parse_signal_journal_line(line);
+    if (!entry.ok()) {
+      out.unreadable.push_back(entry.error().message);
+      continue;
+    }
+    if (const auto* s = std::get_if<SignalEntry>(&*entry)) {
+      interp.tick(s->t_ms);
+      std::optional<std::string> program;
+      for (const auto& e : interp.feed(s->gesture, s->t_ms).events) {
+        if (e.kind == ip::Event::Kind::kProgram) program = describe(e.program);
+        if (e.kind == ip::Event::Kind::kAbort) program = "ABORT";
+      }
+      unnamed.reset();
+      if (program && s->program_seq > 0) out.sent[s->program_seq] = *program;
+      else if (program) unnamed = program, ++out.refused;
+    } else if (unnamed) {
+      out.sent[std::get<ProgramEntry>(*entry).seq] = *unnamed;
+      --out.refused;
+      unnamed.reset();
+    }
+  }
+  for (const auto& [slot, fn] : interp.functions()) out.functions[slot] = fn.source;
+  return out;
+}
+
+// What the vehicle's journal holds: per program id, its "accepted" and "done" lines.
+struct VehicleRecord {
+  std::map<std::string, int> accepted, done;
+};
+
+VehicleRecord read_vehicle_journal(const std::string& path) {
+  VehicleRecord r;
+  for (const std::string& line : complete_lines(path)) {
+    const std::size_t sp = line.find(' ');
+    if (sp == std::string::npos) continue;
+    const std::string word = line.substr(0, sp), id = line.substr(sp + 1);
+    if (word == "accepted") ++r.accepted[id];
+    if (word == "done") ++r.done[id];
+  }
+  return r;
+}
+
+// The counts of one trial, and of all trials that killed one service.
+struct Counts {
+  int trials = 0;
+  int completed = 0;    // programs the interpreter journalled as sent
+  int executed = 0;     // ... accepted once by the vehicle and run to their end
+  int interrupted = 0;  // ... accepted once, then stopped by a kill of the vehicle (acked ABORTED)
+  int refused = 0;      // completed by the diver, refused by the interpreter (no vehicle alive)
+  int lost = 0;         // sent, never accepted by the vehicle or never finished
+  int duplicated = 0;   // accepted twice, or a program nobody signed, or the sim did more
+  int wrong = 0;        // the vehicle got other commands than those signed
+  int definitions_lost = 0;
+  void add(const Counts& c) {
+    trials += c.trials, completed += c.completed, executed += c.executed, interrupted += c.interrupted;
+    refused += c.refused, lost += c.lost, duplicated += c.duplicated, wrong += c.wrong;
+    definitions_lost += c.definitions_lost;
+  }
+  bool bad() const { return lost + duplicated + wrong + definitions_lost > 0; }
+};
+
+class Trial {
+ public:
+  Trial(const Options& o, int number, std::mt19937_64& rng) : o_(o), number_(number), rng_(rng) {}
+
+  // Runs the trial: returns its counts; `problems` gets a line per fault.
+  Counts run(std::vector<std::string>* problems) {
+    dir_ = fs::temp_directory_path() / ("afeis_fault_soak_" + std::to_string(getpid()) + "_" + std::to_string(number_));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    Counts c = run_in_dir(problems);
+    if (c.bad() || o_.verbose) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      std::cerr << "---- trial " << number_ << " output ----\n" << log_ << "---- state kept in " << dir_.string() << "\n";
+    } else {
+      fs::remove_all(dir_);
+    }
+    return c;
+  }
+
+  const std::string& killed() const { return killed_; }
+  const std::string& moment() const { return moment_; }
+
+ private:
+  Counts run_in_dir(std::vector<std::string>* problems) {
+    auto problem = [&](const std::string& p) { problems->push_back("trial " + std::to_string(number_) + ": " + p); };
+    Counts c;
+    c.trials = 1;
+    CommonOptions common;
+    common.domain = o_.domain;
+    common.profiles = "deploy/afeis-profiles.xml";
+    auto node = Node::create(common, "fault soak");
+    if (!node.ok()) {
+      problem(node.error().message);
+      ++c.lost;
+      return c;
+    }
+    auto observer = Observer::create(**node);
+    if (!observer.ok()) {
+      problem(observer.error().message);
+      ++c.lost;
+      return c;
+    }
+    Observer& obs = **observer;
+    Launcher launcher(o_.afeis, CommonFlags{o_.domain, common.profiles, std::string("info")}, launcher_options());
+    auto started = launcher.start(launch_file());
+    if (!started.ok()) {
+      problem(started.message());
+      ++c.lost;
+      return c;
+    }
+    auto poll_until = [&](const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+      const auto end = Clock::now() + timeout;
+      while (Clock::now() < end) {
+        obs.poll();
+        note_functions(obs);
+        if (done()) return true;
+        (*node)->wait(50ms);
+      }
+      return false;
+    };
+
+    // The script starts when the recognizer sees its readers: its first frame.
+    if (!poll_until([&] { return obs.frames() > 0; }, 60s)) {
+      problem("no frame from the recognizer within 60 s");
+      ++c.lost;
+      return c;
+    }
+    std::uniform_real_distribution<double> when(0.0, window_s_);
+    const double at_s = when(rng_);
+    killed_ = o_.kill[std::uniform_int_distribution<std::size_t>(0, o_.kill.size() - 1)(rng_)];
+    poll_until([] { return false; }, std::chrono::milliseconds(static_cast<int>(at_s * 1000)));
+    moment_ = describe_moment(obs, at_s);
+    if (auto st = launcher.kill(killed_, SIGKILL); !st.ok()) {
+      moment_ += " (not running: " + st.message() + ")";
+    }
+    // Done when the diver has finished (the recognizer ends at the script's
+    // end, after any restart), every program sent has an end (an ack or the
+    // vehicle's journal) and the vehicle is idle.
+    const std::string interp_journal = (dir_ / "interpreter.signals").string();
+    const std::string vehicle_journal = (dir_ / (std::string(kVehicle) + ".programs")).string();
+    const bool quiet = poll_until([&] {
+      if (launcher.running("recognizer") || launcher.exit_code("recognizer") != 0) return false;
+      if (!launcher.running("interpreter") || !launcher.running("vehicle")) return false;
+      auto st = obs.interpreters().find("interpreter");
+      auto v = obs.vehicles().find(kVehicle);
+      if (st == obs.interpreters().end() || v == obs.vehicles().end() || !v->second.status) return false;
+      if (v->second.status->mode() == msg::MODE_EXECUTING) return false;
+      const VehicleRecord rec = read_vehicle_journal(vehicle_journal);
+      for (std::uint64_t seq = 1; seq <= st->second.programs_sent(); ++seq) {
+        const std::string id = "interpreter/" + std::to_string(seq);
+        if (rec.done.count(id) == 0 && !ended(obs, id)) return false;
+      }
+      return true;
+    }, 120s);
+    if (!quiet) problem("the system did not settle within 120 s of the kill (" + killed_ + " " + moment_ + ")");
+    obs.poll();
+    note_functions(obs);
+    std::map<int, std::vector<std::string>> final_functions;
+    if (auto st = obs.interpreters().find("interpreter"); st != obs.interpreters().end()) {
+      for (const auto& fn : st->second.functions()) {
+        std::vector<std::string> source;
+        for (const auto& g : fn.source()) source.push_back(g.to_string());
+        final_functions[fn.slot()] = source;
+      }
+    }
+    std::optional<msg::VehicleStatus> status;
+    if (auto v = obs.vehicles().find(kVehicle); v != obs.vehicles().end()) status = v->second.status;
+    launcher.stop(3s);
+    check(obs, replay(interp_journal, keymaps_), read_vehicle_journal(vehicle_journal), final_functions, status, c,
+          problem);
+    return c;
+  }
+
+  void check(const Observer& obs, const Signed& signed_, const VehicleRecord& rec,
+             const std::map<int, std::vector<std::string>>& final_functions,
+             const std::optional<msg::VehicleStatus>& status, Counts& c,
+             const std::function<void(const std::string&)>& problem) {
+    for (const auto& u : signed_.unreadable) problem("interpreter journal: " + u);
+    c.completed = static_cast<int>(signed_.sent.size());
+    c.refused = signed_.refused;
+    int snapshots_expected = 0;
+    for (const auto& [seq, program] : signed_.sent) {
+      const std::string id = "interpreter/" + std::to_string(seq);
+      const auto pv = obs.programs().find(id);
+      const int accepted = rec.accepted.count(id) ? rec.accepted.at(id) : 0;
+      int accepted_acks = 0;
+      bool completed = false, interrupted = false;
+      std::string why;
+      if (pv != obs.programs().end()) {
+        for (const auto& a : pv->second.ack_log) {
+          if (a.vehicle_id().to_string() != kVehicle) continue;
+          accepted_acks += a.kind() == msg::ACK_ACCEPTED;
+          completed |= a.kind() == msg::ACK_COMPLETED;
+          const std::string reason = a.reason().to_string();
+          interrupted |= a.kind() == msg::ACK_ABORTED && reason.find("interrupted by a restart") != std::string::npos;
+          if (a.kind() == msg::ACK_REJECTED || a.kind() == msg::ACK_ABORTED) why = reason;
+        }
+        const std::string got = describe(from_msg(pv->second.program.commands()));
+        if (got != program && !(program == "ABORT" && pv->second.program.kind() == msg::PROGRAM_ABORT)) {
+          ++c.wrong;
+          problem(id + ": the vehicle got '" + got + "', the diver signed '" + program + "'");
+        }
+      }
+      if (accepted > 1 || accepted_acks > 1) {
+        ++c.duplicated;
+        problem(id + " accepted " + std::to_string(std::max(accepted, accepted_acks)) + " times");
+      } else if (accepted == 0) {
+        ++c.lost;
+        problem(id + " (" + program + ") was never accepted by the vehicle" + (why.empty() ? "" : ": " + why));
+      } else if (interrupted) {
+        ++c.interrupted;
+      } else if (completed || rec.done.count(id)) {
+        ++c.executed;
+        for (auto p = program.find("SNAPSHOT"); p != std::string::npos; p = program.find("SNAPSHOT", p + 1)) {
+          ++snapshots_expected;
+        }
+      } else {
+        ++c.lost;
+        problem(id + " was accepted but never finished" + (why.empty() ? "" : ": " + why));
+      }
+    }
+    // A program the vehicle ran that nobody signed: a duplicate under another id.
+    for (const auto& [id, n] : rec.accepted) {
+      const bool ours = id.rfind("interpreter/", 0) == 0;
+      const std::uint64_t seq = ours ? std::strtoull(id.c_str() + 12, nullptr, 10) : 0;
+      if (signed_.sent.count(seq) == 0) {
+        ++c.duplicated;
+        problem(id + " was accepted by the vehicle, but the interpreter's journal never sent it");
+      }
+    }
+    // The sim's own count: a vehicle that was not restarted took exactly the
+    // photos of the programs it completed.
+    if (killed_ != "vehicle" && status && static_cast<int>(status->snapshots()) != snapshots_expected) {
+      const int got = static_cast<int>(status->snapshots());
+      (got > snapshots_expected ? c.duplicated : c.lost) += 1;
+      problem("the sim took " + std::to_string(got) + " photos; the completed programs hold " +
+              std::to_string(snapshots_expected));
+    }
+    // Definitions: every function the interpreter ever showed is still
+    // there, and what it shows is what its journal defines.
+    for (const auto& [slot, source] : ever_defined_) {
+      if (final_functions.count(slot) == 0) {
+        ++c.definitions_lost;
+        problem("function " + std::to_string(slot) + " was defined and is gone");
+      }
+    }
+    if (final_functions != signed_.functions) {
+      ++c.definitions_lost;
+      problem("the interpreter's functions differ from those its journal defines");
+    }
+  }
+
+  // Whether `id` has an ack that ends it.
+  static bool ended(const Observer& obs, const std::string& id) {
+    auto pv = obs.programs().find(id);
+    if (pv == obs.programs().end()) return false;
+    for (const auto& a : pv->second.ack_log) {
+      const auto k = a.kind();
+      if (k == msg::ACK_COMPLETED || k == msg::ACK_ABORTED || k == msg::ACK_REJECTED) return true;
+    }
+    return false;
+  }
+
+  void note_functions(const Observer& obs) {
+    auto st = obs.interpreters().find("interpreter");
+    if (st == obs.interpreters().end()) return;
+    for (const auto& fn : st->second.functions()) ever_defined_[fn.slot()] = true;
+  }
+
+  // What the system was doing at the kill, for the trial's line.
+  std::string describe_moment(const Observer& obs, double at_s) const {
+    std::ostringstream m;
+    m << std::fixed << std::setprecision(1) << at_s << " s into the script";
+    if (auto st = obs.interpreters().find("interpreter"); st != obs.interpreters().end()) {
+      m << ", " << obs.signals().size() << " signals, " << st->second.pending().size() << " pending, "
+        << st->second.programs_sent() << " sent";
+    }
+    if (auto v = obs.vehicles().find(kVehicle); v != obs.vehicles().end() && v->second.status) {
+      const auto& s = *v->second.status;
+      if (s.mode() == msg::MODE_EXECUTING) {
+        m << ", vehicle running " << s.program_id().to_string() << " command " << s.command_index() + 1;
+      }
+    }
+    return m.str();
+  }
+
+  LaunchFile launch_file() {
+    const std::string state = dir_.string();
+    std::ofstream(dir_ / "recognizer.yaml") << "camera: synthetic:" << o_.script
+                                            << "\nwait_for_readers: 2\nlead_in_s: 0.5\nexit_at_end: true\n"
+                                               "preview_fps: 0\n";
+    auto spec = [](const std::string& name, std::vector<std::string> run, std::vector<std::string> after) {
+      ServiceSpec s;
+      s.name = name;
+      s.run = std::move(run);
+      s.after = std::move(after);
+      s.restart = RestartPolicy::kOnFailure;
+      return s;
+    };
+    LaunchFile f;
+    f.restart_limit = RestartLimit{20, 60s, ""};
+    f.restart_backoff = RestartBackoff{200ms, 1000ms, 10000ms};
+    f.services.push_back(
+        spec("vehicle", {"vehicle", "--adapter", "sim", "--id", kVehicle, "--time-scale", "8", "--state-dir", state}, {}));
+    f.services.push_back(spec("interpreter", {"interpreter", "--keymaps", o_.keymaps, "--state-dir", state}, {"vehicle"}));
+    f.services.push_back(spec("recognizer", {"recognizer", "--config", state + "/recognizer.yaml"}, {"interpreter"}));
+    return f;
+  }
+
+  LauncherOptions launcher_options() {
+    LauncherOptions options;
+    options.output = [this](const std::string& service, const std::string& line, bool) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      log_ += "[" + service + "] " + line + "\n";
+    };
+    options.events = [this](const std::string& m) {
+      std::lock_guard<std::mutex> lock(log_mutex_);
+      log_ += "[launch] " + m + "\n";
+    };
+    return options;
+  }
+
+ public:
+  ip::KeymapSet keymaps_;
+  double window_s_ = 20;  // the kill comes this long after the first frame at most [s]
+
+ private:
+  const Options& o_;
+  int number_;
+  std::mt19937_64& rng_;
+  fs::path dir_;
+  std::string killed_, moment_;
+  std::map<int, bool> ever_defined_;
+  std::mutex log_mutex_;
+  std::string log_;
+};
+
+void print_table(const std::map<std::string, Counts>& by_service) {
+  const char* const head[] = {"killed",   "trials", "completed", "executed", "interrupted",
+                              "refused", "lost",   "duplicated", "wrong",   "definitions lost"};
+  std::printf("\n| %-11s |", head[0]);
+  for (int i = 1; i < 10; ++i) std::printf(" %s |", head[i]);
+  std::printf("\n|-------------|");
+  for (int i = 1; i < 10; ++i) std::printf("%s|", std::string(std::string(head[i]).size() + 2, '-').c_str());
+  std::printf("\n");
+  Counts all;
+  auto row = [&](const std::string& name, const Counts& c) {
+    const int v[] = {c.trials, c.completed, c.executed, c.interrupted, c.refused,
+                     c.lost,   c.duplicated, c.wrong,  c.definitions_lost};
+    std::printf("| %-11s |", name.c_str());
+    for (int i = 0; i < 9; ++i) std::printf(" %*d |", static_cast<int>(std::string(head[i + 1]).size()), v[i]);
+    std::printf("\n");
+  };
+  for (const auto& [name, c] : by_service) {
+    row(name, c);
+    all.add(c);
+  }
+  row("all", all);
+}
+
+int run(const std::vector<std::string>& args) {
+  Flags flags("fault_soak", "fault_soak [--trials N] [--seed S] [--domain D] [--script FILE] [--keymaps DIR]",
+              "Kills a random service (kill -9) of the real recognizer + interpreter + simulated vehicle at a random "
+              "moment while the synthetic diver signs a script, once per trial; the launcher restarts it. Checks "
+              "that every program the interpreter journalled is run exactly once and no function is lost. Run it "
+              "from the source tree (docs/faults.md).");
+  flags.value("trials", "N", "trials, one kill each", "50")
+      .value("seed", "S", "the random moments and services", "1")
+      .value("domain", "D", "DDS domain id", "50")
+      .value("script", "FILE", "what the diver signs", "tools/fault_soak/calls.script")
+      .value("keymaps", "DIR", "the script's keymap set", "keymaps/field")
+      .value("kill", "LIST", "services to choose from", "recognizer,interpreter,vehicle")
+      .value("afeis", "FILE", "the afeis program", AFEIS_BINARY)
+      .toggle("verbose", "print every trial's service output");
+  if (auto outcome = flags.parse(args); outcome != Flags::Outcome::kRun) {
+    return outcome == Flags::Outcome::kHelp ? kExitOk : kExitUsage;
+  }
+  Options o;
+  auto trials = flags.get_int("trials", 1, 100000);
+  auto seed = flags.get_int("seed", 0, INT64_MAX);
+  auto domain = flags.get_int("domain", 0, 232);
+  for (const auto* r : {&trials, &seed, &domain}) {
+    if (!r->ok()) return flags.usage_error(r->error().message);
+  }
+  o.trials = static_cast<int>(*trials);
+  o.seed = static_cast<std::uint64_t>(*seed);
+  o.domain = static_cast<int>(*domain);
+  o.script = *flags.get("script");
+  o.keymaps = *flags.get("keymaps");
+  o.afeis = *flags.get("afeis");
+  o.verbose = flags.has("verbose");
+  std::stringstream list(*flags.get("kill"));
+  for (std::string name; std::getline(list, name, ',');) {
+    if (std::find(kServices.begin(), kServices.end(), name) == kServices.end()) {
+      return flags.usage_error("--kill: unknown service '" + name + "' (recognizer, interpreter, vehicle)");
+    }
+    o.kill.push_back(name);
+  }
+  if (o.kill.empty()) return flags.usage_error("--kill: no service named");
+  auto script = synth::read_script(o.script);
+  if (!script.ok()) return flags.usage_error("--script: " + script.error().message);
+  auto keymaps = ip::load_keymap_set(o.keymaps);
+  if (!keymaps.ok()) return flags.usage_error("--keymaps: " + keymaps.error().message);
+
+  std::mt19937_64 rng(o.seed);
+  std::map<std::string, Counts> by_service;
+  std::vector<std::string> problems;
+  const auto start = Clock::now();
+  for (int i = 1; i <= o.trials; ++i) {
+    Trial trial(o, i, rng);
+    trial.keymaps_ = *keymaps;
+    // A kill anywhere from the first signal to the end of the last program's run.
+    trial.window_s_ = script->duration_s() + 4.0;
+    const std::size_t before = problems.size();
+    const Counts c = trial.run(&problems);
+    by_service[trial.killed()].add(c);
+    std::printf("trial %d: kill -9 %s at %s: %d completed, %d executed, %d interrupted, %d refused%s\n", i,
+                trial.killed().c_str(), trial.moment().c_str(), c.completed, c.executed, c.interrupted, c.refused,
+                problems.size() > before ? "  FAULT" : "");
+    for (std::size_t k = before; k < problems.size(); ++k) std::printf("  %s\n", problems[k].c_str());
+    std::fflush(stdout);
+  }
+  print_table(by_service);
+  std::printf("\n%d trials in %.0f s, seed %llu, script %s\n", o.trials,
+              std::chrono::duration<double>(Clock::now() - start).count(), static_cast<unsigned long long>(o.seed),
+              o.script.c_str());
+  Counts all;
+  for (const auto& [name, c] : by_service) all.add(c);
+  if (all.bad()) {
+    std::printf("FAULTS: %zu (listed above)\n", problems.size());
+    return kExitFailed;
+  }
+  std::printf("OK: no program lost, none run twice, no definition lost\n");
+  return kExitOk;
+}
+
+}  // namespace
+}  // namespace afeis::services
+
+int main(int argc, char** argv) { return afeis::services::run(std::vector<std::string>(argv + 1, argv + argc)); }

@@ -50,9 +50,10 @@ afeis_add_test(demo_web_test SOURCES demo_web_test.cpp LINKS PkgConfig::HTTPLIB 
 target_compile_definitions(demo_web_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(demo_web_test afeis)
 
-# A full disk for real: the interpreter's and the vehicle's state directory
-# on a 16 KiB tmpfs in a private mount namespace (root, as in CI).
-afeis_add_test(full_disk_test SOURCES full_disk_test.cpp LINKS afeis_console afeis_launch
+# The state directory at fault: corrupt and torn journal lines at start, and a
+# full disk for real (the interpreter's and the vehicle's state directory on a
+# 16 KiB tmpfs in a private mount namespace: root, as in CI).
+afeis_add_test(state_faults_test SOURCES state_faults_test.cpp LINKS afeis_console afeis_launch
                LABELS integration faults)
-target_compile_definitions(full_disk_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
-add_dependencies(full_disk_test afeis)
+target_compile_definitions(state_faults_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(state_faults_test afeis)

@@ -1,10 +1,12 @@
-// A full disk under the state directory, for real: the interpreter (or the
+// The services' state directory at fault, with real processes. A corrupt
+// and a torn journal line at start: each service starts, logs what it skipped
+// with file and line, and keeps the rest. A full disk, for real: the interpreter (or the
 // vehicle) runs with its state directory on a 16 KiB tmpfs mounted in a
 // private mount namespace of its own (`unshare -m`: the mount exists only for
 // that process and goes with it, whatever the test does), the test fills the
 // tmpfs through /proc/PID/root, the diver signs, and then the space comes
 // back (docs/faults.md, "A full disk"). Needs root, as CI runs; without it
-// the tests fail saying so. DDS domains 53 and 54.
+// the tests fail saying so. DDS domains 53 to 55.
 #include <unistd.h>
 
 #include <cerrno>
@@ -175,6 +177,44 @@ TEST_F(FullDiskTest, TheVehicleRefusesAProgramItCannotJournalAndRunsTheNextWhenS
   ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 1"; }, 20s))
       << executed(sys.observer(), "sim-1");
   EXPECT_EQ(read(inside(sys, "vehicle-sim-1", "sim-1.programs")), journal + "accepted interpreter/2\ndone interpreter/2\n");
+}
+
+TEST(JournalAtStartTest, ACorruptAndATornLineAreSkippedNamedAndTheRestIsKept) {
+  System sys("", 55);
+  // Function 1 (DOWN 1; SNAPSHOT) with a damaged line in its middle that
+  // held nothing it needs, and a write cut off by a kill at the end.
+  std::string def;
+  std::int64_t t = now_ns() / 1000000 - 20000;
+  int n = 0;
+  for (const char* g : {"A", "1", "D", "thumb_down", "1", "D", "l_shape", "B"}) {
+    def += "signal " + std::to_string(t += 500) + " " + g + "\n";
+    if (++n == 2) def += "signal 17x\x7f A\n";
+  }
+  sys.state_dir().write("interpreter.signals", def + "sig");
+  sys.state_dir().write("sim-1.programs", "accepted old/1\nacc\xffpted old/2\ndone old/1\n");
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  const std::string journal = sys.state_dir().file("interpreter.signals");
+  const std::string programs = sys.state_dir().file("sim-1.programs");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) {
+    auto it = o.interpreters().find("interpreter");
+    return it != o.interpreters().end() && it->second.functions().size() == 1;
+  }, 10s));
+  const std::string log = sys.log();
+  EXPECT_NE(log.find(journal + ":3: bad line 'signal 17x\\x7f A': the signal time '17x\\x7f' is not a whole number"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("; skipped, the other lines are kept"), std::string::npos) << log;
+  EXPECT_NE(log.find("journal " + journal + ":10: ignoring an unfinished last line of 3 bytes 'sig'"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find(programs + ":2: corrupt line 'acc\\xffpted old/2', expected 'accepted ID' or 'done ID'; "
+                                "skipped, the other lines are kept"),
+            std::string::npos)
+      << log;
+  // What was kept works: the function is called, the vehicle runs it.
+  sys.sign("A 1 A C 1 B");
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 1; SNAPSHOT"; }, 20s))
+      << executed(sys.observer(), "sim-1");
 }
 
 }  // namespace

@@ -54,6 +54,19 @@ class InterpreterCoreTest : public ::testing::Test {
     return core;
   }
 
+  // A core whose journal is written through `disk`, with a camera and a vehicle.
+  std::unique_ptr<InterpreterCore> make_connected_on(afeis::testing::FaultyFileSystem& disk) {
+    names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
+    InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
+    auto journal = LineJournal::open(s.journal_path(), disk);
+    EXPECT_TRUE(journal.ok());
+    auto core = std::make_unique<InterpreterCore>(std::move(s), std::move(*journal));
+    EXPECT_TRUE(core->restore().ok());
+    core->on_vocabulary("camera-1", names_, "test");
+    connect(*core);
+    return core;
+  }
+
   void connect(InterpreterCore& core, const std::string& vehicle = "sim-1") {
     core.on_capabilities(vehicle, vehicle::make_sim()->capabilities(), "sim");
     core.on_status(vehicle);
@@ -424,14 +437,8 @@ TEST_F(InterpreterCoreTest, SamplesNamingAVehicleOrCameraBadlyAreIgnored) {
 
 TEST_F(InterpreterCoreTest, ASignalThatCannotBeJournalledIsRefusedAndNothingEnteredIsLost) {
   afeis::testing::FaultyFileSystem disk;
-  names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
-  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
-  auto journal = LineJournal::open(s.journal_path(), disk);
-  ASSERT_TRUE(journal.ok());
-  InterpreterCore core(std::move(s), std::move(*journal));
-  ASSERT_TRUE(core.restore().ok());
-  core.on_vocabulary("camera-1", names_, "test");
-  connect(core);
+  auto made = make_connected_on(disk);
+  InterpreterCore& core = *made;
   // Every signal's line is written but the END's, the 20th write.
   disk.fail_write(static_cast<int>(kWorkedExample.size()), ENOSPC);
   for (const auto& g : kWorkedExample) sign(core, g);
@@ -457,14 +464,8 @@ TEST_F(InterpreterCoreTest, ASignalThatCannotBeJournalledIsRefusedAndNothingEnte
 
 TEST_F(InterpreterCoreTest, AFullDiskRefusesSignalsUntilSpaceReturnsAndLeavesNoHalfLine) {
   afeis::testing::FaultyFileSystem disk;
-  names_ = *ip::read_vocabulary("keymaps/vocabulary.txt");
-  InterpreterSettings s = settings({"--keymaps", "keymaps/paper", "--state-dir", dir_.path()});
-  auto journal = LineJournal::open(s.journal_path(), disk);
-  ASSERT_TRUE(journal.ok());
-  InterpreterCore core(std::move(s), std::move(*journal));
-  ASSERT_TRUE(core.restore().ok());
-  core.on_vocabulary("camera-1", names_, "test");
-  connect(core);
+  auto made = make_connected_on(disk);
+  InterpreterCore& core = *made;
   for (std::size_t i = 0; i < 14; ++i) sign(core, kWorkedExample[i]);  // DEF 1 ... END
   ASSERT_EQ(core.state().functions.size(), 1u);
   disk.fill_disk_after(5);  // part of the next line fits

@@ -14,8 +14,9 @@ namespace afeis::testing {
 
 class CapturedLaunch {
  public:
-  // Services of `binary` on `domain`, at log level info.
-  CapturedLaunch(const std::string& binary, int domain) {
+  // Services of `binary` on `domain`, at log level info, with the Fast DDS
+  // profiles `profiles` ("": the services' default).
+  CapturedLaunch(const std::string& binary, int domain, const std::string& profiles = "") {
     services::LauncherOptions options;
     options.output = [this](const std::string& service, const std::string& line, bool) {
       append("[" + service + "] " + line + "\n");
@@ -24,6 +25,7 @@ class CapturedLaunch {
     services::CommonFlags flags;
     flags.domain = domain;
     flags.log_level = "info";
+    if (!profiles.empty()) flags.profiles = profiles;
     launcher_ = std::make_unique<services::Launcher>(binary, flags, options);
   }
   ~CapturedLaunch() { stop(); }
@@ -36,6 +38,9 @@ class CapturedLaunch {
     file_.services.push_back(std::move(s));
   }
   Status start() { return launcher_->start(file_); }
+  // Starts the services of `file` instead.
+  Status start(const services::LaunchFile& file) { return launcher_->start(file); }
+  services::Launcher& launcher() { return *launcher_; }
   void stop() { launcher_->stop(std::chrono::seconds(3)); }
 
   // Everything the services and the launcher said so far.

@@ -3,6 +3,7 @@
 add_executable(fault_soak ${CMAKE_CURRENT_SOURCE_DIR}/fault_soak.cpp)
 target_link_libraries(fault_soak PRIVATE afeis_console afeis_launch afeis_interpreter_service afeis_interpreter
                       afeis_synth Threads::Threads)
+target_include_directories(fault_soak PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # captured_launch.hpp
 target_compile_definitions(fault_soak PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(fault_soak afeis)
 

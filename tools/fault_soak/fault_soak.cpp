@@ -15,7 +15,6 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -26,6 +25,7 @@
 #include "afeis/interpreter/interpreter.hpp"
 #include "afeis/interpreter/keymap.hpp"
 #include "afeis/synth/script.hpp"
+#include "captured_launch.hpp"
 #include "convert.hpp"
 #include "launch.hpp"
 #include "node.hpp"
@@ -157,7 +157,6 @@ class Trial {
     fs::create_directories(dir_);
     Counts c = run_in_dir(problems);
     if (c.bad() || o_.verbose) {
-      std::lock_guard<std::mutex> lock(log_mutex_);
       std::cerr << "---- trial " << number_ << " output ----\n" << log_ << "---- state kept in " << dir_.string() << "\n";
     } else {
       fs::remove_all(dir_);
@@ -189,8 +188,15 @@ class Trial {
       return c;
     }
     Observer& obs = **observer;
-    Launcher launcher(o_.afeis, CommonFlags{o_.domain, common.profiles, std::string("info")}, launcher_options());
-    auto started = launcher.start(launch_file());
+    afeis::testing::CapturedLaunch captured(o_.afeis, o_.domain, common.profiles);
+    Launcher& launcher = captured.launcher();
+    // The output is kept for the report on every way out of this function.
+    struct KeepLog {
+      afeis::testing::CapturedLaunch& from;
+      std::string& to;
+      ~KeepLog() { to = from.log(); }
+    } keep{captured, log_};
+    auto started = captured.start(launch_file());
     if (!started.ok()) {
       problem(started.message());
       ++c.lost;
@@ -219,7 +225,9 @@ class Trial {
     poll_until([] { return false; }, std::chrono::milliseconds(static_cast<int>(at_s * 1000)));
     moment_ = describe_moment(obs, at_s);
     if (auto st = launcher.kill(killed_, SIGKILL); !st.ok()) {
-      moment_ += " (not running: " + st.message() + ")";
+      // The recognizer ends with its script: a moment after that kills nothing.
+      moment_ += " (" + killed_ + " had ended: nothing killed)";
+      killed_ = "none";
     }
     // Done when the diver has finished (the recognizer ends at the script's
     // end, after any restart), every program sent has an end (an ack or the
@@ -253,7 +261,7 @@ class Trial {
     }
     std::optional<msg::VehicleStatus> status;
     if (auto v = obs.vehicles().find(kVehicle); v != obs.vehicles().end()) status = v->second.status;
-    launcher.stop(3s);
+    captured.stop();
     check(obs, replay(interp_journal, keymaps_), read_vehicle_journal(vehicle_journal), final_functions, status, c,
           problem);
     return c;
@@ -395,19 +403,6 @@ class Trial {
     return f;
   }
 
-  LauncherOptions launcher_options() {
-    LauncherOptions options;
-    options.output = [this](const std::string& service, const std::string& line, bool) {
-      std::lock_guard<std::mutex> lock(log_mutex_);
-      log_ += "[" + service + "] " + line + "\n";
-    };
-    options.events = [this](const std::string& m) {
-      std::lock_guard<std::mutex> lock(log_mutex_);
-      log_ += "[launch] " + m + "\n";
-    };
-    return options;
-  }
-
  public:
   ip::KeymapSet keymaps_;
   double window_s_ = 20;  // the kill comes this long after the first frame at most [s]
@@ -419,8 +414,7 @@ class Trial {
   fs::path dir_;
   std::string killed_, moment_;
   std::map<int, bool> ever_defined_;
-  std::mutex log_mutex_;
-  std::string log_;
+  std::string log_;  // the services' and the launcher's output
 };
 
 void print_table(const std::map<std::string, Counts>& by_service) {

@@ -9,7 +9,9 @@ add_dependencies(fault_soak afeis)
 
 # A slice in ctest: three trials, one kill of each service (seed 3 picks
 # them; the soak's own run of 50 is in docs/faults.md). DDS domain 50.
-add_test(NAME fault_soak_slice
-         COMMAND fault_soak --trials 3 --seed 3 --domain 50 --script tools/fault_soak/quick.script
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(fault_soak_slice PROPERTIES LABELS "integration;faults" TIMEOUT 300)
+if(AFEIS_INTEGRATION_TESTS)
+  add_test(NAME fault_soak_slice
+           COMMAND fault_soak --trials 3 --seed 3 --domain 50 --script tools/fault_soak/quick.script
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fault_soak_slice PROPERTIES LABELS "integration;faults" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

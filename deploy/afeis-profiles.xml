@@ -145,6 +145,30 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
+    <!-- vehicle/abort: a console's ABORT (a Program of kind PROGRAM_ABORT
+         for "*"), on a topic of its own so that DDS Security permissions
+         let a console send ABORT and nothing else (docs/security.md).
+         Volatile: an ABORT is for the vehicles there now; a vehicle that
+         starts later is not stopped by an old one. -->
+    <data_writer profile_name="vehicle/abort">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="vehicle/abort">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
     <!-- vehicle/capabilities: what a vehicle accepts. -->
     <data_writer profile_name="vehicle/capabilities">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>

@@ -39,6 +39,8 @@ const Subcommand kSubcommands[] = {
     {"vehicle", "service: hosts a robot adapter, runs programs, acknowledges them", afeis::services::run_vehicle},
     {"console", "the topside view in text: gestures, state, vehicles, programs, acks", afeis::services::run_console},
     {"launch", "start a set of services from deploy/FILE.yaml; Ctrl-C stops them all", afeis::services::run_launch},
+    {"security", "DDS Security: 'afeis security init DIR' and 'issue DIR --role R --name N'",
+     afeis::app::run_security},
 };
 
 void print_help() {

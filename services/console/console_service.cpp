@@ -22,9 +22,12 @@ class ConsoleService : public Service {
     observer_ = std::move(*observer);
     std::cout << "console on domain " << domain_ << std::endl;
     if (s_.http) {
-      AFEIS_TRY(web, WebConsole::start(node, *observer_, web_options(*s_.http, s_.allow_abort, s_.id, domain_)));
+      WebConsoleOptions options = web_options(*s_.http, s_.allow_abort, s_.id, domain_);
+      options.token = s_.token;
+      options.tls_dir = s_.tls_dir;
+      AFEIS_TRY(web, WebConsole::start(node, *observer_, options));
       web_ = std::move(*web);
-      std::cout << "web console on " << web_->url() << (s_.allow_abort ? " (ABORT button enabled)" : "")
+      std::cout << "web console on " << web_->url() << (s_.allow_abort ? (s_.token.empty() ? " (ABORT button enabled)" : " (ABORT button enabled, with the token)") : "")
                 << std::endl;
     }
     start_ = clock::now();
@@ -88,7 +91,8 @@ int run_console(const std::vector<std::string>& args) {
         auto service = std::make_unique<ConsoleService>(s);
         service->set_domain(common.domain);
         return std::unique_ptr<Service>(std::move(service));
-      }};
+      },
+      [](const ConsoleSettings& s) { return s.id; }};
   return run_service(std::move(def), args);
 }
 

@@ -1,8 +1,43 @@
 #include "console_settings.hpp"
 
+#include <filesystem>
+
+#include "afeis/common/text_file.hpp"
 #include "ids.hpp"
 
 namespace afeis::services {
+
+namespace {
+
+// The token of --token-file: the file's one line, without surrounding space.
+Result<std::string> read_token_file(const std::string& path) {
+  auto text = read_text_file(path, "token file");
+  if (!text.ok()) return Error{"--token-file " + text.error().message};
+  std::string t = *text;
+  const auto first = t.find_first_not_of(" \t\n");
+  const auto last = t.find_last_not_of(" \t\n");
+  t = first == std::string::npos ? "" : t.substr(first, last - first + 1);
+  if (t.size() < 16 || t.find_first_of(" \t\n") != std::string::npos) {
+    return Error{"--token-file " + path + ": the token must be one line of at least 16 characters without spaces "
+                 "(got " + std::to_string(t.size()) + " characters)"};
+  }
+  return t;
+}
+
+// A --tls directory: its cert.pem and key.pem must be there.
+Result<std::string> check_tls_dir(const std::string& dir) {
+  std::error_code ec;
+  for (const char* f : {"cert.pem", "key.pem"}) {
+    const std::string path = dir + "/" + f;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      return Error{"--tls " + dir + ": no " + f + " (a directory made by 'afeis security issue SEC --role web "
+                   "--name ADDR': SEC/web/ADDR)"};
+    }
+  }
+  return dir;
+}
+
+}  // namespace
 
 Flags console_flags() {
   Flags flags("afeis console", "[FLAGS]",
@@ -18,7 +53,13 @@ Flags console_flags() {
              "serve the web console on ADDR:PORT (PORT alone: on 127.0.0.1; port 0: any free one), e.g. "
              "127.0.0.1:8080")
       .toggle("allow-abort", "with --http: the page's ABORT button sends ABORT to every vehicle (off: disabled)")
-      .value("id", "ID", "the console's id, which names its ABORT programs (ID/<unix ms>)", "console");
+      .value("id", "ID", "the console's id, which names its ABORT programs (ID/<unix ms>)", "console")
+      .value("token-file", "FILE",
+             "with --allow-abort: the page's ABORT needs the token in FILE (one line, at least 16 characters; "
+             "'afeis security init' writes DIR/web-token)")
+      .value("tls", "DIR",
+             "with --http: serve HTTPS with DIR/cert.pem and DIR/key.pem ('afeis security issue SEC --role web "
+             "--name ADDR' makes SEC/web/ADDR)");
   return flags;
 }
 
@@ -37,6 +78,16 @@ Result<ConsoleSettings> read_console_settings(const Flags& flags) {
   }
   s.allow_abort = flags.has("allow-abort");
   if (s.allow_abort && !s.http) return Error{"--allow-abort: only with --http (it enables the web page's ABORT button)"};
+  if (flags.has("token-file")) {
+    if (!s.allow_abort) return Error{"--token-file: only with --allow-abort (the token guards the ABORT button)"};
+    AFEIS_TRY(token, read_token_file(*flags.get("token-file")));
+    s.token = *token;
+  }
+  if (flags.has("tls")) {
+    if (!s.http) return Error{"--tls: only with --http"};
+    AFEIS_TRY(dir, check_tls_dir(*flags.get("tls")));
+    s.tls_dir = *dir;
+  }
   return s;
 }
 

@@ -17,6 +17,8 @@ struct ConsoleSettings {
   std::string id = "console";  // names its ABORT programs ("<id>/<unix ms>")
   std::optional<HttpAddress> http;  // serve the web console here (docs/web-console.md)
   bool allow_abort = false;    // the web page's ABORT button works
+  std::string token;           // from --token-file: ABORT needs it; "": no token asked
+  std::string tls_dir;         // --tls DIR: HTTPS with DIR/cert.pem, DIR/key.pem
 };
 
 // The command line of `afeis console`.

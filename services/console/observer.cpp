@@ -9,6 +9,7 @@ Result<std::unique_ptr<Observer>> Observer::create(Node& node, bool previews) {
   AFEIS_CHECK(node.open(topic::kSignals, &o->signals_in_));
   AFEIS_CHECK(node.open(topic::kState, &o->state_in_));
   AFEIS_CHECK(node.open(topic::kPrograms, &o->programs_in_));
+  AFEIS_CHECK(node.open(topic::kAbort, &o->abort_in_));
   AFEIS_CHECK(node.open(topic::kCapabilities, &o->capabilities_in_));
   AFEIS_CHECK(node.open(topic::kStatus, &o->status_in_));
   AFEIS_CHECK(node.open(topic::kAcks, &o->acks_in_));
@@ -54,6 +55,7 @@ std::vector<std::string> Observer::poll() {
     if (e.kind == ReaderEvent::Kind::kWriterRemoved) publication_vehicle_.erase(it);
   }
   take_into(programs_in_, [&](const auto& p, const auto&) { return on_program(p); }, &out);
+  take_into(abort_in_, [&](const auto& p, const auto&) { return on_program(p); }, &out);
   take_into(acks_in_, [&](const auto& a, const auto&) { return on_ack(a); }, &out);
   return out;
 }

@@ -33,6 +33,7 @@ class Observer : public ConsoleCore {
   Reader<msg::Signal>* signals_in_ = nullptr;
   Reader<msg::InterpreterState>* state_in_ = nullptr;
   Reader<msg::Program>* programs_in_ = nullptr;
+  Reader<msg::Program>* abort_in_ = nullptr;  // a console's ABORT
   Reader<msg::VehicleCapabilities>* capabilities_in_ = nullptr;
   Reader<msg::VehicleStatus>* status_in_ = nullptr;
   Reader<msg::ProgramAck>* acks_in_ = nullptr;

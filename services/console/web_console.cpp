@@ -24,10 +24,15 @@ WebConsoleOptions web_options(const HttpAddress& address, bool allow_abort, cons
 Result<std::unique_ptr<WebConsole>> WebConsole::start(Node& node, const ConsoleCore& core, WebConsoleOptions options) {
   std::unique_ptr<WebConsole> w(new WebConsole(core, std::move(options)));
   w->start_ns_ = now_ns();
-  if (w->options_.allow_abort) AFEIS_CHECK(node.open(topic::kPrograms, &w->abort_out_));
+  if (w->options_.allow_abort) AFEIS_CHECK(node.open(topic::kAbort, &w->abort_out_));
   WebServerOptions so;
   so.address = w->options_.address;
   so.asset_dir = w->options_.asset_dir;
+  so.token = w->options_.token;
+  if (!w->options_.tls_dir.empty()) {
+    so.tls_cert = w->options_.tls_dir + "/cert.pem";
+    so.tls_key = w->options_.tls_dir + "/key.pem";
+  }
   WebConsole* raw = w.get();
   if (w->options_.allow_abort) so.abort = [raw] { return raw->abort(); };
   AFEIS_TRY(server, WebServer::start(std::move(so)));
@@ -39,7 +44,7 @@ Result<std::unique_ptr<WebConsole>> WebConsole::start(Node& node, const ConsoleC
 std::string WebConsole::url() const {
   const std::string host = options_.address.host.find(':') != std::string::npos ? "[" + options_.address.host + "]"
                                                                                   : options_.address.host;
-  return "http://" + host + ":" + std::to_string(port()) + "/";
+  return std::string(server_->tls() ? "https://" : "http://") + host + ":" + std::to_string(port()) + "/";
 }
 
 void WebConsole::update() {
@@ -51,6 +56,7 @@ void WebConsole::update() {
     info.console_id = options_.console_id;
     info.domain = options_.domain;
     info.allow_abort = options_.allow_abort;
+    info.token_required = !options_.token.empty();
     info.start_ns = start_ns_;
     info.now_ns = now_ns();
     info.version = ++snapshots_;

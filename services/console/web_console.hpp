@@ -18,10 +18,12 @@ namespace afeis::services {
 
 struct WebConsoleOptions {
   HttpAddress address;
-  bool allow_abort = false;  // the ABORT button works (a vehicle/programs writer)
+  bool allow_abort = false;  // the ABORT button works (a vehicle/abort writer)
   std::string console_id = "console";  // ABORT program ids are "<console_id>/<unix ms>"
   int domain = 0;
   std::string asset_dir;  // WebServerOptions::asset_dir
+  std::string token;      // WebServerOptions::token: ABORT needs it
+  std::string tls_dir;    // HTTPS with TLS_DIR/cert.pem and TLS_DIR/key.pem; "": HTTP
 };
 
 // The options for `address`; the page's files come from $AFEIS_WEB_DIR when it is set.
@@ -29,7 +31,7 @@ WebConsoleOptions web_options(const HttpAddress& address, bool allow_abort, cons
 
 class WebConsole {
  public:
-  // Starts the server; with allow_abort opens a vehicle/programs writer on
+  // Starts the server; with allow_abort opens a vehicle/abort writer on
   // `node`. `core` and `node` must outlive it.
   static Result<std::unique_ptr<WebConsole>> start(Node& node, const ConsoleCore& core, WebConsoleOptions options);
 
@@ -38,7 +40,7 @@ class WebConsole {
   void update();
 
   int port() const { return server_->port(); }
-  std::string url() const;
+  std::string url() const;  // http:// or https://
   const WebServer& server() const { return *server_; }
 
  private:

@@ -73,9 +73,20 @@ std::string event(const char* name, const std::string& json) {
 
 }  // namespace
 
+// Whether `given` is `token`, in a time that depends on their lengths only.
+bool same_token(const std::string& given, const std::string& token) {
+  unsigned char diff = given.size() == token.size() ? 0 : 1;
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    diff |= static_cast<unsigned char>(given[i] ^ token[i % token.size()]);
+  }
+  return diff == 0;
+}
+
 struct WebServer::Impl {
+  explicit Impl(std::unique_ptr<httplib::Server> s) : owned(std::move(s)) {}
   WebServerOptions options;
-  httplib::Server server;
+  std::unique_ptr<httplib::Server> owned;  // an httplib::SSLServer for HTTPS
+  httplib::Server& server = *owned;
   std::thread thread;
   std::atomic<bool> listened{false};  // listen_after_bind returned
   int port = 0;
@@ -198,6 +209,12 @@ struct WebServer::Impl {
         res.set_content("{\"error\":\"this console was started without --allow-abort\"}", "application/json");
         return;
       }
+      if (!options.token.empty() && !same_token(req.get_header_value("X-AFEIS-Token"), options.token)) {
+        res.status = 401;
+        res.set_content("{\"error\":\"ABORT needs the console's token (the header X-AFEIS-Token; --token-file)\"}",
+                        "application/json");
+        return;
+      }
       auto id = options.abort();
       if (!id.ok()) {
         res.status = 500;
@@ -233,7 +250,18 @@ WebServer::WebServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 WebServer::~WebServer() { impl_->stop(); }
 
 Result<std::unique_ptr<WebServer>> WebServer::start(WebServerOptions options) {
-  auto impl = std::make_unique<Impl>();
+  std::unique_ptr<httplib::Server> server;
+  if (!options.tls_cert.empty()) {
+    auto ssl = std::make_unique<httplib::SSLServer>(options.tls_cert.c_str(), options.tls_key.c_str());
+    if (!ssl->is_valid()) {
+      return Error{"--tls: OpenSSL refused the certificate " + options.tls_cert + " or the key " + options.tls_key +
+                   " (not PEM, or not a pair)"};
+    }
+    server = std::move(ssl);
+  } else {
+    server = std::make_unique<httplib::Server>();
+  }
+  auto impl = std::make_unique<Impl>(std::move(server));
   impl->options = std::move(options);
   const HttpAddress& a = impl->options.address;
   // Event streams hold a thread each; the rest are short requests.
@@ -271,6 +299,8 @@ Result<std::unique_ptr<WebServer>> WebServer::start(WebServerOptions options) {
 }
 
 int WebServer::port() const { return impl_->port; }
+
+bool WebServer::tls() const { return !impl_->options.tls_cert.empty(); }
 
 void WebServer::publish_state(std::string json) { impl_->publish(&impl_->state, &impl_->state_version, std::move(json)); }
 

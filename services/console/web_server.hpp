@@ -29,18 +29,25 @@ struct WebServerOptions {
   // into the program (for working on the page: $AFEIS_WEB_DIR). "": the copy.
   std::string asset_dir;
   int max_streams = 32;  // event streams at once; more get 503
+  // Not empty: POST /api/abort needs the header `X-AFEIS-Token: <token>`
+  // (compared in constant time; without it or wrong: 401).
+  std::string token;
+  // Both set: serve HTTPS with this certificate and key (PEM files).
+  std::string tls_cert, tls_key;
 };
 
 class WebServer {
  public:
   // Binds and starts serving on threads of its own. An error names the
-  // address (in use, not an address of this host).
+  // address (in use, not an address of this host), or the TLS files that
+  // OpenSSL refused.
   static Result<std::unique_ptr<WebServer>> start(WebServerOptions options);
   ~WebServer();  // stops: closes every stream and joins the threads
   WebServer(const WebServer&) = delete;
   WebServer& operator=(const WebServer&) = delete;
 
   int port() const;  // the bound port (the chosen one for port 0)
+  bool tls() const;  // serves HTTPS
   // The newest `state` snapshot: every stream sends it next (an older one
   // not yet sent is skipped).
   void publish_state(std::string json);

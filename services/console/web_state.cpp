@@ -293,6 +293,7 @@ std::string web_state_json(const ConsoleCore& core, const WebStateInfo& info) {
       .field("id", info.console_id)
       .field_int("domain", info.domain)
       .field_bool("allow_abort", info.allow_abort)
+      .field_bool("token_required", info.token_required)
       .close('}');
   cameras(j, core);
   interpreters(j, core);

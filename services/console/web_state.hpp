@@ -14,6 +14,7 @@ struct WebStateInfo {
   std::string console_id = "console";
   int domain = 0;
   bool allow_abort = false;
+  bool token_required = false;  // ABORT needs the token (--token-file): the page asks for it
   std::int64_t start_ns = 0;  // the console's start: history times count from it
   std::int64_t now_ns = 0;
   std::uint64_t version = 0;  // counts the snapshots sent

@@ -122,6 +122,9 @@ int run_demo(const std::vector<std::string>& args) {
     return *exit;
   }
   const int domain = common.domain;
+  // The demo's own participant watches as a console does: the console's identity.
+  if (auto st = use_identity(&common, "console"); !st.ok()) return flags.usage_error(st.message());
+  const std::string security_dir = common.security_dir.empty() ? "" : fs::absolute(common.security_dir).string();
   auto timeout = flags.get_double("timeout", 1, 3600);
   if (!timeout.ok()) return flags.usage_error(timeout.error().message);
   auto depth_tolerance = flags.get_double("depth-tolerance", 0, 10);
@@ -197,7 +200,8 @@ int run_demo(const std::vector<std::string>& args) {
     web = std::move(*w);
     std::cout << "afeis demo: web console on " << web->url() << std::endl;
   }
-  std::cout << "afeis demo: DDS domain " << domain << ", script " << fs::path(script).filename().string()
+  std::cout << "afeis demo: DDS domain " << domain << (security_dir.empty() ? "" : " (secure: " + security_dir + ")")
+            << ", script " << fs::path(script).filename().string()
             << ", keymaps " << keymaps << "\n";
   std::cout << "the diver will sign " << expected->size() << " program(s):";
   for (const auto& p : *expected) std::cout << " [" << describe(p) << "]";
@@ -212,6 +216,7 @@ int run_demo(const std::vector<std::string>& args) {
   cf.domain = domain;
   cf.profiles = profiles;
   cf.log_level = *flags.get("log-level");
+  if (!security_dir.empty()) cf.security = security_dir;
   LauncherOptions lo;
   lo.output = [verbose](const std::string& service, const std::string& line, bool is_stderr) {
     // Warnings and errors always; the rest with --verbose.

@@ -185,7 +185,8 @@ int run_interpreter(const std::vector<std::string>& args) {
         InterpreterCore core(std::move(s), std::move(*journal));
         AFEIS_CHECK(core.restore());
         return std::unique_ptr<Service>(std::make_unique<InterpreterService>(std::move(core)));
-      }};
+      },
+      [](const InterpreterSettings& s) { return s.id; }};
   return run_service(std::move(def), args);
 }
 

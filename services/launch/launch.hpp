@@ -63,6 +63,7 @@ struct LaunchFile {
   std::optional<int> domain;             // `domain:`, the DDS domain id [0, 232]
   std::optional<std::string> profiles;   // `profiles:`, the Fast DDS XML profile file
   std::optional<std::string> log_level;  // `log_level:`
+  std::optional<std::string> security;   // `security:`, the DDS Security directory (docs/security.md)
   // `env:`, added to every service's environment; a service's own `env` wins.
   std::vector<std::pair<std::string, std::string>> env;
   // `restart_limit:` and `restart_backoff:` for every service; unset: the
@@ -94,11 +95,12 @@ Result<std::vector<std::string>> start_order(const LaunchFile& file);
 Result<LaunchFile> select_services(const LaunchFile& file, const std::vector<std::string>& names);
 
 // The common flags every afeis service takes. Given to the Launcher they
-// override the launch file's `domain`, `profiles` and `log_level`.
+// override the launch file's `domain`, `profiles`, `log_level` and `security`.
 struct CommonFlags {
   std::optional<int> domain;             // --domain N
   std::optional<std::string> profiles;   // --profiles FILE
   std::optional<std::string> log_level;  // --log-level LEVEL
+  std::optional<std::string> security;   // --security DIR
 };
 
 // One line a service wrote, without its newline, made safe to print as one
@@ -172,8 +174,8 @@ class Launcher {
   Launcher& operator=(const Launcher&) = delete;
 
   // Starts every service of `file` in start_order(). A `run:` entry runs as
-  // `<afeis binary> ARGS --domain N --profiles P --log-level L`, each of the
-  // three added when set (flags first, then the file) and not already in
+  // `<afeis binary> ARGS --domain N --profiles P --log-level L --security D`,
+  // each of the four added when set (flags first, then the file) and not already in
   // ARGS; an `exec:` entry runs as written. Each child gets this process's
   // environment (as at start()) plus the file's and its own `env`. Fails, with every service it had
   // started stopped again, on an invalid file, a program that is not found

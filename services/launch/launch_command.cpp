@@ -82,13 +82,14 @@ std::vector<std::string> split_names(const std::string& text) {
 }  // namespace
 
 int run_launch(const std::vector<std::string>& args) {
-  Flags flags("afeis launch", "FILE [--domain N] [--profiles FILE] [--log-level L] [--only a,b] [--grace S]",
+  Flags flags("afeis launch",
+              "FILE [--domain N] [--profiles FILE] [--log-level L] [--security DIR] [--only a,b] [--grace S]",
               "Starts the services a launch file names (deploy/*.yaml) on this host, prints\n"
               "their output line by line prefixed with [name], restarts them per their\n"
               "'restart' policy, and runs until Ctrl-C (SIGINT), SIGTERM or SIGHUP. Then\n"
               "it sends SIGINT to every service, waits --grace seconds and kills what is\n"
-              "left (a second Ctrl-C kills at once). --domain, --profiles and --log-level\n"
-              "are passed to every 'run:' service, overriding the file's settings.\n"
+              "left (a second Ctrl-C kills at once). --domain, --profiles, --log-level and\n"
+              "--security are passed to every 'run:' service, overriding the file's settings.\n"
               "A service is restarted at most 'restart_limit' times in its window (default\n"
               "5 per 60 s); one more exit, or exit code 2 from a 'run:' service (a bad\n"
               "flag or file), and the launcher gives up on it; the others go on.\n"
@@ -99,6 +100,7 @@ int run_launch(const std::vector<std::string>& args) {
   flags.value("domain", "N", "DDS domain id for every afeis service (overrides the file's 'domain')")
       .value("profiles", "FILE", "Fast DDS XML profiles for every afeis service")
       .value("log-level", "LEVEL", "log level for every afeis service")
+      .value("security", "DIR", "DDS Security directory for every afeis service (overrides 'security'; docs/security.md)")
       .value("only", "a,b", "start only these services (comma-separated names)")
       .value("grace", "S", "seconds a service gets to exit after SIGINT before SIGKILL", "5")
       .positionals("FILE", 1);
@@ -115,6 +117,7 @@ int run_launch(const std::vector<std::string>& args) {
   }
   if (flags.has("profiles")) common.profiles = flags.get("profiles");
   if (flags.has("log-level")) common.log_level = flags.get("log-level");
+  if (flags.has("security")) common.security = flags.get("security");
   auto grace_s = flags.get_double("grace", 0, 3600);
   if (!grace_s.ok()) return flags.usage_error(grace_s.error().message);
   const auto grace = std::chrono::milliseconds(std::llround(grace_s.value() * 1000));

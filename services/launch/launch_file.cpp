@@ -249,7 +249,8 @@ Result<std::vector<std::size_t>> check_services(const LaunchFile& file, const Lo
 
 Result<LaunchFile> load_launch_file(const std::string& path) {
   AFEIS_TRY(root, Config::load(path));
-  AFEIS_CHECK(root->only({"domain", "profiles", "log_level", "env", "restart_limit", "restart_backoff", "services"}));
+  AFEIS_CHECK(root->only(
+      {"domain", "profiles", "log_level", "security", "env", "restart_limit", "restart_backoff", "services"}));
   AFEIS_CHECK(values_given(*root));
   LaunchFile file;
   file.path = path;
@@ -264,6 +265,10 @@ Result<LaunchFile> load_launch_file(const std::string& path) {
   if (root->has("log_level")) {
     AFEIS_TRY(level, nonempty_text(*root, "log_level"));
     file.log_level = *level;
+  }
+  if (root->has("security")) {
+    AFEIS_TRY(security, nonempty_text(*root, "security"));
+    file.security = *security;
   }
   AFEIS_TRY(env, environment(*root));
   file.env = std::move(*env);

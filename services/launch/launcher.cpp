@@ -582,9 +582,11 @@ class Launcher::Impl {
       const std::optional<int> domain = flags_.domain ? flags_.domain : file.domain;
       const std::optional<std::string> profiles = flags_.profiles ? flags_.profiles : file.profiles;
       const std::optional<std::string> log_level = flags_.log_level ? flags_.log_level : file.log_level;
+      const std::optional<std::string> security = flags_.security ? flags_.security : file.security;
       if (domain && !has_flag(spec.run, "--domain")) c.argv.insert(c.argv.end(), {"--domain", std::to_string(*domain)});
       if (profiles && !has_flag(spec.run, "--profiles")) c.argv.insert(c.argv.end(), {"--profiles", *profiles});
       if (log_level && !has_flag(spec.run, "--log-level")) c.argv.insert(c.argv.end(), {"--log-level", *log_level});
+      if (security && !has_flag(spec.run, "--security")) c.argv.insert(c.argv.end(), {"--security", *security});
     } else {
       auto program = find_program(spec.exec.front(), path_var);
       if (!program) return Error{"service '" + spec.name + "': program '" + spec.exec.front() + "' is not on PATH"};

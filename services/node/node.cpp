@@ -80,6 +80,20 @@ void ReaderBase::on_requested_deadline_missed(dds::DataReader*, const dds::Reque
 
 // ---- Node -------------------------------------------------------------
 
+void add_security(const SecurityFiles& f, dds::DomainParticipantQos* qos) {
+  auto& p = qos->properties().properties();
+  auto set = [&p](const std::string& name, const std::string& value) { p.emplace_back(name, value); };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + f.identity_ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + f.certificate);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + f.private_key);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + f.permissions_ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + f.governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + f.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const std::string& name) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   static std::mutex load_mutex;
@@ -98,10 +112,18 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
     return Error{options.profiles + ": no participant profile 'afeis.participant'"};
   }
   qos.name(name);
+  if (options.security) add_security(*options.security, &qos);
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;
   node->participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos);
   if (node->participant_ == nullptr) {
+    if (options.security) {
+      // Fast DDS logs its reason (a certificate not of the Identity CA, a
+      // document whose signature does not verify) on stderr just before.
+      return Error{"cannot create a secure DDS participant on domain " + std::to_string(options.domain) +
+                   " with identity " + options.security->certificate +
+                   ": its certificate, key, permissions or the governance do not verify (Fast DDS's reason above)"};
+    }
     return Error{"cannot create a DDS participant on domain " + std::to_string(options.domain) +
                  " with profile 'afeis.participant' of " + options.profiles};
   }

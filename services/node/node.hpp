@@ -23,6 +23,7 @@
 #include <fastdds/dds/core/status/DeadlineMissedStatus.hpp>
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -138,11 +139,17 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* writer_;
 };
 
+// The DDS Security properties of identity `files` (PKI-DH, Access-Permissions,
+// AES-GCM-GMAC), added to `qos`.
+void add_security(const SecurityFiles& files, eprosima::fastdds::dds::DomainParticipantQos* qos);
+
 // One participant. Writers and readers live as long as the node.
 class Node {
  public:
   // Loads the profile file (once per process) and creates the participant
-  // from profile "afeis.participant", named `name`.
+  // from profile "afeis.participant", named `name`; a secure one with
+  // options.security. Fails naming the profile file, or the identity when
+  // Fast DDS refuses it (its reason is on stderr).
   static Result<std::unique_ptr<Node>> create(const CommonOptions& options, const std::string& name);
   ~Node();
   Node(const Node&) = delete;

@@ -1,5 +1,5 @@
-// The flags every service takes (--domain, --profiles, --log-level), read in
-// one place. No DDS here: the node reads the result.
+// The flags every service takes (--domain, --profiles, --log-level,
+// --security), read in one place. No DDS here: the node reads the result.
 #pragma once
 
 #include <optional>
@@ -12,10 +12,24 @@
 
 namespace afeis::services {
 
+// The files of one DDS Security identity (docs/security.md), absolute paths.
+struct SecurityFiles {
+  std::string identity_ca;     // DIR/identity_ca/cert.pem
+  std::string certificate;     // DIR/identities/NAME/cert.pem
+  std::string private_key;     // DIR/identities/NAME/key.pem
+  std::string permissions_ca;  // DIR/permissions_ca/cert.pem
+  std::string governance;      // DIR/governance.p7s
+  std::string permissions;     // DIR/identities/NAME/permissions.p7s
+};
+
 struct CommonOptions {
   int domain = 0;
   std::string profiles;  // the QoS profile file
   LogLevel log_level = LogLevel::kInfo;
+  std::string security_dir;  // --security DIR; "": no DDS Security
+  // The identity the node's participant uses; unset: a plain participant.
+  // Filled in from security_dir and the service's id (security_files).
+  std::optional<SecurityFiles> security;
 };
 
 // The defaults --help shows; the demo has its own (a private domain, quieter services).
@@ -39,5 +53,13 @@ std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::stri
 
 // $AFEIS_PROFILES, else the source tree's deploy/afeis-profiles.xml.
 std::string default_profiles_path();
+
+// The identity NAME of the security directory DIR: DIR/identities/NAME/
+// {cert.pem,key.pem,permissions.p7s} and the deployment's CA certificates
+// and governance. Fails naming the first file that is missing or cannot be
+// read, and NAME when DIR has no such identity.
+Result<SecurityFiles> security_files(const std::string& dir, const std::string& name);
+// Fills in common->security for identity `name` when --security was given.
+Status use_identity(CommonOptions* common, const std::string& name);
 
 }  // namespace afeis::services

@@ -20,7 +20,8 @@ int run_started(const CommonOptions& common, const std::string& name,
     log_error(st.message());
     return kExitFailed;
   }
-  log_info("ready on domain " + std::to_string(common.domain));
+  if (common.security) log_info("security: identity " + common.security->certificate);
+  log_info("ready on domain " + std::to_string(common.domain) + (common.security ? " (secure)" : ""));
   int exit = kExitOk;
   while (!stop_requested()) {
     if (s.period().count() > 0) (*node)->wait(s.period());

@@ -56,6 +56,8 @@ struct ServiceDef {
   // Builds the service (its journal, its adapter, its core). An error is a
   // failure at run time (exit 1).
   std::function<Result<std::unique_ptr<Service>>(Settings&&, const CommonOptions&)> make;
+  // The service's instance id ("sim-1"): its identity's name in --security DIR.
+  std::function<std::string(const Settings&)> id;
 };
 
 // The steps after the settings; see run_service.
@@ -71,6 +73,7 @@ int run_service(ServiceDef<Settings> def, const std::vector<std::string>& args) 
   if (auto exit = parse_service_flags(def.flags, args, &common)) return *exit;
   auto settings = def.settings(def.flags);
   if (!settings.ok()) return def.flags.usage_error(settings.error().message);
+  if (auto st = use_identity(&common, def.id(*settings)); !st.ok()) return def.flags.usage_error(st.message());
   const std::string name = def.name(*settings);
   set_log(name, common.log_level);
   return run_started(common, name, [&]() { return def.make(std::move(*settings), common); });

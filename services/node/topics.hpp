@@ -23,6 +23,8 @@ inline constexpr Topic<msg::GestureVocabularyPubSubType> kVocabulary{"gesture/vo
 inline constexpr Topic<msg::SignalPubSubType> kSignals{"afeis/signals"};
 inline constexpr Topic<msg::InterpreterStatePubSubType> kState{"afeis/state"};
 inline constexpr Topic<msg::ProgramPubSubType> kPrograms{"vehicle/programs"};
+// A console's ABORT: a Program of kind PROGRAM_ABORT, nothing else (docs/security.md).
+inline constexpr Topic<msg::ProgramPubSubType> kAbort{"vehicle/abort"};
 inline constexpr Topic<msg::VehicleCapabilitiesPubSubType> kCapabilities{"vehicle/capabilities"};
 inline constexpr Topic<msg::VehicleStatusPubSubType> kStatus{"vehicle/status"};
 inline constexpr Topic<msg::ProgramAckPubSubType> kAcks{"vehicle/acks"};

@@ -187,7 +187,8 @@ int run_recognizer(const std::vector<std::string>& args) {
       [](const RecognizerSettings& s) { return "recognizer " + s.id; },
       [](RecognizerSettings&& s, const CommonOptions&) -> Result<std::unique_ptr<Service>> {
         return std::unique_ptr<Service>(std::make_unique<RecognizerService>(std::move(s)));
-      }};
+      },
+      [](const RecognizerSettings& s) { return s.id; }};
   return run_service(std::move(def), args);
 }
 

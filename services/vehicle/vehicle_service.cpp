@@ -4,6 +4,8 @@
 // photo for each one the vehicle takes (docs/dds.md, docs/vehicle-contract.md).
 // The shell: samples in and out; the decisions are the core's.
 #include <chrono>
+#include <set>
+#include <string>
 
 #include "convert.hpp"
 #include "service.hpp"
@@ -20,6 +22,7 @@ class VehicleService : public Service {
 
   Status open(Node& node) override {
     AFEIS_CHECK(node.open(topic::kPrograms, &programs_in_));
+    AFEIS_CHECK(node.open(topic::kAbort, &abort_in_));
     AFEIS_CHECK(node.open(topic::kSignals, &signals_in_));
     AFEIS_CHECK(node.open(topic::kStatus, &status_out_));
     AFEIS_CHECK(node.open(topic::kAcks, &acks_out_));
@@ -34,10 +37,15 @@ class VehicleService : public Service {
   std::chrono::milliseconds period() const override { return std::chrono::milliseconds(20); }
 
   Result<bool> turn() override {
-    AFEIS_TRY(p, programs_in_->take([&](const msg::Program& m, const auto&) {
-      core_.on_program({m.vehicle_id().to_string(), m.program_id().to_string(), m.kind() == msg::PROGRAM_ABORT,
-                        m.stamp_ns(), from_msg(m.commands())},
-                       now_ns());
+    AFEIS_TRY(p, programs_in_->take([&](const msg::Program& m, const auto&) { core_.on_program(input(m), now_ns()); }));
+    // A console's ABORT; anything else on that topic is not a program to run.
+    AFEIS_TRY(a, abort_in_->take([&](const msg::Program& m, const auto&) {
+      if (m.kind() == msg::PROGRAM_ABORT) {
+        core_.on_program(input(m), now_ns());
+      } else if (warned_abort_topic_.insert(m.program_id().to_string()).second) {
+        log_warn("vehicle/abort: " + m.program_id().to_string() + " is not an ABORT; ignored (programs come on "
+                 "vehicle/programs)");
+      }
     }));
     AFEIS_TRY(s, signals_in_->take([&](const msg::Signal& m, const auto&) {
       core_.on_signal(from_msg(m.disposition()), m.index(), m.gesture().to_string());
@@ -69,6 +77,11 @@ class VehicleService : public Service {
 
  private:
   using clock = std::chrono::steady_clock;
+
+  static ProgramInput input(const msg::Program& m) {
+    return {m.vehicle_id().to_string(), m.program_id().to_string(), m.kind() == msg::PROGRAM_ABORT, m.stamp_ns(),
+            from_msg(m.commands())};
+  }
 
   // Writes the capabilities when they differ from those written last (at the
   // first call: always). Without them no interpreter sends this vehicle a
@@ -140,6 +153,8 @@ class VehicleService : public Service {
 
   VehicleCore core_;
   Reader<msg::Program>* programs_in_ = nullptr;
+  Reader<msg::Program>* abort_in_ = nullptr;
+  std::set<std::string> warned_abort_topic_;
   Reader<msg::Signal>* signals_in_ = nullptr;
   Writer<msg::VehicleStatus>* status_out_ = nullptr;
   Writer<msg::ProgramAck>* acks_out_ = nullptr;
@@ -161,7 +176,8 @@ int run_vehicle(const std::vector<std::string>& args) {
         if (journal->torn_line()) log_warn(journal->torn_line()->message);
         VehicleCore core(std::move(s), std::move(*adapter), std::move(*journal));
         return std::unique_ptr<Service>(std::make_unique<VehicleService>(std::move(core)));
-      }};
+      },
+      [](const VehicleSettings& s) { return s.id; }};
   return run_service(std::move(def), args);
 }
 

@@ -49,3 +49,12 @@ add_dependencies(topside_test afeis)
 afeis_add_test(demo_web_test SOURCES demo_web_test.cpp LINKS PkgConfig::HTTPLIB LABELS integration)
 target_compile_definitions(demo_web_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(demo_web_test afeis)
+
+# DDS Security (docs/security.md): the material of `afeis security`, a real
+# secure vehicle against four rogue participants and a replay, the demo
+# secure end to end, the web console's token and HTTPS. Domains 60-69.
+afeis_add_test(security_test SOURCES security_test.cpp
+               LINKS afeis_console afeis_launch afeis_interpreter PkgConfig::HTTPLIB
+               LABELS integration security)
+target_compile_definitions(security_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(security_test afeis)

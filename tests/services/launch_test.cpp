@@ -151,6 +151,7 @@ TEST(LaunchFileTest, ReadsEveryField) {
                                      "domain: 7\n"
                                      "profiles: deploy/afeis-profiles.xml\n"
                                      "log_level: debug\n"
+                                     "security: security/\n"
                                      "env: {ROS_DISCOVERY_SERVER: \"192.168.2.1:11811\"}\n"
                                      "restart_limit: {restarts: 3, within: 30}\n"
                                      "restart_backoff: {first: 0.25, max: 4, reset_after: 20}\n"
@@ -175,6 +176,7 @@ TEST(LaunchFileTest, ReadsEveryField) {
   EXPECT_EQ(file->domain, 7);
   EXPECT_EQ(file->profiles, "deploy/afeis-profiles.xml");
   EXPECT_EQ(file->log_level, "debug");
+  EXPECT_EQ(file->security, "security/");
   EXPECT_EQ(file->env, (std::vector<std::pair<std::string, std::string>>{{"ROS_DISCOVERY_SERVER", "192.168.2.1:11811"}}));
   ASSERT_EQ(file->services.size(), 3u);
   const ServiceSpec& v = file->services[0];
@@ -218,7 +220,7 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
       {"services:\n  - name: a\n   exec: x\n", f + ":3: end of sequence not found"},
       {"- name: a\n  exec: [x]\n", f + ":1: expected a mapping of keys to values"},
       {"domian: 1\nservices:\n  - {name: a, exec: [x]}\n",
-       f + ":1: unknown key 'domian' (known: domain, env, log_level, profiles, restart_backoff, restart_limit, services)"},
+       f + ":1: unknown key 'domian' (known: domain, env, log_level, profiles, restart_backoff, restart_limit, security, services)"},
       {"domain: 1\ndomain: 2\nservices:\n  - {name: a, exec: [x]}\n", f + ":2: domain: given twice (first at line 1)"},
       {"? [a, b]\n: 1\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: a key must be a value, not a list or mapping"},
       {"domain:\nservices:\n  - {name: a, exec: [x]}\n", f + ":1: domain: has no value"},
@@ -487,9 +489,11 @@ TEST(LauncherTest, StartsInAfterOrder) {
 TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   Capture capture;
   // /bin/echo stands in for the afeis program: it prints the arguments it gets.
-  Launcher launcher("/bin/echo", CommonFlags{7, std::string("p.xml"), std::nullopt}, capture.options());
+  Launcher launcher("/bin/echo", CommonFlags{7, std::string("p.xml"), std::nullopt, std::string("flag-sec")},
+                    capture.options());
   LaunchFile file;
   file.domain = 3;
+  file.security.emplace("file-sec");
   file.log_level.emplace("debug");  // `= "debug"` trips a GCC 12 false -Wmaybe-uninitialized
   ServiceSpec plain;
   plain.name = "plain";
@@ -505,8 +509,8 @@ TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   ASSERT_TRUE(launcher.start(file).ok());
   ASSERT_TRUE(eventually([&] { return !launcher.active(); }, kWait));
   ::unsetenv("HOME_IS_KEPT");
-  EXPECT_TRUE(capture.has_line("plain", "vehicle --id sim-1 --domain 7 --profiles p.xml --log-level debug", false));
-  EXPECT_TRUE(capture.has_line("own", "console --domain=9 --profiles p.xml --log-level debug", false));
+  EXPECT_TRUE(capture.has_line("plain", "vehicle --id sim-1 --domain 7 --profiles p.xml --log-level debug --security flag-sec", false));
+  EXPECT_TRUE(capture.has_line("own", "console --domain=9 --profiles p.xml --log-level debug --security flag-sec", false));
   EXPECT_TRUE(capture.has_line("other", "as written", false));
   EXPECT_TRUE(capture.has_line("env", "hello yes inherited", false));
 
@@ -516,7 +520,7 @@ TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   file.services = {plain};
   ASSERT_TRUE(launcher2.start(file).ok());
   ASSERT_TRUE(eventually([&] { return !launcher2.active(); }, kWait));
-  EXPECT_TRUE(capture2.has_line("plain", "vehicle --id sim-1 --domain 3 --log-level debug", false));
+  EXPECT_TRUE(capture2.has_line("plain", "vehicle --id sim-1 --domain 3 --log-level debug --security file-sec", false));
 }
 
 TEST(LauncherTest, StopSendsSigintAndKillsWhatIgnoresItAfterGrace) {

@@ -607,7 +607,20 @@ confirmBtn.addEventListener('click', async () => {
   hideConfirm();
   answer('ABORT: sending…', true);
   try {
-    const res = await fetch('/api/abort', {method: 'POST', headers: {'X-AFEIS-Confirm': 'ABORT'}, cache: 'no-store'});
+    const headers = {'X-AFEIS-Confirm': 'ABORT'};
+    // A console started with --token-file wants its token: asked once, kept for this tab.
+    if (latest && latest.console && latest.console.token_required) {
+      let token = sessionStorage.getItem('afeis-token') || '';
+      if (!token) token = (window.prompt('The console\'s ABORT token (its --token-file):') || '').trim();
+      if (!token) {
+        answer('ABORT not sent: the console needs its token', false);
+        return;
+      }
+      sessionStorage.setItem('afeis-token', token);
+      headers['X-AFEIS-Token'] = token;
+    }
+    const res = await fetch('/api/abort', {method: 'POST', headers, cache: 'no-store'});
+    if (res.status === 401) sessionStorage.removeItem('afeis-token');  // asked again next time
     const body = await res.text();
     if (res.ok) {
       let id = '';

@@ -33,6 +33,10 @@ dds_qos_t *afeis_topic_qos(const char *topic) {
     dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(1500));
     return qos;
   }
+  if (strcmp(topic, AFEIS_TOPIC_ABORT) == 0) {
+    /* reliable, volatile, keep last 8 */
+    return reliable_qos(DDS_DURABILITY_VOLATILE, DDS_HISTORY_KEEP_LAST, 8);
+  }
   if (strcmp(topic, AFEIS_TOPIC_ACKS) == 0) {
     /* reliable, volatile, keep all */
     return reliable_qos(DDS_DURABILITY_VOLATILE, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);

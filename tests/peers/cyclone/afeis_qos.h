@@ -8,6 +8,7 @@
 
 /* The topic names, exactly as in the profile file and the topic table. */
 #define AFEIS_TOPIC_PROGRAMS "vehicle/programs"
+#define AFEIS_TOPIC_ABORT "vehicle/abort"
 #define AFEIS_TOPIC_CAPABILITIES "vehicle/capabilities"
 #define AFEIS_TOPIC_STATUS "vehicle/status"
 #define AFEIS_TOPIC_ACKS "vehicle/acks"

@@ -471,6 +471,8 @@ int main(int argc, char **argv) {
   v.status_writer = endpoint(participant, &afeis_msg_VehicleStatus_desc, AFEIS_TOPIC_STATUS, true);
   v.ack_writer = endpoint(participant, &afeis_msg_ProgramAck_desc, AFEIS_TOPIC_ACKS, true);
   const dds_entity_t program_reader = endpoint(participant, &afeis_msg_Program_desc, AFEIS_TOPIC_PROGRAMS, false);
+  /* A console's ABORT comes on a topic of its own (docs/vehicle-contract.md). */
+  const dds_entity_t abort_reader = endpoint(participant, &afeis_msg_Program_desc, AFEIS_TOPIC_ABORT, false);
 
   afeis_msg_VehicleCapabilities caps;
   init_capabilities(&caps, v.opt.id);
@@ -489,6 +491,14 @@ int main(int argc, char **argv) {
       if (infos[i].valid_data) on_program(&v, (const afeis_msg_Program *)samples[i]);
     }
     if (n > 0) dds_return_loan(program_reader, samples, n);
+    void *aborts[8] = {NULL};
+    const dds_return_t na = dds_take(abort_reader, aborts, infos, 8, 8);
+    if (na < 0) fprintf(stderr, "afeis-cyclone-vehicle: vehicle/abort: take: %s\n", dds_strretcode(na));
+    for (dds_return_t i = 0; i < na; ++i) {
+      const afeis_msg_Program *p = (const afeis_msg_Program *)aborts[i];
+      if (infos[i].valid_data && p->kind == afeis_msg_PROGRAM_ABORT) on_program(&v, p);
+    }
+    if (na > 0) dds_return_loan(abort_reader, aborts, na);
 
     const double now = monotonic_s();
     step_program(&v, now - last);

@@ -32,7 +32,10 @@
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
-        <!-- Sensor streams: nothing secret, but it must be the real camera's. -->
+        <!-- Sensor streams: nothing secret, but it must be the real camera's.
+             The whole DATA submessage, payload included, is signed (metadata
+             SIGN); payload SIGN on its own fails to decode in Fast DDS 2.9.1
+             ("Error decoding encoded payload"), so it is NONE. -->
         <topic_rule>
           <topic_expression>gesture/*</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>
@@ -40,7 +43,7 @@
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>SIGN</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
         <topic_rule>
           <topic_expression>camera/*</topic_expression>
@@ -49,7 +52,7 @@
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>SIGN</metadata_protection_kind>
-          <data_protection_kind>SIGN</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
         <!-- Anything else: as the programs. -->
         <topic_rule>

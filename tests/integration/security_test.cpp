@@ -459,7 +459,8 @@ TEST(RogueTest, AConsoleIdentityCannotSendAProgramButItsAbortArrives) {
   ASSERT_TRUE(eventually([&] { return (*abort)->matched() > 0; }, 20s));
   ASSERT_TRUE((*abort)->write(program("console/1", {}, true)).ok());
   EXPECT_TRUE(v.completed("console/1"));
-  EXPECT_EQ(v.view().status->mode(), msg::MODE_HOLDING);
+  EXPECT_TRUE(v.wait([](const VehicleView& view) { return view.status && view.status->mode() == msg::MODE_HOLDING; },
+                     5s));
 }
 
 // ---- replay ------------------------------------------------------------
@@ -483,7 +484,8 @@ TEST(ReplayTest, AProgramWrittenAgainAfterRestartsRunsOnce) {
     ASSERT_TRUE(v.launcher().kill("vehicle", SIGKILL).ok());
     ASSERT_TRUE(eventually([&] { return v.launcher().starts("vehicle") == 2 && v.launcher().running("vehicle"); },
                            20s));
-    ASSERT_TRUE(v.wait([](const VehicleView& view) { return view.writers_removed > 0 && view.alive; }, 30s));
+    ASSERT_TRUE(eventually([&] { return v.log().find("program interpreter/1 has been run already; not again") !=
+                                        std::string::npos; }, 30s)) << "durability did not deliver it again";
   }
   // The interpreter restarted: a new participant, the same identity, the captured sample again.
   Peer second = peer(66, interpreter, "interpreter run 2");

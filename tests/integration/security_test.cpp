@@ -456,7 +456,8 @@ TEST(RogueTest, AConsoleIdentityCannotSendAProgramButItsAbortArrives) {
   ASSERT_TRUE(node.ok());
   auto abort = (*node)->open_writer(topic::kAbort);
   ASSERT_TRUE(abort.ok()) << abort.error().message;
-  ASSERT_TRUE(eventually([&] { return (*abort)->matched() > 0; }, 20s));
+  // The vehicle's reader and the watching console's.
+  ASSERT_TRUE(eventually([&] { return (*abort)->matched() >= 2; }, 20s));
   ASSERT_TRUE((*abort)->write(program("console/1", {}, true)).ok());
   EXPECT_TRUE(v.completed("console/1"));
   EXPECT_TRUE(v.wait([](const VehicleView& view) { return view.status && view.status->mode() == msg::MODE_HOLDING; },

@@ -195,7 +195,7 @@ TEST(LaunchFileTest, ReadsEveryField) {
   ASSERT_TRUE(file->restart_limit.has_value());
   EXPECT_EQ(file->restart_limit->restarts, 3);
   EXPECT_EQ(file->restart_limit->within, 30s);
-  EXPECT_EQ(file->restart_limit->origin, path + ":6: restart_limit");
+  EXPECT_EQ(file->restart_limit->origin, path + ":7: restart_limit");
   ASSERT_TRUE(file->restart_backoff.has_value());
   EXPECT_EQ(file->restart_backoff->first, 250ms);
   EXPECT_EQ(file->restart_backoff->max, 4s);
@@ -204,7 +204,7 @@ TEST(LaunchFileTest, ReadsEveryField) {
   ASSERT_TRUE(p.restart_limit.has_value());
   EXPECT_EQ(p.restart_limit->restarts, 10);
   EXPECT_EQ(p.restart_limit->within, 500ms);
-  EXPECT_EQ(p.restart_limit->origin, path + ":20: services[2].restart_limit");
+  EXPECT_EQ(p.restart_limit->origin, path + ":21: services[2].restart_limit");
 }
 
 TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {

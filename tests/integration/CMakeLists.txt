@@ -67,3 +67,12 @@ afeis_add_test(state_faults_test SOURCES state_faults_test.cpp LINKS afeis_conso
                LABELS integration faults)
 target_compile_definitions(state_faults_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(state_faults_test afeis)
+
+# DDS Security (docs/security.md): the material of `afeis security`, a real
+# secure vehicle against four rogue participants and a replay, the demo
+# secure end to end, the web console's token and HTTPS. Domains 60-69.
+afeis_add_test(security_test SOURCES security_test.cpp
+               LINKS afeis_console afeis_launch afeis_interpreter PkgConfig::HTTPLIB
+               LABELS integration security)
+target_compile_definitions(security_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(security_test afeis)

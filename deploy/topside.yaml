@@ -23,7 +23,8 @@ services:
   # The text view in this launch's output, and the web console: open
   # http://127.0.0.1:8080/ on this computer. For a tablet on the boat's own
   # network use that network's address of this computer (never a network you
-  # do not control: the page has no login); add --allow-abort for its ABORT
+  # do not control: without --token-file the page has no login;
+  # deploy/topside-secure.yaml has a token and HTTPS); add --allow-abort for its ABORT
   # button (docs/web-console.md).
   - name: console
     run: [console, --http, "127.0.0.1:8080"]

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages needed to build and test AFEIS, then the
-# npm packages of the MAVLink test peers and of the browser tests. Idempotent:
-# asks apt only for what is missing, runs npm only when node_modules is
-# missing or older than the lock file, and does nothing when all is there.
+# npm packages of the MAVLink and MCAP test peers and of the browser tests.
+# Idempotent: asks apt only for what is missing, runs npm only when
+# node_modules is missing or older than the lock file, and does nothing when
+# all is there.
 # Usage (as root): bash deploy/install-deps.sh
 set -euo pipefail
 
@@ -26,8 +27,11 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   # OpenSSL's libcrypto: SHA-256 for MAVLink message signing (afeis_mavlink).
   libssl-dev
-  # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/)
-  # and the browser tests (tests/browser/).
+  # zstd and LZ4 for the chunks of afeis record's MCAP files (afeis_recording).
+  libzstd-dev liblz4-dev
+  # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/),
+  # the MCAP readers of the recording test (tests/peers/mcap/) and the browser
+  # tests (tests/browser/).
   nodejs
   # The browser of the web console's tests (tests/browser/): playwright-core
   # drives it at /usr/bin/chromium and downloads no browser of its own.
@@ -91,5 +95,6 @@ npm_ci() {
 
 root="$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)"
 npm_ci "$root/tests/peers/mavlink"   # node-mavlink (tests/peers/mavlink/README.md)
+npm_ci "$root/tests/peers/mcap"      # @mcap/core, @foxglove/omgidl-serialization (tests/peers/mcap/README.md)
 npm_ci "$root/tests/browser"         # playwright-core (tests/browser/README.md)
 echo "install-deps: done"

@@ -30,3 +30,12 @@ services:
     after: [discovery]
     env:
       ROS_DISCOVERY_SERVER: "127.0.0.1:11811"   # the server above
+
+  # Every dive on record (docs/recording.md): every topic to one MCAP file,
+  # the folder made beforehand. Uncomment to record; `afeis record info FILE`
+  # afterwards, or open the file in Foxglove.
+  # - name: record
+  #   run: [record, --out, dives/dive.mcap]
+  #   after: [discovery]
+  #   env:
+  #     ROS_DISCOVERY_SERVER: "127.0.0.1:11811"

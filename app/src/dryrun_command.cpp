@@ -12,6 +12,7 @@
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/interpreter.hpp"
 #include "commands.hpp"
+#include "recording_file.hpp"
 
 namespace afeis::app {
 namespace {
@@ -115,18 +116,22 @@ Result<ki::ConfirmationConfig> confirmation_config(const Flags& flags) {
 }  // namespace
 
 int run_dryrun(const std::vector<std::string>& args) {
-  Flags flags("afeis dryrun", "--keymaps DIR [--signals \"A 1 D ...\" | --frames FILE] [FLAGS]",
+  Flags flags("afeis dryrun", "--keymaps DIR [--signals \"A 1 D ...\" | --frames FILE | --mcap FILE] [FLAGS]",
               "Rehearses a program before the dive. Reads whitespace-separated gesture names\n"
               "from --signals or standard input ('#' and '//' start comments), or with --frames\n"
               "a per-frame stream 't_ms gesture confidence' ('-' for no hand; t_ms whole ms\n"
               "from 0 to 10^15, never going back; confidence from 0 to 1) that goes through\n"
-              "the confirmation filter first. Prints one JSON object per line for each completed\n"
-              "statement (program, define, set, keymap), abort and error; with --frames also\n"
+              "the confirmation filter first; with --mcap the gesture/frames of a recorded dive\n"
+              "(afeis record), their classes named by its gesture/vocabulary. Prints one JSON\n"
+              "object per line for each completed statement (program, define, set, keymap),\n"
+              "abort and error; with --frames or --mcap also\n"
               "each accepted signal. Exit 0 when the input ends between statements, 1 when it\n"
               "ends mid-statement or an error was printed, 2 for bad flags or files.");
   flags.value("keymaps", "DIR", "the keymap set (required)")
       .value("signals", "TEXT", "gesture names (default: read standard input)")
       .value("frames", "FILE", "a per-frame recognition stream instead of gesture names")
+      .value("mcap", "FILE", "the gesture/frames of a recorded dive (an MCAP file of afeis record)")
+      .value("source", "ID", "with --mcap: the camera (default: the first with a vocabulary)")
       .value("vocabulary", "FILE", "gesture names the recognizer knows, one per line")
       .value("max-commands", "N", "commands in one expanded program", "10000")
       .value("max-steps", "N", "commands and variable operations one program may run", "1000000")
@@ -149,9 +154,10 @@ int run_dryrun(const std::vector<std::string>& args) {
     case Flags::Outcome::kRun: break;
   }
   if (!flags.has("keymaps")) return flags.usage_error("missing --keymaps DIR");
-  if (flags.has("signals") && flags.has("frames")) {
-    return flags.usage_error("give --signals or --frames, not both");
+  if (flags.has("signals") + flags.has("frames") + flags.has("mcap") > 1) {
+    return flags.usage_error("give one of --signals, --frames and --mcap");
   }
+  if (flags.has("source") && !flags.has("mcap")) return flags.usage_error("--source: only with --mcap");
 
   ki::InterpreterOptions options;
   struct Limit {
@@ -193,10 +199,23 @@ int run_dryrun(const std::vector<std::string>& args) {
     }
   };
 
-  if (flags.has("frames")) {
+  if (flags.has("frames") || flags.has("mcap")) {
     auto config = confirmation_config(flags);
     if (!config.ok()) return flags.usage_error(config.error().message);
-    auto frames = read_frames(*flags.get("frames"));
+    Result<std::vector<ki::Recognition>> frames = std::vector<ki::Recognition>{};
+    if (flags.has("frames")) {
+      frames = read_frames(*flags.get("frames"));
+    } else {
+      const std::string path = *flags.get("mcap");
+      auto recorded = services::read_recorded_frames(path, flags.has("source") ? *flags.get("source") : "");
+      if (!recorded.ok()) return flags.usage_error(recorded.error().message);
+      if (!recorded->problem.empty()) std::cerr << "afeis dryrun: " << path << ": " << recorded->problem << "\n";
+      if (recorded->skipped > 0) {
+        std::cerr << "afeis dryrun: " << path << ": " << recorded->skipped << " frames of " << recorded->source
+                  << " before its gesture/vocabulary are left out (as the interpreter does)\n";
+      }
+      frames = std::move(recorded->frames);
+    }
     if (!frames.ok()) return flags.usage_error(frames.error().message);
     auto filter = ki::make_confirmation_filter(*config);
     if (!filter.ok()) return flags.usage_error(filter.error().message);

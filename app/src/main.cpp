@@ -38,6 +38,10 @@ const Subcommand kSubcommands[] = {
     {"interpreter", "service: gestures -> AFEIS programs on vehicle/programs", afeis::services::run_interpreter},
     {"vehicle", "service: hosts a robot adapter, runs programs, acknowledges them", afeis::services::run_vehicle},
     {"console", "the topside view in text: gestures, state, vehicles, programs, acks", afeis::services::run_console},
+    {"record", "every topic to an MCAP file; 'afeis record info FILE' tells what one holds",
+     afeis::services::run_record},
+    {"replay", "publish a recorded MCAP file's samples again (--from gesture/frames: the recognizer's only)",
+     afeis::services::run_replay},
     {"launch", "start a set of services from deploy/FILE.yaml; Ctrl-C stops them all", afeis::services::run_launch},
 };
 

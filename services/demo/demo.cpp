@@ -102,6 +102,8 @@ int run_demo(const std::vector<std::string>& args) {
       .value("keymaps", "DIR", "the keymaps the diver signs with", root + "/keymaps/paper")
       .value("launch", "FILE", "the service set", root + "/deploy/all-in-one.yaml")
       .value("report", "FILE", "write the summary as JSON")
+      .value("record", "FILE",
+             "record the whole run (every topic) to the MCAP file FILE with afeis record (docs/recording.md)")
       .value("timeout", "S", "give up after S seconds", "120")
       .value("depth-tolerance", "M",
              "how far the vehicle's final depth may be from the signed one (a real autopilot's depth hold "
@@ -131,6 +133,7 @@ int run_demo(const std::vector<std::string>& args) {
   const std::string profiles = fs::absolute(*flags.get("profiles")).string();
   const bool verbose = flags.has("verbose");
   const std::string report = flags.has("report") ? fs::absolute(*flags.get("report")).string() : "";
+  const std::string record = flags.has("record") ? fs::absolute(*flags.get("record")).string() : "";
   std::optional<HttpAddress> web_address;
   if (flags.has("web")) {
     auto a = parse_http_address(*flags.get("web"), "--web");
@@ -158,6 +161,15 @@ int run_demo(const std::vector<std::string>& args) {
     }
     if (s.run[0] == "interpreter") s.run.insert(s.run.end(), {"--keymaps", keymaps, "--fresh"});
     if (s.run[0] == "vehicle") s.run.push_back("--fresh");
+  }
+  if (!record.empty()) {
+    // First, so that it hears every topic from the start; stopped last by
+    // SIGINT like the others, when it closes the file.
+    ServiceSpec recorder;
+    recorder.name = "record";
+    recorder.run = {"record", "--out", record};
+    file->services.insert(file->services.begin(), recorder);
+    keep.insert(keep.begin(), recorder.name);
   }
   auto selected = select_services(*file, keep);
   if (!selected.ok()) return flags.usage_error(selected.error().message);
@@ -306,6 +318,7 @@ int run_demo(const std::vector<std::string>& args) {
   } else {
     std::cout << "\nFAILED: " << failure << "\n";
   }
+  if (!record.empty()) std::cout << "the run is recorded in " << record << " (afeis record info " << record << ")\n";
   if (!report.empty()) {
     std::ofstream out(report);
     out << "{\"ok\":" << (ok ? "true" : "false") << ",\"vehicles\":[" << vehicles_json << "],\"signed\":" << program_json(want)

@@ -12,5 +12,7 @@ int run_interpreter(const std::vector<std::string>& args);
 int run_vehicle(const std::vector<std::string>& args);
 int run_console(const std::vector<std::string>& args);
 int run_demo(const std::vector<std::string>& args);
+int run_record(const std::vector<std::string>& args);  // and `afeis record info`
+int run_replay(const std::vector<std::string>& args);
 
 }  // namespace afeis::services

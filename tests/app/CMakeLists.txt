@@ -23,3 +23,7 @@ add_dependencies(model_check_cli_test afeis)
 afeis_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LINKS afeis_cnn opencv_imgcodecs opencv_imgproc TIMEOUT 360)
 target_compile_definitions(finetune_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(finetune_cli_test afeis)
+# afeis record, replay, record info, dryrun --mcap: flags and files, no domain joined.
+afeis_add_test(record_cli_test SOURCES record_cli_test.cpp LINKS afeis_record)
+target_compile_definitions(record_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(record_cli_test afeis)

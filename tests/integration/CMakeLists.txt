@@ -59,3 +59,12 @@ add_dependencies(topside_test afeis)
 afeis_add_test(demo_web_test SOURCES demo_web_test.cpp LINKS PkgConfig::HTTPLIB LABELS integration)
 target_compile_definitions(demo_web_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(demo_web_test afeis)
+
+# afeis record / replay (docs/recording.md): a real recorder's files read by
+# @mcap/core and @foxglove/omgidl-serialization (tests/peers/mcap/), a killed
+# recorder's file, and the worked example recorded by the demo, replayed into
+# a fresh interpreter and vehicle, and cut. Domains 40-49.
+afeis_add_test(recording_test SOURCES recording_test.cpp LINKS afeis_console afeis_launch afeis_recording
+               LABELS integration mcap TIMEOUT 180)
+target_compile_definitions(recording_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(recording_test afeis)

@@ -116,10 +116,13 @@ template <typename T>
 void wait_matched(Writer<T>* w, int n = 1) {
   ASSERT_TRUE(testing::eventually([&] { return w->matched() >= n; }, 20s)) << w->raw()->get_topic()->get_name();
 }
-template <typename T>
-void wait_acked(Writer<T>* w) {
-  ASSERT_EQ(w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(20, 0)),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+// Waits until every file on disk holds `n` messages (a recorder closes a
+// chunk every second).
+void wait_recorded(const std::vector<std::string>& files, std::int64_t n) {
+  for (const auto& f : files) {
+    ASSERT_TRUE(testing::eventually([&] { return messages_in(f) >= n; }, 20s, 50ms))
+        << f << " holds " << messages_in(f) << " messages, not " << n;
+  }
 }
 
 // ---- Three recorders hear what this process publishes; node decodes it. ----
@@ -144,6 +147,8 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
     recorders.push_back({"record-" + c, {"record", "--out", dir.file(c + ".mcap"), "--compression", c}});
   }
   services.start(recorders);
+  std::vector<std::string> files;
+  for (const auto& c : kCompressions) files.push_back(dir.file(c + ".mcap"));
   const int n = static_cast<int>(kCompressions.size());
   wait_matched(programs, n);
   wait_matched(status, n);
@@ -210,10 +215,8 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
   want << R"(,{"topic":"afeis/state","fields":{"interpreter_id":"test","pending":["A","3"],"active_keymap":1,)"
        << R"("functions":[{"slot":1,"commands":"2","source":["B","1"],"source_keymap":0}],)"
        << R"("variables":[{"slot":4,"value":-2.5}],"last_error_index":"-1"}})";
-  wait_acked(programs);
-  wait_acked(status);
-  wait_acked(state);
-  // Best effort, once the recorder has acknowledged the reliable ones.
+  wait_recorded(files, 3);
+  // Best effort, once the recorders have the reliable ones.
   for (int i = 0; i < 3; ++i) {
     msg::GestureFrame f;
     f.source_id("cam-9");
@@ -247,7 +250,7 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
   ASSERT_TRUE(preview->write(pv).ok());
   want << R"(,{"topic":"camera/preview","fields":{"source_id":"cam-9","seq":"101","width":4,"frame_width":640,)"
        << R"("jpeg":[255,216,0,127,128,255,217]}})";
-  // Last, reliable: once it is acknowledged, the best-effort samples before it are there too.
+  // Last, reliable: once it is on disk, the best-effort samples before it are there too.
   msg::KeymapSet km;
   km.interpreter_id("test");
   msg::KeymapTable table;
@@ -262,7 +265,7 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
   want << R"(,{"topic":"afeis/keymaps","fields":{"interpreter_id":"test","keymaps":[{"slot":0,"name":"0.ini",)"
        << R"("entries":[{"gesture":"A","meaning":"BEGIN"}]}]}})";
   want << "]";
-  wait_acked(keymaps);
+  wait_recorded(files, 8);
   const std::string expected = dir.write("expected.json", want.str());
 
   services.launcher().stop(10s);
@@ -270,7 +273,7 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
     SCOPED_TRACE(c);
     ASSERT_EQ(services.launcher().exit_code("record-" + c), 0) << services.log();
     EXPECT_NE(services.log().find("[record-" + c + "] recorded 8 messages"), std::string::npos) << services.log();
-    const auto node_says = read_with_node(dir.file(c + ".mcap"), expected);
+    const auto node_says = read_with_node(dir.file(c + ".mcap"), expected);  // the file as closed
     EXPECT_EQ(node_says.code, 0) << node_says.out;
     const std::string chunks = c == "none" ? "" : c;
     EXPECT_NE(node_says.out.find(R"("ok":true,"messages":8,)"), std::string::npos) << node_says.out;
@@ -370,7 +373,7 @@ TEST(DemoRecordingTest, RecordsTheWorkedExampleAndReplaysIt) {
     ASSERT_TRUE(testing::eventually(
         [&] { return services.log().find("vehicle sim-1 is alive") != std::string::npos; }, 30s))
         << services.log();
-    const auto replay = testing::run_afeis("replay " + q(file) + " --from gesture/frames --domain 42 --speed 2 "
+    const auto replay = testing::run_afeis("replay " + q(file) + " --from gesture/frames --domain 42 --speed 4 "
                                            "--wait-readers 20 --log-level warn");
     ASSERT_EQ(replay.code, 0) << replay.out;
     EXPECT_NE(replay.out.find("replaying 3 topics"), std::string::npos) << replay.out;

@@ -14,3 +14,8 @@ target_link_libraries(frame_path_bench PRIVATE opencv_dnn afeis_pipeline)
 target_link_libraries(dds_bench PRIVATE afeis_node afeis_launch afeis_vehicle_sim PkgConfig::HTTPLIB)
 target_compile_definitions(dds_bench PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(dds_bench afeis)
+# The recorder's throughput (afeis_recording, the CDR of the generated types),
+# and with --demo its CPU beside real `afeis demo` runs.
+target_link_libraries(recording_bench PRIVATE afeis_record)
+target_compile_definitions(recording_bench PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(recording_bench afeis)

@@ -19,13 +19,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <mutex>
 #include <sstream>
 
 #include "afeis/recording/mcap.hpp"
 #include "convert.hpp"
 #include "eventually.hpp"
-#include "launch.hpp"
+#include "captured_launch.hpp"
 #include "node.hpp"
 #include "run_afeis.hpp"
 #include "temp_dir.hpp"
@@ -54,52 +53,6 @@ std::int64_t messages_in(const std::string& file) {
   auto r = recording::read_mcap(file, {});
   return r.ok() ? static_cast<std::int64_t>(r->messages) : -1;
 }
-
-// Services started by the launcher, their output kept for a failure.
-class Services {
- public:
-  explicit Services(int domain) {
-    CommonFlags flags;
-    flags.domain = domain;
-    flags.profiles = kProfiles;
-    flags.log_level = "info";
-    LauncherOptions o;
-    o.output = [this](const std::string& service, const std::string& line, bool) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      log_ += "[" + service + "] " + line + "\n";
-    };
-    o.events = [this](const std::string& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      log_ += "[launch] " + m + "\n";
-    };
-    launcher_ = std::make_unique<Launcher>(AFEIS_BINARY, flags, o);
-  }
-  ~Services() {
-    launcher_->stop(5s);
-    if (::testing::Test::HasFailure()) std::cerr << "---- service output ----\n" << log() << "----\n";
-  }
-  void start(const std::vector<std::pair<std::string, std::vector<std::string>>>& services) {
-    LaunchFile f;
-    for (const auto& [name, run] : services) {
-      ServiceSpec s;
-      s.name = name;
-      s.run = run;
-      f.services.push_back(s);
-    }
-    auto st = launcher_->start(f);
-    ASSERT_TRUE(st.ok()) << st.message();
-  }
-  Launcher& launcher() { return *launcher_; }
-  std::string log() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return log_;
-  }
-
- private:
-  std::unique_ptr<Launcher> launcher_;
-  std::mutex mutex_;
-  std::string log_;
-};
 
 std::unique_ptr<Node> node_on(int domain, const std::string& name) {
   CommonOptions common;
@@ -141,12 +94,11 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
   auto keymaps = *node->open_writer(topic::kKeymaps);
   auto state = *node->open_writer(topic::kState);
 
-  Services services(domain);
-  std::vector<std::pair<std::string, std::vector<std::string>>> recorders;
+  testing::CapturedLaunch services(AFEIS_BINARY, domain);
   for (const auto& c : kCompressions) {
-    recorders.push_back({"record-" + c, {"record", "--out", dir.file(c + ".mcap"), "--compression", c}});
+    services.add("record-" + c, {"record", "--out", dir.file(c + ".mcap"), "--compression", c});
   }
-  services.start(recorders);
+  ASSERT_TRUE(services.start().ok());
   std::vector<std::string> files;
   for (const auto& c : kCompressions) files.push_back(dir.file(c + ".mcap"));
   const int n = static_cast<int>(kCompressions.size());
@@ -268,10 +220,10 @@ TEST(RecordPeerTest, NodeDecodesEveryFieldFromOurSchemaTextInEveryCompression) {
   wait_recorded(files, 8);
   const std::string expected = dir.write("expected.json", want.str());
 
-  services.launcher().stop(10s);
+  services.stop();
   for (const auto& c : kCompressions) {
     SCOPED_TRACE(c);
-    ASSERT_EQ(services.launcher().exit_code("record-" + c), 0) << services.log();
+    EXPECT_NE(services.log().find("record-" + c + " exited with code 0"), std::string::npos) << services.log();
     EXPECT_NE(services.log().find("[record-" + c + "] recorded 8 messages"), std::string::npos) << services.log();
     const auto node_says = read_with_node(dir.file(c + ".mcap"), expected);  // the file as closed
     EXPECT_EQ(node_says.code, 0) << node_says.out;
@@ -364,11 +316,12 @@ TEST(DemoRecordingTest, RecordsTheWorkedExampleAndReplaysIt) {
     SCOPED_TRACE("replay --from gesture/frames into a fresh interpreter and vehicle");
     const int domain = 42;
     testing::TempDir state("record-replay");
-    Services services(domain);
-    services.start({{"vehicle", {"vehicle", "--config", "deploy/config/vehicle-sim.yaml", "--fresh", "--state-dir",
-                                 state.path(), "--time-scale", "4"}},
-                    {"interpreter", {"interpreter", "--config", "deploy/config/interpreter.yaml", "--keymaps",
-                                     "keymaps/paper", "--fresh", "--state-dir", state.path()}}});
+    testing::CapturedLaunch services(AFEIS_BINARY, domain);
+    services.add("vehicle", {"vehicle", "--config", "deploy/config/vehicle-sim.yaml", "--fresh", "--state-dir",
+                             state.path(), "--time-scale", "4"});
+    services.add("interpreter", {"interpreter", "--config", "deploy/config/interpreter.yaml", "--keymaps",
+                                 "keymaps/paper", "--fresh", "--state-dir", state.path()});
+    ASSERT_TRUE(services.start().ok());
     // The fresh interpreter knows the vehicle before the frames come.
     ASSERT_TRUE(testing::eventually(
         [&] { return services.log().find("vehicle sim-1 is alive") != std::string::npos; }, 30s))

@@ -75,6 +75,15 @@ Written write_sample(const std::string& path, WriterOptions options, int n, bool
   return w;
 }
 
+// `n` messages, no compression: the bytes can be looked at.
+std::string plain_file(const testing::TempDir& dir, int n) {
+  const std::string path = dir.file("plain.mcap");
+  WriterOptions o;
+  o.compression = Compression::kNone;
+  write_sample(path, o, n);
+  return path;
+}
+
 struct Read {
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
@@ -110,11 +119,7 @@ TEST(McapCrcTest, MatchesTheZlibCheckValueAndRuns) {
 
 TEST(McapRecordsTest, LaysOutTheFileAsTheSpecificationSays) {
   testing::TempDir dir("mcap");
-  const std::string path = dir.file("a.mcap");
-  WriterOptions o;
-  o.compression = Compression::kNone;
-  write_sample(path, o, 3);
-  const std::string f = read_file(path);
+  const std::string f = read_file(plain_file(dir, 3));
   const std::string magic("\x89MCAP0\r\n", 8);
   ASSERT_GT(f.size(), 100u);
   EXPECT_EQ(f.substr(0, 8), magic);
@@ -212,14 +217,12 @@ INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTripTest,
 
 TEST(McapRoundTripTest, CompressesRepetitiveRecords) {
   testing::TempDir dir("mcap");
+  const std::size_t none = read_file(plain_file(dir, 2000)).size();
   WriterOptions o;
-  o.compression = Compression::kNone;
-  write_sample(dir.file("none.mcap"), o, 2000);
   o.compression = Compression::kZstd;
   write_sample(dir.file("zstd.mcap"), o, 2000);
   o.compression = Compression::kLz4;
   write_sample(dir.file("lz4.mcap"), o, 2000);
-  const std::size_t none = read_file(dir.file("none.mcap")).size();
   EXPECT_LT(read_file(dir.file("zstd.mcap")).size(), none / 2);
   EXPECT_LT(read_file(dir.file("lz4.mcap")).size(), none / 2);
 }
@@ -287,10 +290,7 @@ TEST(McapTruncatedTest, AFileNeverClosedHoldsEveryFlushedChunk) {
 
 TEST(McapCorruptTest, AChunkWhoseCrcDoesNotMatchIsAnErrorNamingItsByte) {
   testing::TempDir dir("mcap");
-  const std::string path = dir.file("bad.mcap");
-  WriterOptions o;
-  o.compression = Compression::kNone;
-  write_sample(path, o, 10);
+  const std::string path = plain_file(dir, 10);
   std::string f = read_file(path);
   // After the Header (30 bytes) the Metadata record, then the chunk.
   const std::size_t chunk = 30 + 9 + le(f, 31, 8);

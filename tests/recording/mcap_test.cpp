@@ -213,7 +213,10 @@ TEST_P(McapRoundTripTest, ReadsBackEverySchemaChannelAndMessage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTripTest,
-                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4));
+                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4),
+                         [](const ::testing::TestParamInfo<Compression>& p) {
+                           return p.param == Compression::kNone ? std::string("none") : mcap_name(p.param);
+                         });
 
 TEST(McapRoundTripTest, CompressesRepetitiveRecords) {
   testing::TempDir dir("mcap");

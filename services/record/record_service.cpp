@@ -102,18 +102,15 @@ class RecordService : public Service {
   }
 
   void close() override {
-    // What arrived since the last turn is recorded too.
+    // What arrived since the last turn is recorded too; a reader that
+    // fails now still leaves the file closed.
     if (!failed_) {
-      if (Status st = drain(); !st.ok()) {
-        log_error(lost(st).message);
-        return;
-      }
+      if (Status st = drain(); !st.ok()) log_error(lost(st).message);
     }
-    if (!failed_) {
-      if (Status st = writer_->close(); !st.ok()) {
-        log_error(st.message() + "; " + s_.out + " is readable up to its last complete chunk");
-        return;
-      }
+    if (failed_) return;  // the write that failed was reported: the file ends with its last chunk
+    if (Status st = writer_->close(); !st.ok()) {
+      log_error(st.message() + "; " + s_.out + " is readable up to its last complete chunk");
+      return;
     }
     std::cout << "recorded " << writer_->message_count() << " messages in " << writer_->chunk_count()
               << " chunks (" << writer_->bytes_written() << " bytes) to " << s_.out << ":";

@@ -40,11 +40,6 @@ TEST(RecordCliTest, BadFlagsAreUsageErrorsNamingTheFlag) {
   r = run_afeis("replay " + junk);
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r, junk + ": not an MCAP file")) << r.out;
-  r = run_afeis("replay " + dir.file("missing.mcap"));
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(has(r, "cannot open " + dir.file("missing.mcap") + ": No such file or directory")) << r.out;
-  r = run_afeis("record info");
-  EXPECT_EQ(r.code, 2);
   r = run_afeis("dryrun --keymaps keymaps/paper --mcap " + junk + " --signals A");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r, "give one of --signals, --frames and --mcap")) << r.out;

@@ -309,6 +309,23 @@ TEST(McapCorruptTest, AChunkWhoseCrcDoesNotMatchIsAnErrorNamingItsByte) {
             path + ": byte " + std::to_string(chunk) + ": the chunk's CRC does not match its records");
 }
 
+TEST(McapCorruptTest, ARecordRunningPastItsChunkIsAnErrorNamingTheChunk) {
+  testing::TempDir dir("mcap");
+  const std::string path = plain_file(dir, 10);
+  std::string f = read_file(path);
+  const std::size_t chunk = 30 + 9 + le(f, 31, 8);
+  // The chunk's CRC 0 (not checked), its first record (the Schema) 1 GB long.
+  for (int i = 0; i < 4; ++i) f[chunk + 33 + i] = 0;
+  ASSERT_EQ(f[chunk + 49], '\x03');
+  f[chunk + 49 + 4] = '\x40';
+  write_file(path, f);
+  Read r;
+  auto report = read_all(path, &r);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.error().message,
+            path + ": byte " + std::to_string(chunk) + ": chunk: a record runs past the chunk's end");
+}
+
 TEST(McapCorruptTest, ADataSectionWhoseCrcDoesNotMatchIsAnError) {
   testing::TempDir dir("mcap");
   const std::string path = dir.file("bad.mcap");

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -291,39 +292,49 @@ TEST(McapTruncatedTest, AFileNeverClosedHoldsEveryFlushedChunk) {
   EXPECT_EQ(r.messages.size(), w.messages.size());
 }
 
-TEST(McapCorruptTest, AChunkWhoseCrcDoesNotMatchIsAnErrorNamingItsByte) {
+// An uncompressed file of 10 messages, changed by `corrupt(bytes, offset of
+// its chunk)`: the error read_mcap gives it.
+std::string corrupted_chunk_error(const std::function<void(std::string&, std::size_t)>& corrupt, std::size_t* chunk) {
   testing::TempDir dir("mcap");
   const std::string path = plain_file(dir, 10);
   std::string f = read_file(path);
   // After the Header (30 bytes) the Metadata record, then the chunk.
-  const std::size_t chunk = 30 + 9 + le(f, 31, 8);
-  ASSERT_EQ(f[chunk], '\x06');
-  const std::size_t fifth = f.find("msg 0/5:");  // uncompressed: the 5th message's bytes
-  ASSERT_NE(fifth, std::string::npos);
-  f[fifth] = 'M';
+  *chunk = 30 + 9 + le(f, 31, 8);
+  EXPECT_EQ(f[*chunk], '\x06');
+  corrupt(f, *chunk);
   write_file(path, f);
   Read r;
   auto report = read_all(path, &r);
-  ASSERT_FALSE(report.ok());
-  EXPECT_EQ(report.error().message,
-            path + ": byte " + std::to_string(chunk) + ": the chunk's CRC does not match its records");
+  EXPECT_FALSE(report.ok());
+  if (report.ok()) return "";
+  const std::string prefix = path + ": ";
+  EXPECT_EQ(report.error().message.rfind(prefix, 0), 0u);
+  return report.error().message.substr(prefix.size());
+}
+
+TEST(McapCorruptTest, AChunkWhoseCrcDoesNotMatchIsAnErrorNamingItsByte) {
+  std::size_t chunk = 0;
+  const std::string error = corrupted_chunk_error(
+      [](std::string& f, std::size_t) {
+        const std::size_t fifth = f.find("msg 0/5:");  // uncompressed: the 5th message's bytes
+        ASSERT_NE(fifth, std::string::npos);
+        f[fifth] = 'M';
+      },
+      &chunk);
+  EXPECT_EQ(error, "byte " + std::to_string(chunk) + ": the chunk's CRC does not match its records");
 }
 
 TEST(McapCorruptTest, ARecordRunningPastItsChunkIsAnErrorNamingTheChunk) {
-  testing::TempDir dir("mcap");
-  const std::string path = plain_file(dir, 10);
-  std::string f = read_file(path);
-  const std::size_t chunk = 30 + 9 + le(f, 31, 8);
-  // The chunk's CRC 0 (not checked), its first record (the Schema) 1 GB long.
-  for (int i = 0; i < 4; ++i) f[chunk + 33 + i] = 0;
-  ASSERT_EQ(f[chunk + 49], '\x03');
-  f[chunk + 49 + 4] = '\x40';
-  write_file(path, f);
-  Read r;
-  auto report = read_all(path, &r);
-  ASSERT_FALSE(report.ok());
-  EXPECT_EQ(report.error().message,
-            path + ": byte " + std::to_string(chunk) + ": chunk: a record runs past the chunk's end");
+  std::size_t chunk = 0;
+  const std::string error = corrupted_chunk_error(
+      [](std::string& f, std::size_t at) {
+        // The chunk's CRC 0 (not checked), its first record (the Schema) 1 GB long.
+        for (int i = 0; i < 4; ++i) f[at + 33 + i] = 0;
+        ASSERT_EQ(f[at + 49], '\x03');
+        f[at + 49 + 4] = '\x40';
+      },
+      &chunk);
+  EXPECT_EQ(error, "byte " + std::to_string(chunk) + ": chunk: a record runs past the chunk's end");
 }
 
 TEST(McapCorruptTest, ADataSectionWhoseCrcDoesNotMatchIsAnError) {

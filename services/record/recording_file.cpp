@@ -1,3 +1,5 @@
+// The layout of a recording (docs/recording.md) read back: the channels
+// and schemas of a file, its topics, the frames dryrun --mcap feeds on.
 #include "recording_file.hpp"
 
 #include <optional>

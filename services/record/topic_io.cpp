@@ -1,4 +1,7 @@
+// The topics of topics.hpp as TopicIo: one template over the generated types.
 #include "topic_io.hpp"
+
+#include <optional>
 
 namespace afeis::services {
 namespace {
@@ -16,6 +19,9 @@ class TopicIoOf : public TopicIo {
   int matched() const override { return writer_ ? writer_->matched() : 0; }
 
   Result<int> take(const std::function<void(std::string, std::int64_t, std::int64_t)>& f) override {
+    // Liveliness and deadline news are the console's to show; a recorder
+    // that kept them would hold one a second per silent vehicle for a whole dive.
+    (void)reader_->events();
     std::optional<Error> failed;
     AFEIS_TRY(n, reader_->take([&](const typename P::type& sample, const eprosima::fastdds::dds::SampleInfo& info) {
       auto cdr = encode_cdr<P>(sample);

@@ -29,10 +29,11 @@ init DIR    creates DIR with the Identity CA, a separate Permissions CA, a Web
             Permissions CA, and one identity (key, certificate, signed
             permissions) for each service of the shipped launch sets:
             recognizer camera-1, interpreter interpreter, vehicles sim-1,
-            vehicle-1, bluerov-1, console console; the
+            vehicle-1, bluerov-1, console console, recorder record
+            (afeis record); the
             web console's HTTPS certificate for 127.0.0.1 and its ABORT token
             (DIR/web-token).
-issue DIR   adds one: --role recognizer|interpreter|vehicle|console
+issue DIR   adds one: --role recognizer|interpreter|vehicle|console|recorder
             (a DDS identity in DIR/identities/NAME; NAME is the service's id)
             or --role web (an HTTPS certificate in DIR/web/NAME; NAME is the
             address or host name the browser opens).
@@ -82,10 +83,10 @@ role_subscribe() {
     recognizer) echo "vehicle/snapshots" ;;
     interpreter) echo "gesture/frames gesture/vocabulary vehicle/capabilities vehicle/status vehicle/acks" ;;
     vehicle) echo "vehicle/programs vehicle/abort afeis/signals" ;;
-    console) echo "*" ;;
+    console|recorder) echo "*" ;;
   esac
 }
-readonly roles="recognizer interpreter vehicle console web"
+readonly roles="recognizer interpreter vehicle console recorder web"
 
 # A new key (EC P-256, 0600) and a self-signed CA certificate.
 make_ca() {
@@ -238,6 +239,7 @@ cmd_init() {
   issue_identity "$dir" vehicle vehicle-1
   issue_identity "$dir" vehicle bluerov-1
   issue_identity "$dir" console console
+  issue_identity "$dir" recorder record
   issue_web "$dir" 127.0.0.1
   # The web console's ABORT token (--token-file): 32 random bytes, hex.
   (umask 077 && "$openssl" rand -hex 32 >"$dir/web-token")

@@ -249,7 +249,7 @@ void run_rogue_case(int domain, const Deployment& d, const std::function<void()>
 
 TEST(SecurityMaterialTest, InitMakesTwoCasSignedDocumentsAndPrivateKeys) {
   Deployment d;
-  for (const char* id : {"camera-1", "interpreter", "sim-1", "vehicle-1", "bluerov-1", "console"}) {
+  for (const char* id : {"camera-1", "interpreter", "sim-1", "vehicle-1", "bluerov-1", "console", "record"}) {
     const std::string dir = d.file(std::string("identities/") + id);
     EXPECT_EQ(mode_of(dir + "/key.pem"), 0600) << id;
     EXPECT_EQ(mode_of(dir + "/cert.pem"), 0644) << id;
@@ -273,6 +273,10 @@ TEST(SecurityMaterialTest, InitMakesTwoCasSignedDocumentsAndPrivateKeys) {
   EXPECT_NE(console.find("<publish>\n          <topics>\n            <topic>vehicle/abort</topic>\n          </topics>"),
             std::string::npos) << console;
   EXPECT_EQ(console.find("<topic>vehicle/programs</topic>"), std::string::npos);
+  // The recorder reads every topic and may publish none.
+  const std::string recorder = read(d.file("identities/record/permissions.xml"));
+  EXPECT_NE(recorder.find("<subscribe>\n          <topics>\n            <topic>*</topic>"), std::string::npos) << recorder;
+  EXPECT_EQ(recorder.find("<publish>"), std::string::npos) << recorder;
 
   const Shell issued = sh(afeis("security issue " + d.path() + " --role vehicle --name bluerov-2"));
   EXPECT_EQ(issued.code, 0) << issued.out;

@@ -1,0 +1,141 @@
+// Two hosts over a bad tether (docs/tether.md): the vehicle host and the
+// topside host as deploy/vehicle.yaml and deploy/topside.yaml run them, in
+// two network namespaces joined by the userspace link; the link loses,
+// delays, is cut, or is slow. The synthetic diver signs on the vehicle's
+// camera; this test is a participant on the topside host. Figures are
+// printed; every wait is bounded.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "two_hosts.hpp"
+
+namespace afeis::tether_test {
+namespace {
+
+// keymaps/paper (deploy/config/interpreter.yaml), slot 0: A BEGIN, B END,
+// 0 FORWARD, 1 LEFT, 2 RIGHT, digits 0-3. Each gesture held 0.8 s.
+constexpr const char* kLeft1 = "A\n1\nA\n1\n1\nB\n";     // BEGIN 1 DO LEFT 1 END (2 s)
+constexpr const char* kRight1 = "A\n1\nA\n2\n1\nB\n";    // BEGIN 1 DO RIGHT 1 END (2 s)
+constexpr const char* kForward9 = "A\n3\nA\n0\n3\nB\n";  // BEGIN 3 DO FORWARD 3 END (18 s)
+
+double ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
+
+// The program ids the vehicle journalled as accepted, in order, from its
+// journal file ("accepted ID" lines; vehicle_adapters/src/journal.cpp).
+std::vector<std::string> journalled(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> ids;
+  for (std::string word, id; in >> word >> id;) {
+    if (word == "accepted") ids.push_back(id);
+  }
+  return ids;
+}
+
+// Waits for the vehicle's ack `kind` of `id` at the topside; returns it.
+std::optional<msg::ProgramAck> wait_ack(TwoHosts& h, const std::string& id, msg::AckKind kind,
+                                        std::chrono::milliseconds timeout) {
+  std::optional<msg::ProgramAck> got;
+  h.wait_until([&](const services::Observer&) {
+    for (const auto& a : h.acks(id)) {
+      if (a.kind() == kind) got = a;
+    }
+    return got.has_value();
+  }, timeout);
+  return got;
+}
+
+// ABORT from the topside to the vehicle running `id`: the vehicle's ack of
+// the ABORT (stamped when it had stopped) against the write's stamp, both on
+// this machine's one clock. Prints both figures; returns the one-way one [ms].
+double abort_running(TwoHosts& h, const std::string& id) {
+  auto running = h.wait_line("vehicle", "program " + id + ": FORWARD 3", 30s);
+  EXPECT_TRUE(running.has_value()) << "the vehicle never started " << id;
+  auto abort = h.abort();
+  EXPECT_TRUE(abort.ok()) << abort.error().message;
+  if (!abort.ok()) return 1e9;
+  const auto written = Clock::now();
+  const std::string abort_id = abort->program_id().to_string();
+  auto stopped = wait_ack(h, abort_id, msg::ACK_COMPLETED, 15s);
+  EXPECT_TRUE(stopped.has_value()) << "no ack of " << abort_id << " reached the topside";
+  if (!stopped) return 1e9;
+  const double one_way = ms(stopped->stamp_ns() - abort->stamp_ns());
+  const double round_trip = std::chrono::duration<double, std::milli>(Clock::now() - written).count();
+  std::printf("ABORT %s: topside write -> vehicle stopped %.0f ms; -> its ack seen topside %.0f ms\n",
+              abort_id.c_str(), one_way, round_trip);
+  auto aborted = wait_ack(h, id, msg::ACK_ABORTED, 10s);
+  EXPECT_TRUE(aborted.has_value()) << id << " was not acknowledged ABORTED";
+  return one_way;
+}
+
+// Every program the diver completed was executed once: interpreter/1..n
+// sent, each journalled once, `completed` of them ACCEPTED then COMPLETED
+// once at the topside; prints each one's latency (sent -> accepted on the
+// vehicle, and its completion's ack written -> seen topside).
+void expect_each_once(TwoHosts& h, int sent, int completed) {
+  ASSERT_TRUE(h.wait_until([&](const services::Observer& o) {
+    auto s = o.interpreters().find("interpreter");
+    if (s == o.interpreters().end() || static_cast<int>(s->second.programs_sent()) < sent) return false;
+    for (int i = 1; i <= completed; ++i) {
+      const auto acks = h.acks("interpreter/" + std::to_string(i));
+      if (acks.empty() || acks.back().kind() != msg::ACK_COMPLETED) return false;
+    }
+    return true;
+  }, 30s)) << "the topside did not see " << completed << " programs completed";
+  EXPECT_EQ(h.observer().interpreters().at("interpreter").programs_sent(), static_cast<std::uint64_t>(sent));
+  std::vector<std::string> expected;
+  for (int i = 1; i <= sent; ++i) expected.push_back("interpreter/" + std::to_string(i));
+  std::vector<std::string> ids = journalled(h.vehicle_journal());
+  ids.erase(std::remove_if(ids.begin(), ids.end(), [](const std::string& id) { return id.rfind("interpreter/", 0) != 0; }),
+            ids.end());
+  EXPECT_EQ(ids, expected) << "the vehicle's journal " << h.vehicle_journal();
+  for (int i = 1; i <= completed; ++i) {
+    const std::string id = "interpreter/" + std::to_string(i);
+    const auto acks = h.acks(id);
+    std::vector<msg::AckKind> kinds;
+    for (const auto& a : acks) kinds.push_back(a.kind());
+    EXPECT_EQ(kinds, (std::vector<msg::AckKind>{msg::ACK_ACCEPTED, msg::ACK_COMPLETED})) << id;
+    EXPECT_EQ(h.lines_with("vehicle", "program " + id + ":").size(), 1u) << id << " was not started exactly once";
+    const auto& program = h.observer().programs().at(id).program;
+    const auto seen = h.seen_ns(id, msg::ACK_COMPLETED);
+    if (acks.size() == 2 && seen) {
+      std::printf("program %s: sent -> accepted on the vehicle %.1f ms; completed ack -> seen topside %.0f ms\n",
+                  id.c_str(), ms(acks[0].stamp_ns() - program.stamp_ns()), ms(*seen - acks[1].stamp_ns()));
+    }
+  }
+}
+
+TEST(TetherTest, TwentyPercentLossAnd200msDelayRunEveryProgramOnceAndAbortWithinASecond) {
+  TwoHostsOptions o;
+  o.domain = 70;
+  o.script = std::string(kLeft1) + kRight1 + kForward9 + "- 30\n";
+  o.impairment.loss = 0.20;
+  o.impairment.delay = 200ms;
+  o.seed = 14;
+  TwoHosts h(o);
+  ASSERT_TRUE(h.start().ok());
+  ASSERT_TRUE(h.wait_line("vehicle", "waiting for 3 reader(s) of gesture/frames", 20s)) << h.log();
+  const double one_way = abort_running(h, "interpreter/3");
+  EXPECT_LT(one_way, 1000.0) << "ABORT took " << one_way << " ms to stop the vehicle";
+  expect_each_once(h, 3, 2);
+  // More ABORTs to the idle vehicle: each must arrive within the second too
+  // (AFEIS_TETHER_ABORTS=N for more: tools/tether_soak.sh).
+  const char* more = std::getenv("AFEIS_TETHER_ABORTS");
+  std::vector<double> all = {one_way};
+  for (int i = 0; i < (more ? std::atoi(more) : 5); ++i) {
+    auto a = h.abort();
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    auto stopped = wait_ack(h, a->program_id().to_string(), msg::ACK_COMPLETED, 15s);
+    ASSERT_TRUE(stopped.has_value()) << "ABORT " << i << " was not acknowledged";
+    all.push_back(ms(stopped->stamp_ns() - a->stamp_ns()));
+    EXPECT_LT(all.back(), 1000.0) << "ABORT " << a->program_id().to_string();
+  }
+  std::sort(all.begin(), all.end());
+  std::printf("ABORT topside write -> vehicle stopped: n %zu, p50 %.0f ms, p90 %.0f ms, max %.0f ms\n", all.size(),
+              all[all.size() / 2], all[all.size() * 9 / 10], all.back());
+  std::printf("link: %s\n", tether::describe(h.link().stats()).c_str());
+}
+
+}  // namespace
+}  // namespace afeis::tether_test

@@ -186,7 +186,10 @@ std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
   VehicleView& v = vehicles_[s.vehicle_id().to_string()];
   v.id = s.vehicle_id().to_string();
   const bool was_alive = v.alive;
-  if (!was_alive && v.lost_ns != 0) alert(false, "vehicle " + v.id + " is back");
+  // A status after a loss (a cut tether mended) comes before the liveliness
+  // event that would say so: say it here, once.
+  const bool back = !was_alive && v.lost_ns != 0;
+  if (back) alert(false, "vehicle " + v.id + " is back");
   for (const auto& f : s.faults()) {
     bool had = false;
     if (v.status) {
@@ -210,6 +213,7 @@ std::vector<std::string> ConsoleCore::on_status(const msg::VehicleStatus& s) {
                           std::to_string(s.command_index()) + "|" + std::to_string(s.snapshots());
   if (was_alive && last_status_line_[v.id] == key) return {};
   last_status_line_[v.id] = key;
+  if (back) return {"vehicle " + v.id + ": back", describe_status(s)};
   return {describe_status(s)};
 }
 

@@ -79,7 +79,6 @@ class RecognizerService : public Service {
         return true;
       }
       started_ = true;
-      opened_ns_ = now_ns();
     }
     auto report = core_.next(std::chrono::milliseconds(100));
     if (!report.ok()) {
@@ -92,6 +91,12 @@ class RecognizerService : public Service {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));  // idle until stopped (seen within 0.1 s)
       return true;
     }
+    // A frame's t_ms counts from when its source opened: at the first read
+    // (a synthetic camera takes seconds to set up, after the wait above) and
+    // again after a reopen. Its first frame anchors that clock to ours, so
+    // that stamp_ns is the frame's time, not seconds before it.
+    if (opened_ns_ == 0 || (*report)->t_ms < last_t_ms_) opened_ns_ = now_ns() - (*report)->t_ms * 1000000;
+    last_t_ms_ = (*report)->t_ms;
     publish(**report);
     if (preview_out_ != nullptr) publish_preview(**report);
     return true;
@@ -176,7 +181,8 @@ class RecognizerService : public Service {
   std::optional<std::chrono::steady_clock::time_point> lead_in_end_;  // once readers are there
   bool write_failing_ = false;
   bool preview_failing_ = false;  // making or writing the last preview failed
-  std::int64_t opened_ns_ = 0;
+  std::int64_t opened_ns_ = 0;  // our clock when the source's t_ms was 0
+  std::int64_t last_t_ms_ = 0;
 };
 
 }  // namespace

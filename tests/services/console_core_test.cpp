@@ -83,6 +83,23 @@ TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
   EXPECT_EQ(c.on_liveliness("sim-1", true), std::vector<std::string>{"vehicle sim-1: back"});
 }
 
+// A mended tether: the first status comes before the liveliness event.
+TEST(ConsoleCoreTest, AStatusAfterALossSaysTheVehicleIsBack) {
+  ConsoleCore c;
+  msg::VehicleStatus s;
+  s.vehicle_id("sim-1");
+  s.mode(msg::MODE_IDLE);
+  s.command_index(-1);
+  c.on_status(s);
+  c.on_liveliness("sim-1", false);
+  const auto lines = c.on_status(s);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0], "vehicle sim-1: back");
+  EXPECT_EQ(lines[1].rfind("vehicle sim-1: IDLE", 0), 0u) << lines[1];
+  EXPECT_TRUE(c.on_liveliness("sim-1", true).empty());  // said once
+  EXPECT_TRUE(c.vehicles().at("sim-1").alive);
+}
+
 TEST(ConsoleCoreTest, ADeadVehicleIsGoneAndOnlyItsNextStatusBringsItBack) {
   ConsoleCore c;
   msg::VehicleStatus s;

@@ -22,6 +22,16 @@ constexpr const char* kForward9 = "A\n3\nA\n0\n3\nB\n";  // BEGIN 3 DO FORWARD 3
 
 double ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
 
+// "n 12, p50 3 ms, max 40 ms" of `v` (empty: "none").
+std::string spread(std::vector<double> v) {
+  if (v.empty()) return "none";
+  std::sort(v.begin(), v.end());
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "n %zu, p50 %.0f ms, p90 %.0f ms, max %.0f ms", v.size(), v[v.size() / 2],
+                v[v.size() * 9 / 10], v.back());
+  return buf;
+}
+
 // The program ids the vehicle journalled as accepted, in order, from its
 // journal file ("accepted ID" lines; vehicle_adapters/src/journal.cpp).
 std::vector<std::string> journalled(const std::string& path) {
@@ -50,7 +60,7 @@ std::optional<msg::ProgramAck> wait_ack(TwoHosts& h, const std::string& id, msg:
 // the ABORT (stamped when it had stopped) against the write's stamp, both on
 // this machine's one clock. Prints both figures; returns the one-way one [ms].
 double abort_running(TwoHosts& h, const std::string& id) {
-  auto running = h.wait_line("vehicle", "program " + id + ": FORWARD 3", 30s);
+  auto running = h.wait_line("vehicle", "program " + id + ": FORWARD 3", 60s);
   EXPECT_TRUE(running.has_value()) << "the vehicle never started " << id;
   auto abort = h.abort();
   EXPECT_TRUE(abort.ok()) << abort.error().message;
@@ -135,6 +145,87 @@ TEST(TetherTest, TwentyPercentLossAnd200msDelayRunEveryProgramOnceAndAbortWithin
   std::printf("ABORT topside write -> vehicle stopped: n %zu, p50 %.0f ms, p90 %.0f ms, max %.0f ms\n", all.size(),
               all[all.size() / 2], all[all.size() * 9 / 10], all.back());
   std::printf("link: %s\n", tether::describe(h.link().stats()).c_str());
+}
+
+// Milliseconds from `from` to `to`.
+double between(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleAndTheConsoleCatchesUp) {
+  TwoHostsOptions o;
+  o.domain = 71;
+  o.script = std::string(kLeft1) + kRight1 + "- 30\n";
+  TwoHosts h(o);
+  ASSERT_TRUE(h.start().ok());
+  ASSERT_TRUE(h.wait_line("topside", "program interpreter/1 → all vehicles: LEFT 1", 40s)) << "no program before the cut";
+  // The cut comes as the diver starts the second program.
+  const std::size_t a_before = h.lines_with("vehicle", ": A accepted").size();
+  ASSERT_TRUE(h.wait_line("vehicle", ": A accepted", 10s, a_before));
+  h.link().cut();
+  const auto cut_at = Clock::now();
+  const tether::LinkStats at_cut = h.link().stats();
+
+  // Topside: the vehicle is lost. Vehicle side: the program signed now runs.
+  const auto lost = h.wait_line("topside", "vehicle vehicle-1: LOST", 5s);
+  const auto accepted = h.wait_line("vehicle", "info: accepted interpreter/2", 9s);
+  const auto completed = h.wait_line("vehicle", "info: completed interpreter/2",
+                                     std::chrono::duration_cast<std::chrono::milliseconds>(cut_at + 10s - Clock::now()));
+  ASSERT_TRUE(lost.has_value()) << "the console did not show the vehicle lost";
+  ASSERT_TRUE(accepted.has_value()) << "the vehicle did not get the program signed during the cut";
+  EXPECT_LT(accepted->at, cut_at + 10s);
+  // The rest of the 10 s: the length of the cut is the scenario itself.
+  h.wait_until([](const services::Observer&) { return false; }, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                                    cut_at + 10s - Clock::now()));
+  const tether::LinkStats at_restore = h.link().stats();
+  h.link().restore();
+  const auto restored_at = Clock::now();
+  EXPECT_EQ(at_restore.a_to_b.delivered, at_cut.a_to_b.delivered) << "packets crossed the cut link";
+  EXPECT_EQ(at_restore.b_to_a.delivered, at_cut.b_to_a.delivered) << "packets crossed the cut link";
+  EXPECT_GT(at_restore.a_to_b.cut, at_cut.a_to_b.cut) << "the vehicle sent nothing during the cut";
+  const auto lost_line = h.find_line("topside", "vehicle vehicle-1: LOST");
+  EXPECT_TRUE(lost_line && lost_line->at < restored_at);
+
+  // After it: the console shows the vehicle back and what it did meanwhile.
+  const auto back = h.wait_line("topside", "vehicle vehicle-1: back", 15s);
+  const auto program = h.wait_line("topside", "program interpreter/2 → all vehicles: RIGHT 1", 15s);
+  const auto done = h.wait_line("topside", "ack vehicle-1 interpreter/2: COMPLETED", 15s);
+  ASSERT_TRUE(back && program && done) << "the console did not catch up after the cut";
+  EXPECT_GT(program->at, restored_at) << "the console saw the program signed during the cut before the cut ended";
+  std::printf("cut: vehicle LOST at the console %.0f ms after the cut; program accepted on the vehicle %.0f ms and "
+              "completed %s after it (during the cut)\n",
+              between(cut_at, lost->at), between(cut_at, accepted->at),
+              completed ? (std::to_string(static_cast<int>(between(cut_at, completed->at))) + " ms").c_str() : "later");
+  std::printf("restore: console shows the vehicle back after %.0f ms, the program after %.0f ms, its COMPLETED ack "
+              "after %.0f ms\n",
+              between(restored_at, back->at), between(restored_at, program->at), between(restored_at, done->at));
+  expect_each_once(h, 2, 2);
+}
+
+TEST(TetherTest, A1MbitLinkCarriesPreviewsWithoutStarvingProgramsOrAbort) {
+  TwoHostsOptions o;
+  o.domain = 72;
+  o.script = std::string(kLeft1) + kRight1 + kForward9 + "- 30\n";
+  o.impairment.rate_bps = 1'000'000;
+  o.impairment.delay = 20ms;
+  o.previews = true;  // two web consoles topside: the console's and this test's previews share the link
+  TwoHosts h(o);
+  ASSERT_TRUE(h.start().ok());
+  const double one_way = abort_running(h, "interpreter/3");
+  EXPECT_LT(one_way, 1000.0) << "ABORT took " << one_way << " ms to stop the vehicle";
+  expect_each_once(h, 3, 2);
+  const tether::LinkStats s = h.link().stats();
+  const double up_s = h.seconds_up();
+  std::printf("1 Mbit/s: vehicle -> topside %.0f kbit/s on average over %.0f s, %llu packets dropped by the full "
+              "queue; topside -> vehicle %.0f kbit/s\n",
+              static_cast<double>(s.a_to_b.bytes) * 8 / 1000 / up_s, up_s,
+              static_cast<unsigned long long>(s.a_to_b.overflow), static_cast<double>(s.b_to_a.bytes) * 8 / 1000 / up_s);
+  std::printf("vehicle/status age when seen topside: %s\n", spread(h.status_ages_ms()).c_str());
+  std::printf("gesture/frames age when seen topside: %s\n", spread(h.frame_ages_ms()).c_str());
+  std::printf("camera/preview age when seen topside: %s\n", spread(h.preview_ages_ms()).c_str());
+  // The previews came, and the vehicle's status kept coming through them.
+  EXPECT_GT(h.preview_ages_ms().size(), 10u);
+  EXPECT_GT(h.status_ages_ms().size(), 20u);
 }
 
 }  // namespace

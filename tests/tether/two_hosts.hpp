@@ -219,6 +219,7 @@ struct TwoHostsOptions {
   std::string script;                   // what the synthetic diver signs (recognition/synth/scripts format)
   tether::Impairment impairment;        // the link from the start
   std::uint64_t seed = 1;               // the link's loss
+  bool previews = false;                // this test reads camera/preview too (a second web console)
   HostFiles files;
 };
 
@@ -254,6 +255,7 @@ class TwoHosts {
                                              {topside_ns_->name(), kTopsideAddress, kVehicleAddress},
                                              o_.impairment, o_.seed));
     link_ = std::move(*link);
+    opened_at_ = Clock::now();
     std::cout << "link seed " << o_.seed << std::endl;
 
     // The vehicle host: deploy/vehicle.yaml with the topside's address on
@@ -290,7 +292,7 @@ class TwoHosts {
     ::unsetenv("ROS_DISCOVERY_SERVER");
     if (!node.ok()) return node.error();
     node_ = std::move(*node);
-    AFEIS_TRY(obs, services::Observer::create(*node_));
+    AFEIS_TRY(obs, services::Observer::create(*node_, o_.previews));
     observer_ = std::move(*obs);
     AFEIS_TRY(abort_out, node_->open_writer(services::topic::kPrograms));
     abort_out_ = *abort_out;
@@ -317,7 +319,7 @@ class TwoHosts {
     const auto end = Clock::now() + timeout;
     for (;;) {
       observer_->poll();
-      note_acks();
+      note_news();
       if (done(*observer_)) return true;
       if (Clock::now() >= end) return false;
       node_->wait(10ms);
@@ -395,6 +397,14 @@ class TwoHosts {
     return it->second;
   }
 
+  // How old each vehicle/status, gesture/frames and camera/preview sample was when this
+  // process took it [ms], in arrival order (at most one a poll).
+  const std::vector<double>& status_ages_ms() const { return status_age_ms_; }
+  const std::vector<double>& preview_ages_ms() const { return preview_age_ms_; }
+  const std::vector<double>& frame_ages_ms() const { return frame_age_ms_; }
+  // Since the link was opened [s].
+  double seconds_up() const { return std::chrono::duration<double>(Clock::now() - opened_at_).count(); }
+
   tether::TetherLink& link() { return *link_; }
   services::Observer& observer() { return *observer_; }
   const afeis::testing::TempDir& dir() const { return dir_; }
@@ -411,9 +421,28 @@ class TwoHosts {
               AFEIS_BINARY, "launch", file, "--domain", std::to_string(o_.domain)};
     return s;
   }
-  void note_acks() {
+  // When acks were first seen; how old each new status and preview was
+  // when it was seen (the writer's stamp against this machine's one clock).
+  void note_news() {
+    const std::int64_t now = services::now_ns();
     for (const auto& [id, pv] : observer_->programs()) {
-      for (const auto& a : pv.ack_log) ack_seen_ns_.emplace(std::make_pair(id, a.kind()), services::now_ns());
+      for (const auto& a : pv.ack_log) ack_seen_ns_.emplace(std::make_pair(id, a.kind()), now);
+    }
+    for (const auto& [id, v] : observer_->vehicles()) {
+      if (v.status && v.status->stamp_ns() != last_status_ns_[id]) {
+        last_status_ns_[id] = v.status->stamp_ns();
+        status_age_ms_.push_back(static_cast<double>(now - v.status->stamp_ns()) / 1e6);
+      }
+    }
+    for (const auto& [id, c] : observer_->cameras()) {
+      if (c.frame && c.frames != frames_seen_[id]) {
+        frames_seen_[id] = c.frames;
+        frame_age_ms_.push_back(static_cast<double>(now - c.frame->stamp_ns()) / 1e6);
+      }
+      if (c.preview && c.previews != previews_seen_[id]) {
+        previews_seen_[id] = c.previews;
+        preview_age_ms_.push_back(static_cast<double>(now - c.preview->stamp_ns()) / 1e6);
+      }
     }
   }
 
@@ -430,6 +459,10 @@ class TwoHosts {
   std::vector<Line> lines_;
   std::map<std::pair<std::string, msg::AckKind>, std::int64_t> ack_seen_ns_;
   std::int64_t last_abort_ms_ = 0;
+  Clock::time_point opened_at_;
+  std::map<std::string, std::int64_t> last_status_ns_;
+  std::map<std::string, std::uint64_t> previews_seen_, frames_seen_;
+  std::vector<double> status_age_ms_, preview_age_ms_, frame_age_ms_;
 };
 
 }  // namespace afeis::tether_test

@@ -1,6 +1,6 @@
 # deploy/topside.yaml — on the tether computer: the console, and the Fast DDS
-# discovery server the vehicle's services use to find the console across the
-# tether (deploy/vehicle.yaml, ROS_DISCOVERY_SERVER).
+# discovery server through which the console and the vehicle's services find
+# each other across the tether (deploy/vehicle.yaml, ROS_DISCOVERY_SERVER).
 #
 #   afeis launch deploy/topside.yaml
 #
@@ -14,10 +14,11 @@ domain: 0                  # must match the vehicle's
 restart_limit: {restarts: 5, within: 60}
 
 services:
-  # Server id 0, on every interface, UDP port 11811. `fastdds` comes with
-  # Fast DDS (deploy/install-deps.sh); it is looked up on PATH.
+  # Server id 1 (the vehicle's own is 0: deploy/vehicle.yaml lists both), on
+  # every interface, UDP port 11811. `fastdds` comes with Fast DDS
+  # (deploy/install-deps.sh); it is looked up on PATH.
   - name: discovery
-    exec: [fastdds, discovery, -i, "0", -l, 0.0.0.0, -p, "11811"]
+    exec: [fastdds, discovery, -i, "1", -l, 0.0.0.0, -p, "11811"]
     restart: always         # the link depends on it; it is never meant to exit
 
   # The text view in this launch's output, and the web console: open
@@ -29,4 +30,4 @@ services:
     run: [console, --http, "127.0.0.1:8080"]
     after: [discovery]
     env:
-      ROS_DISCOVERY_SERVER: "127.0.0.1:11811"   # the server above
+      ROS_DISCOVERY_SERVER: ";127.0.0.1:11811"   # the server above, as server 1

@@ -13,15 +13,21 @@
 domain: 0                  # must match the topside's
 log_level: info
 
-# As in deploy/vehicle.yaml: discovery through the topside's server over the tether.
+# As in deploy/vehicle.yaml: discovery through this computer's own server
+# (server 0, below) and the topside's (server 1) over the tether.
 env:
-  ROS_DISCOVERY_SERVER: "192.168.2.1:11811"
+  ROS_DISCOVERY_SERVER: "127.0.0.1:11811;192.168.2.1:11811"
 
 restart_limit: {restarts: 5, within: 60}
 
 services:
+  - name: discovery
+    exec: [fastdds, discovery, -i, "0", -l, 127.0.0.1, -p, "11811"]
+    restart: always
+
   - name: vehicle
     run: [vehicle, --config, deploy/config/vehicle-mavlink.yaml, --id, bluerov-1]
+    after: [discovery]
     restart: on-failure     # journalled program ids: a restart never reruns a program
 
   - name: interpreter

@@ -11,14 +11,18 @@
 domain: 0                  # must match the topside's
 log_level: info            # error | warn | info | debug
 
-# DDS discovery over the tether: the topside runs a Fast DDS discovery server
-# (deploy/topside.yaml); every service here finds the others through it.
-# 192.168.2.1 is the topside computer's address on a BlueROV2 tether; change it
-# to yours, or delete these two lines where the tether passes multicast. A
-# robot on another DDS cannot find services that use this server
+# DDS discovery: every service here is a client of two Fast DDS discovery
+# servers, this computer's own (server 0, the `discovery` entry below) and the
+# topside's (server 1, deploy/topside.yaml) across the tether. Through the
+# first the vehicle's services find each other without the tether (a service
+# restarted while the tether is cut still finds the others); through the
+# second the console finds them (docs/tether.md). 192.168.2.1 is the topside
+# computer's address on a BlueROV2 tether; change it to yours. Where the
+# tether passes multicast, delete these two lines and the `discovery` entry.
+# A robot on another DDS cannot find services that use these servers
 # (docs/vehicle-contract.md, "Discovery").
 env:
-  ROS_DISCOVERY_SERVER: "192.168.2.1:11811"
+  ROS_DISCOVERY_SERVER: "127.0.0.1:11811;192.168.2.1:11811"
 
 # A service that keeps failing is restarted at most 5 times in any 60 s, then
 # given up on (logged; the others go on; afeis launch then exits 3); an afeis
@@ -26,6 +30,11 @@ env:
 restart_limit: {restarts: 5, within: 60}
 
 services:
+  # Server id 0 (the first address above), for this computer only.
+  - name: discovery
+    exec: [fastdds, discovery, -i, "0", -l, 127.0.0.1, -p, "11811"]
+    restart: always         # the services depend on it; it is never meant to exit
+
   # This robot's adapter, named in its config (this build hosts `sim` and
   # `mavlink`; a BlueROV2: deploy/vehicle-bluerov2.yaml;
   # vehicle_adapters/README.md adds one). The adapter's faults show as
@@ -34,6 +43,7 @@ services:
   # (docs/vehicle-contract.md) takes the place of this entry.
   - name: vehicle
     run: [vehicle, --config, deploy/config/vehicle.yaml]
+    after: [discovery]
     restart: on-failure     # journalled program ids: a restart never reruns a program
 
   - name: interpreter

@@ -333,9 +333,9 @@ TEST(LaunchFileTest, ErrorsNameFileLineAndKey) {
 TEST(LaunchFileTest, ShippedSetsLoad) {
   const std::pair<const char*, std::vector<std::string>> sets[] = {
       {"deploy/all-in-one.yaml", {"console", "vehicle-sim-1", "interpreter", "recognizer"}},
-      {"deploy/vehicle.yaml", {"vehicle", "interpreter", "recognizer"}},
+      {"deploy/vehicle.yaml", {"discovery", "vehicle", "interpreter", "recognizer"}},
       {"deploy/topside.yaml", {"discovery", "console"}},
-      {"deploy/vehicle-bluerov2.yaml", {"vehicle", "interpreter", "recognizer"}},
+      {"deploy/vehicle-bluerov2.yaml", {"discovery", "vehicle", "interpreter", "recognizer"}},
       {"tests/peers/mavlink/demo-fake-ardusub.yaml", {"fake-ardusub", "vehicle", "interpreter", "recognizer"}},
       {"tests/peers/ardusub-sitl/demo-sitl.yaml", {"vehicle", "interpreter", "recognizer"}},
   };

@@ -109,7 +109,7 @@ void expect_each_once(TwoHosts& h, int sent, int completed) {
     EXPECT_EQ(h.lines_with("vehicle", "program " + id + ":").size(), 1u) << id << " was not started exactly once";
     const auto& program = h.observer().programs().at(id).program;
     const auto seen = h.seen_ns(id, msg::ACK_COMPLETED);
-    if (acks.size() == 2 && seen) {
+    if (acks.size() == 2 && seen && program.stamp_ns() != 0) {
       std::printf("program %s: sent -> accepted on the vehicle %.1f ms; completed ack -> seen topside %.0f ms\n",
                   id.c_str(), ms(acks[0].stamp_ns() - program.stamp_ns()), ms(*seen - acks[1].stamp_ns()));
     }
@@ -152,7 +152,7 @@ double between(Clock::time_point from, Clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
 }
 
-TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleAndTheConsoleCatchesUp) {
+TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndTheConsoleCatchesUp) {
   TwoHostsOptions o;
   o.domain = 71;
   o.script = std::string(kLeft1) + kRight1 + "- 30\n";
@@ -166,17 +166,28 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleAndTheCons
   const auto cut_at = Clock::now();
   const tether::LinkStats at_cut = h.link().stats();
 
-  // Topside: the vehicle is lost. Vehicle side: the program signed now runs.
+  // Topside: the vehicle is lost. Vehicle side: the program signed now runs;
+  // then the interpreter is killed, and restarted by the vehicle host's
+  // launcher it finds the vehicle and the camera again without the topside
+  // (deploy/vehicle.yaml's own discovery server).
   const auto lost = h.wait_line("topside", "vehicle vehicle-1: LOST", 5s);
   const auto accepted = h.wait_line("vehicle", "info: accepted interpreter/2", 9s);
-  const auto completed = h.wait_line("vehicle", "info: completed interpreter/2",
-                                     std::chrono::duration_cast<std::chrono::milliseconds>(cut_at + 10s - Clock::now()));
   ASSERT_TRUE(lost.has_value()) << "the console did not show the vehicle lost";
   ASSERT_TRUE(accepted.has_value()) << "the vehicle did not get the program signed during the cut";
   EXPECT_LT(accepted->at, cut_at + 10s);
+  const auto started = h.find_line("vehicle", "[launch] started interpreter (pid ");
+  ASSERT_TRUE(started.has_value());
+  const pid_t pid = static_cast<pid_t>(std::stol(started->text.substr(started->text.find("(pid ") + 5)));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0) << "interpreter pid " << pid;
+  const auto found_vehicle = h.wait_line("vehicle", "info: vehicle vehicle-1 is alive", 5s, 1);
+  const auto found_camera = h.wait_line("vehicle", "info: recognizer camera-1: 50 gestures", 5s, 1);
+  ASSERT_TRUE(found_vehicle && found_camera) << "the restarted interpreter did not find the vehicle and the camera";
+  EXPECT_LT(found_vehicle->at, cut_at + 10s) << "the restarted interpreter needed the tether to find the vehicle";
+  EXPECT_LT(found_camera->at, cut_at + 10s) << "the restarted interpreter needed the tether to find the camera";
   // The rest of the 10 s: the length of the cut is the scenario itself.
   h.wait_until([](const services::Observer&) { return false; }, std::chrono::duration_cast<std::chrono::milliseconds>(
                                                                     cut_at + 10s - Clock::now()));
+  const auto completed = h.find_line("vehicle", "info: completed interpreter/2");
   const tether::LinkStats at_restore = h.link().stats();
   h.link().restore();
   const auto restored_at = Clock::now();
@@ -186,19 +197,24 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleAndTheCons
   const auto lost_line = h.find_line("topside", "vehicle vehicle-1: LOST");
   EXPECT_TRUE(lost_line && lost_line->at < restored_at);
 
-  // After it: the console shows the vehicle back and what it did meanwhile.
+  // After it: the console shows the vehicle back and what it did meanwhile:
+  // the vehicle's acks and the interpreter's state. (Not the program sample
+  // itself: the interpreter that wrote it was killed before the tether came
+  // back, with it its writer's history; docs/tether.md.)
   const auto back = h.wait_line("topside", "vehicle vehicle-1: back", 15s);
-  const auto program = h.wait_line("topside", "program interpreter/2 → all vehicles: RIGHT 1", 15s);
   const auto done = h.wait_line("topside", "ack vehicle-1 interpreter/2: COMPLETED", 15s);
-  ASSERT_TRUE(back && program && done) << "the console did not catch up after the cut";
-  EXPECT_GT(program->at, restored_at) << "the console saw the program signed during the cut before the cut ended";
+  const auto state = h.wait_line("topside", "programs sent 2", 15s);
+  ASSERT_TRUE(back && done && state) << "the console did not catch up after the cut";
+  EXPECT_GT(done->at, restored_at) << "the console saw an ack written during the cut before the cut ended";
   std::printf("cut: vehicle LOST at the console %.0f ms after the cut; program accepted on the vehicle %.0f ms and "
-              "completed %s after it (during the cut)\n",
+              "completed %s after it; the interpreter killed then, found the vehicle again %.0f ms after the cut "
+              "(all during the cut)\n",
               between(cut_at, lost->at), between(cut_at, accepted->at),
-              completed ? (std::to_string(static_cast<int>(between(cut_at, completed->at))) + " ms").c_str() : "later");
-  std::printf("restore: console shows the vehicle back after %.0f ms, the program after %.0f ms, its COMPLETED ack "
-              "after %.0f ms\n",
-              between(restored_at, back->at), between(restored_at, program->at), between(restored_at, done->at));
+              completed ? (std::to_string(static_cast<int>(between(cut_at, completed->at))) + " ms").c_str() : "after the cut",
+              between(cut_at, found_vehicle->at));
+  std::printf("restore: console shows the vehicle back after %.0f ms, the program's COMPLETED ack after %.0f ms, the "
+              "interpreter's state after %.0f ms\n",
+              between(restored_at, back->at), between(restored_at, done->at), between(restored_at, state->at));
   expect_each_once(h, 2, 2);
 }
 

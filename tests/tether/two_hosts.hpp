@@ -266,7 +266,7 @@ class TwoHosts {
     // gesture/frames, after a second.
     const std::string camera_file = dir_.write("recognizer.yaml", *camera + "wait_for_readers: 3\nlead_in_s: 1.0\n");
     AFEIS_TRY(vehicle, adjusted(o_.files.vehicle_launch,
-                                {{"\"192.168.2.1:11811\"", std::string("\"") + kTopsideAddress + ":11811\""},
+                                {{"192.168.2.1:11811", std::string(kTopsideAddress) + ":11811"},
                                  {"deploy/config/vehicle.yaml]", "deploy/config/vehicle.yaml, --state-dir, " +
                                                                      dir_.file("vehicle-state") + "]"},
                                  {"deploy/config/interpreter.yaml]", "deploy/config/interpreter.yaml, --state-dir, " +
@@ -287,7 +287,7 @@ class TwoHosts {
     services::CommonOptions common;
     common.domain = o_.domain;
     common.profiles = profiles_file;
-    ::setenv("ROS_DISCOVERY_SERVER", "127.0.0.1:11811", 1);
+    ::setenv("ROS_DISCOVERY_SERVER", ";127.0.0.1:11811", 1);  // the topside's server, id 1
     auto node = services::Node::create(common, "tether test");
     ::unsetenv("ROS_DISCOVERY_SERVER");
     if (!node.ok()) return node.error();

@@ -12,6 +12,11 @@
   Profile names: the participant is "afeis.participant"; every topic has a
   data_writer and a data_reader profile named after the topic
   ("gesture/frames", ...). Enum values are Fast DDS 2.9's short forms.
+
+  Every reliable writer sends heartbeats every 100 ms while a sample is
+  unacknowledged (Fast DDS's default is 3 s): over a lossy tether a lost
+  sample is repaired only after the next heartbeat, a NACK and the resend.
+  vehicle/programs, which carries ABORT, every 20 ms (docs/tether.md).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

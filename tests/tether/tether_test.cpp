@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 #include "two_hosts.hpp"
 
@@ -122,7 +123,7 @@ TEST(TetherTest, TwentyPercentLossAnd200msDelayRunEveryProgramOnceAndAbortWithin
   o.script = std::string(kLeft1) + kRight1 + kForward9 + "- 30\n";
   o.impairment.loss = 0.20;
   o.impairment.delay = 200ms;
-  o.seed = 14;
+  o.seed = std::getenv("AFEIS_TETHER_SEED") ? std::strtoull(std::getenv("AFEIS_TETHER_SEED"), nullptr, 10) : 14;
   TwoHosts h(o);
   ASSERT_TRUE(h.start().ok());
   ASSERT_TRUE(h.wait_line("vehicle", "waiting for 3 reader(s) of gesture/frames", 20s)) << h.log();

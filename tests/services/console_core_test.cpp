@@ -68,12 +68,18 @@ TEST(ConsoleCoreTest, ExecutedCountsCompletedProgramsWhicheverCameFirst) {
   EXPECT_EQ(c.vehicles().at("sim-1").aborted, std::vector<std::string>{"i/2"});
 }
 
-TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
-  ConsoleCore c;
+// An idle vehicle's status.
+msg::VehicleStatus idle_status(const std::string& id) {
   msg::VehicleStatus s;
-  s.vehicle_id("sim-1");
+  s.vehicle_id(id);
   s.mode(msg::MODE_IDLE);
   s.command_index(-1);
+  return s;
+}
+
+TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
+  ConsoleCore c;
+  const msg::VehicleStatus s = idle_status("sim-1");
   EXPECT_EQ(c.on_status(s).size(), 1u);
   EXPECT_TRUE(c.on_status(s).empty());
   EXPECT_EQ(c.on_liveliness("sim-1", false), std::vector<std::string>{"vehicle sim-1: LOST (liveliness lost)"});
@@ -86,10 +92,7 @@ TEST(ConsoleCoreTest, AVehicleLostAndBackIsSaidOnceEach) {
 // A mended tether: the first status comes before the liveliness event.
 TEST(ConsoleCoreTest, AStatusAfterALossSaysTheVehicleIsBack) {
   ConsoleCore c;
-  msg::VehicleStatus s;
-  s.vehicle_id("sim-1");
-  s.mode(msg::MODE_IDLE);
-  s.command_index(-1);
+  const msg::VehicleStatus s = idle_status("sim-1");
   c.on_status(s);
   c.on_liveliness("sim-1", false);
   const auto lines = c.on_status(s);

@@ -23,7 +23,7 @@ constexpr const char* kForward9 = "A\n3\nA\n0\n3\nB\n";  // BEGIN 3 DO FORWARD 3
 
 double ms(std::int64_t ns) { return static_cast<double>(ns) / 1e6; }
 
-// "n 12, p50 3 ms, max 40 ms" of `v` (empty: "none").
+// "n 12, p50 3 ms, p90 30 ms, max 40 ms" of `v` (empty: "none").
 std::string spread(std::vector<double> v) {
   if (v.empty()) return "none";
   std::sort(v.begin(), v.end());
@@ -142,9 +142,7 @@ TEST(TetherTest, TwentyPercentLossAnd200msDelayRunEveryProgramOnceAndAbortWithin
     all.push_back(ms(stopped->stamp_ns() - a->stamp_ns()));
     EXPECT_LT(all.back(), 1000.0) << "ABORT " << a->program_id().to_string();
   }
-  std::sort(all.begin(), all.end());
-  std::printf("ABORT topside write -> vehicle stopped: n %zu, p50 %.0f ms, p90 %.0f ms, max %.0f ms\n", all.size(),
-              all[all.size() / 2], all[all.size() * 9 / 10], all.back());
+  std::printf("ABORT topside write -> vehicle stopped: %s\n", spread(all).c_str());
   std::printf("link: %s\n", tether::describe(h.link().stats()).c_str());
 }
 

@@ -26,7 +26,6 @@
 #include <map>
 #include <mutex>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -141,13 +140,16 @@ class NetnsRegistry {
 // longer exist (a run killed by SIGKILL) are deleted; returns their names.
 inline std::vector<std::string> delete_stale_namespaces() {
   std::vector<std::string> deleted;
-  const std::regex ours("^afeis-(veh|top)-([0-9]+)$");
   std::istringstream list(run({"ip", "netns", "list"}).out);
   for (std::string line; std::getline(list, line);) {
     const std::string name = line.substr(0, line.find(' '));
-    std::smatch m;
-    if (!std::regex_match(name, m, ours)) continue;
-    const pid_t pid = static_cast<pid_t>(std::stol(m[2].str()));
+    // No <regex>: GCC 12 warns inside it at -O1 (the sanitizer build).
+    std::string digits;
+    for (const char* prefix : {"afeis-veh-", "afeis-top-"}) {
+      if (name.rfind(prefix, 0) == 0) digits = name.substr(std::strlen(prefix));
+    }
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
     if (::kill(pid, 0) == 0 || errno != ESRCH) continue;
     if (run({"ip", "netns", "delete", name}).code == 0) deleted.push_back(name);
   }

@@ -1,3 +1,5 @@
-# Tools that run the real system for longer than a test may (soaks); a short
-# slice of each runs in ctest.
+# Tools beside the afeis program: soaks that run the real system for longer
+# than a test may (a short slice of each runs in ctest), and the tether link
+# emulator (docs/tether.md).
 add_subdirectory(fault_soak)
+add_subdirectory(tether_link)

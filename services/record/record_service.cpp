@@ -176,7 +176,9 @@ int run_record(const std::vector<std::string>& args) {
         AFEIS_TRY(sink, rec::open_file_sink(s.out));
         AFEIS_TRY(writer, rec::McapWriter::open(std::move(*sink), o));
         return std::unique_ptr<Service>(std::make_unique<RecordService>(std::move(s), common, std::move(*writer)));
-      }};
+      },
+      // Its identity under --security: the recorder role (docs/security.md).
+      [](const RecordSettings&) { return std::string("record"); }};
   return run_service(std::move(def), args);
 }
 

@@ -168,7 +168,9 @@ int run_replay(const std::vector<std::string>& args) {
       replay_flags(), read_replay_settings, [](const ReplaySettings&) { return std::string("replay"); },
       [](ReplaySettings&& s, const CommonOptions&) -> Result<std::unique_ptr<Service>> {
         return std::unique_ptr<Service>(std::make_unique<ReplayService>(std::move(s)));
-      }};
+      },
+      // No role is made for it (docs/security.md): --security names the missing identity.
+      [](const ReplaySettings&) { return std::string("replay"); }};
   return run_service(std::move(def), args);
 }
 

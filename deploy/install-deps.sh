@@ -25,8 +25,15 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # Cyclone DDS 0.10 and its idlc: the C vehicle of the interop test (tests/peers/).
   cyclonedds-dev cyclonedds-tools
-  # OpenSSL's libcrypto: SHA-256 for MAVLink message signing (afeis_mavlink).
-  libssl-dev
+  # OpenSSL's libcrypto: SHA-256 for MAVLink message signing (afeis_mavlink),
+  # and TLS for the web console's HTTPS; the openssl command makes the DDS
+  # Security material (afeis security, deploy/security/afeis-security.sh).
+  libssl-dev openssl
+  # cpp-httplib: the web console's HTTP(S) server (services/console).
+  libcpp-httplib-dev
+  # ip (network namespaces) and unshare: the two-host tether tests (tests/tether/)
+  # and the full-disk tests (a tmpfs in a private mount namespace).
+  iproute2 util-linux
   # zstd and LZ4 for the chunks of afeis record's MCAP files (afeis_recording).
   libzstd-dev liblz4-dev
   # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/),

@@ -54,20 +54,13 @@ Result<sy::SynthConfig> scene_config(const Flags& flags) {
     if (!hue.ok()) return hue.error();
     c.glove.h = *hue;
   }
-  if (flags.has("hand-scale")) {
-    auto hand = flags.get_double("hand-scale", 0.5, 2.0);
-    if (!hand.ok()) return hand.error();
-    c.hand_scale = {c.hand_scale.lo * *hand, c.hand_scale.hi * *hand};
-  }
-  if (flags.has("finger-scale")) {
-    auto fingers = flags.get_double("finger-scale", 0.5, 2.0);
-    if (!fingers.ok()) return fingers.error();
-    c.finger_scale = {c.finger_scale.lo * *fingers, c.finger_scale.hi * *fingers};
-  }
-  if (flags.has("girth-scale")) {
-    auto girth = flags.get_double("girth-scale", 0.5, 2.0);
-    if (!girth.ok()) return girth.error();
-    c.girth_scale = {c.girth_scale.lo * *girth, c.girth_scale.hi * *girth};
+  // --hand-scale etc. multiply both ends of the scene's range.
+  for (const auto& [flag, range] : {std::pair{"hand-scale", &c.hand_scale}, std::pair{"finger-scale", &c.finger_scale},
+                                    std::pair{"girth-scale", &c.girth_scale}}) {
+    if (!flags.has(flag)) continue;
+    auto k = flags.get_double(flag, 0.5, 2.0);
+    if (!k.ok()) return k.error();
+    *range = {range->lo * *k, range->hi * *k};
   }
   if (flags.has("camera-fov")) {
     auto fov = flags.get_double("camera-fov", 20.0, 150.0);

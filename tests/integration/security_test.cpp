@@ -20,6 +20,7 @@
 #include "launch.hpp"
 #include "node.hpp"
 #include "observer.hpp"
+#include "run_afeis.hpp"
 #include "temp_dir.hpp"
 #include "web_server.hpp"
 
@@ -37,22 +38,10 @@ using afeis::testing::TempDir;
 const std::string kRoot = AFEIS_SOURCE_DIR;
 const std::string kProfiles = kRoot + "/deploy/afeis-profiles.xml";
 
-struct Shell {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using Shell = testing::Outcome;
 
-// Runs a shell command line; its output and exit code.
-Shell sh(const std::string& command) {
-  Shell r;
-  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// Runs a shell command line; its output (stdout and stderr) and exit code.
+Shell sh(const std::string& command) { return testing::run_shell(command + " 2>&1"); }
 
 std::string afeis(const std::string& args) { return std::string(AFEIS_BINARY) + " " + args; }
 
@@ -298,7 +287,7 @@ TEST(SecurityMaterialTest, BadRequestsAreRefusedNamingWhat) {
   for (const Case& c : std::vector<Case>{
            {"security init " + other.file("own"), "holds CAs already: use 'afeis security issue"},
            {"security issue " + other.file("own") + " --role pilot --name x",
-            "--role: 'pilot' is not one of: recognizer interpreter vehicle console web"},
+            "--role: 'pilot' is not one of: recognizer interpreter vehicle console recorder web"},
            {"security issue " + other.file("own") + " --role vehicle --name ../x", "--name: '../x': must start"},
            {"security issue " + other.file("own") + " --role vehicle --name sim-1", "sim-1: exists already"},
            {"security issue " + other.file("none") + " --role vehicle --name v", "no such directory"},

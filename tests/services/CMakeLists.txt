@@ -2,6 +2,9 @@
 
 # The launcher, tested with real /bin/sh children.
 afeis_add_test(launch_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.cpp LINKS afeis_launch)
+# GCC 12 at -O1 (the sanitizer build) warns that a LaunchFile's std::optional<std::string>
+# members may be used uninitialized where the test sets them: a false positive.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/launch_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # The services' cores and settings, without a participant.
 afeis_add_test(interpreter_core_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/interpreter_core_test.cpp

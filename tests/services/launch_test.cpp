@@ -494,7 +494,7 @@ TEST(LauncherTest, PassesCommonFlagsToRunEntriesOnly) {
   LaunchFile file;
   file.domain = 3;
   file.security.emplace("file-sec");
-  file.log_level.emplace("debug");  // `= "debug"` trips a GCC 12 false -Wmaybe-uninitialized
+  file.log_level = "debug";
   ServiceSpec plain;
   plain.name = "plain";
   plain.run = {"vehicle", "--id", "sim-1"};

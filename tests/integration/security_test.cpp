@@ -507,13 +507,20 @@ TEST(SecureSystemTest, TheDiversProgramRunsEndToEndWithSecurity) {
   TempDir out("sec-demo");
   const Shell r = sh(afeis("demo --headless --domain 67 --security " + d.path() + " --script " + kRoot +
                          "/recognition/synth/scripts/task1_down_photo.script --keymaps " + kRoot +
-                         "/keymaps/field --timeout 90 --report " + out.file("report.json")));
+                         "/keymaps/field --timeout 90 --report " + out.file("report.json") + " --record " +
+                         out.file("dive.mcap")));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("(secure: " + d.path() + ")"), std::string::npos) << r.out;
   const std::string report = read(out.file("report.json"));
   EXPECT_NE(report.find("\"ok\":true"), std::string::npos) << report;
   EXPECT_NE(report.find("\"executed\":[{\"name\":\"DOWN\",\"args\":[1]},{\"name\":\"SNAPSHOT\",\"args\":[]}]"),
             std::string::npos) << report;
+  // The recorder (its own identity, the recorder role) read the encrypted topics too.
+  const Shell info = sh(afeis("record info " + out.file("dive.mcap")));
+  EXPECT_EQ(info.code, 0) << info.out;
+  EXPECT_NE(info.out.find("programs sent: 1\n"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find(": DOWN 1; SNAPSHOT\n"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("  vehicle/acks "), std::string::npos) << info.out;
 }
 
 // ---- the web console ---------------------------------------------------

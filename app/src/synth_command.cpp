@@ -98,6 +98,16 @@ class Progress {
   int next_percent_ = 0;
 };
 
+// The diver's glove, hands and camera (read back by the scene's settings above).
+void add_diver_flags(Flags& flags) {
+  flags.value("glove", "COLOUR", "glove colour: orange or green", "orange")
+      .value("glove-hue", "DEG", "the glove's hue instead of the colour's [deg, 0-360] (its saturation and value kept)")
+      .value("hand-scale", "X", "hand lengths times X (the drawn range 0.9-1.1 scaled)", "1")
+      .value("finger-scale", "X", "finger lengths times X on top of --hand-scale", "1")
+      .value("girth-scale", "X", "widths and radii (a thicker glove) times X on top of --hand-scale", "1")
+      .value("camera-fov", "DEG", "the lens's horizontal field of view [deg] (default: the camera's ~60)");
+}
+
 int run_dataset(const std::vector<std::string>& args) {
   Flags flags("afeis synth dataset", "--out DIR --per-class N --seed S [--size WxH] [--threads T]",
               "Writes N camera frames of each of the 50 gestures as DIR/<gesture>/<k>.png and\n"
@@ -110,13 +120,8 @@ int run_dataset(const std::vector<std::string>& args) {
       .value("seed", "S", "random seed (required)")
       .value("size", "WxH", "frame size [px]", "640x480")
       .value("threads", "T", "rendering threads; 0: every core", "0")
-      .value("format", "png|jpg", "image files: lossless PNG, or JPEG q95 (15x faster to write)", "png")
-      .value("glove", "COLOUR", "glove colour: orange or green", "orange")
-      .value("glove-hue", "DEG", "the glove's hue instead of the colour's [deg, 0-360] (its saturation and value kept)")
-      .value("hand-scale", "X", "hand lengths times X (the drawn range 0.9-1.1 scaled)", "1")
-      .value("finger-scale", "X", "finger lengths times X on top of --hand-scale", "1")
-      .value("girth-scale", "X", "widths and radii (a thicker glove) times X on top of --hand-scale", "1")
-      .value("camera-fov", "DEG", "the lens's horizontal field of view [deg] (default: the camera's ~60)");
+      .value("format", "png|jpg", "image files: lossless PNG, or JPEG q95 (15x faster to write)", "png");
+  add_diver_flags(flags);
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -171,13 +176,8 @@ int run_video(const std::vector<std::string>& args) {
       .value("fps", "F", "frames per second", "30")
       .value("size", "WxH", "frame size [px]", "640x480")
       .value("seed", "S", "random seed: scene, sway, hidden moments", "1")
-      .value("hidden", "P", "chance of a hidden moment between two gestures", "0.1")
-      .value("glove", "COLOUR", "glove colour: orange or green", "orange")
-      .value("glove-hue", "DEG", "the glove's hue instead of the colour's [deg, 0-360] (its saturation and value kept)")
-      .value("hand-scale", "X", "hand lengths times X (the drawn range 0.9-1.1 scaled)", "1")
-      .value("finger-scale", "X", "finger lengths times X on top of --hand-scale", "1")
-      .value("girth-scale", "X", "widths and radii (a thicker glove) times X on top of --hand-scale", "1")
-      .value("camera-fov", "DEG", "the lens's horizontal field of view [deg] (default: the camera's ~60)");
+      .value("hidden", "P", "chance of a hidden moment between two gestures", "0.1");
+  add_diver_flags(flags);
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;

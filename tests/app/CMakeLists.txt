@@ -13,7 +13,8 @@ afeis_add_test(collect_cli_test SOURCES collect_cli_test.cpp LINKS opencv_imgcod
 target_compile_definitions(collect_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>"
                            AFEIS_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/test-output")
 add_dependencies(collect_cli_test afeis)
-afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS opencv_imgcodecs)
+# TIMEOUT: the weak model's train, evals and checks render synthetic frames, ~2-3 min under the sanitizers.
+afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS opencv_imgcodecs TIMEOUT 300)
 # GCC 12 at -O1 (the sanitizer build) warns inside <regex>'s own code that a
 # std::function "may be used uninitialized": a known false positive (GCC PR 105562).
 set_source_files_properties(model_check_cli_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -190,14 +190,19 @@ Peer peer(int domain, const std::optional<SecurityFiles>& security, const std::s
   return p;
 }
 
-// The rogue writes `p` every 100 ms for `how_long` (and stays: durability
-// would deliver it to a vehicle matched later).
-void keep_writing(Writer<msg::Program>* w, const msg::Program& p, std::chrono::milliseconds how_long) {
-  const auto end = std::chrono::steady_clock::now() + how_long;
-  while (std::chrono::steady_clock::now() < end) {
-    EXPECT_TRUE(w->write(p).ok());
-    std::this_thread::sleep_for(100ms);  // the rogue's rate, not a wait for anything
-  }
+// The rogue writes `p` once (reliable, transient local: a vehicle that matched
+// it, even late, would get it, as the one-CA control shows) and the vehicle is
+// watched for 3 s: any ack of the rogue's program ends the wait at once.
+void rogue_tries(SecureVehicle& v, Writer<msg::Program>* w, const msg::Program& p) {
+  ASSERT_TRUE(w->write(p).ok());
+  const std::string id = p.program_id().to_string();
+  const bool acked = v.wait([&](const VehicleView& view) {
+    for (const auto* ids : {&view.completed, &view.aborted, &view.rejected}) {
+      if (std::find(ids->begin(), ids->end(), id) != ids->end()) return true;
+    }
+    return false;
+  }, 3s);
+  EXPECT_FALSE(acked) << "the vehicle acked the rogue's " << id;
 }
 
 // What every rogue test asserts: the legitimate programs ran, the rogue's
@@ -220,7 +225,7 @@ void expect_only_legit(SecureVehicle& v, const std::vector<std::string>& legit, 
 }
 
 // The legitimate path before and after the rogue has had its go.
-void run_rogue_case(int domain, const Deployment& d, const std::function<void()>& rogue) {
+void run_rogue_case(int domain, const Deployment& d, const std::function<void(SecureVehicle&)>& rogue) {
   SecureVehicle v(d, domain);
   v.watch(*security_files(d.path(), "console"));
   ASSERT_TRUE(v.up()) << "the secure vehicle did not come up";
@@ -228,7 +233,7 @@ void run_rogue_case(int domain, const Deployment& d, const std::function<void()>
   ASSERT_NE(legit.programs, nullptr);
   ASSERT_TRUE(legit.programs->write(program("interpreter/1", kDown1)).ok());
   ASSERT_TRUE(v.completed("interpreter/1")) << "the legitimate program did not run";
-  rogue();
+  rogue(v);
   ASSERT_TRUE(legit.programs->write(program("interpreter/2", kDown1)).ok());
   ASSERT_TRUE(v.completed("interpreter/2")) << "the legitimate program after the rogue did not run";
   expect_only_legit(v, {"interpreter/1", "interpreter/2"}, "rogue/1");
@@ -326,10 +331,10 @@ TEST(SecurityMaterialTest, AServiceNamesTheIdentityFileItCannotUse) {
 // (a) No certificate: a plain participant on the secure domain.
 TEST(RogueTest, AParticipantWithoutACertificateGetsNoCommandRun) {
   Deployment d;
-  run_rogue_case(60, d, [&] {
+  run_rogue_case(60, d, [&](SecureVehicle& v) {
     Peer rogue = peer(60, std::nullopt, "rogue plain");
     ASSERT_NE(rogue.programs, nullptr);
-    keep_writing(rogue.programs, program("rogue/1", kRogue), 3s);
+    rogue_tries(v, rogue.programs, program("rogue/1", kRogue));
     EXPECT_EQ(rogue.programs->matched(), 0);
   });
 }
@@ -337,10 +342,10 @@ TEST(RogueTest, AParticipantWithoutACertificateGetsNoCommandRun) {
 // (b) A certificate and permissions of its own CAs (a deployment of its own).
 TEST(RogueTest, AParticipantOfItsOwnCasGetsNoCommandRun) {
   Deployment d, own;
-  run_rogue_case(61, d, [&] {
+  run_rogue_case(61, d, [&](SecureVehicle& v) {
     Peer rogue = peer(61, *security_files(own.path(), "interpreter"), "rogue own ca");
     ASSERT_NE(rogue.programs, nullptr);
-    keep_writing(rogue.programs, program("rogue/1", kRogue), 3s);
+    rogue_tries(v, rogue.programs, program("rogue/1", kRogue));
     EXPECT_EQ(rogue.programs->matched(), 0);
   });
 }
@@ -380,10 +385,10 @@ TEST(RogueTest, SelfSignedPermissionsOfARealIdentityGetNoCommandRunWithTwoCas) {
   ASSERT_EQ(issued.code, 0) << issued.out;
   const SecurityFiles intruder = self_signed(d.file("identities/intruder"), "CN=intruder,OU=console,O=AFEIS",
                                              d.file("governance.xml"), d.file("identity_ca/cert.pem"), work);
-  run_rogue_case(62, d, [&] {
+  run_rogue_case(62, d, [&](SecureVehicle& v) {
     Peer rogue = peer(62, intruder, "rogue self-signed");
     ASSERT_NE(rogue.programs, nullptr) << "the rogue's own participant refused its permissions";
-    keep_writing(rogue.programs, program("rogue/1", kRogue), 3s);
+    rogue_tries(v, rogue.programs, program("rogue/1", kRogue));
     EXPECT_EQ(rogue.programs->matched(), 0);
   });
 }
@@ -433,7 +438,7 @@ TEST(RogueTest, SelfSignedPermissionsPassWhenOneCaIsBoth) {
 // (d) A real console identity: its permissions grant vehicle/abort only.
 TEST(RogueTest, AConsoleIdentityCannotSendAProgramButItsAbortArrives) {
   Deployment d;
-  run_rogue_case(64, d, [&] {
+  run_rogue_case(64, d, [&](SecureVehicle&) {
     auto node = Node::create(options(64, *security_files(d.path(), "console")), "rogue console");
     ASSERT_TRUE(node.ok()) << node.error().message;
     auto w = (*node)->open_writer(topic::kPrograms);

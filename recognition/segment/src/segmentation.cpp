@@ -40,37 +40,33 @@ void clean_mask(cv::Mat1b& mask, const SegmentConfig& c, int width, cv::Mat1b& s
   }
 }
 
-// The largest 8-connected component of `mask`: its pixels only (holes kept,
-// as the paper's "largest contour region"), its box and its pixel count.
+// The largest region of `mask`, the paper's "largest contour": the outer
+// contour of greatest area (cv::findContours, external contours only: no
+// label image), its box, and its set pixels within the box (holes kept).
 struct Component {
   cv::Rect box;
-  int area = 0;
+  int area = 0;      // set pixels inside the contour
+  cv::Mat1b pixels;  // box-sized, 0/255: the mask inside the contour
 };
-std::optional<Component> largest_component(const cv::Mat1b& mask, cv::Mat1i& labels,
-                                           cv::Mat1b* only) {
-  cv::Mat stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = 0, best_area = 0;
-  for (int i = 1; i < n; ++i) {
-    const int a = stats.at<int>(i, cv::CC_STAT_AREA);
+std::optional<Component> largest_component(const cv::Mat1b& mask, std::vector<std::vector<cv::Point>>& contours) {
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  int best = -1;
+  double best_area = -1;
+  for (std::size_t i = 0; i < contours.size(); ++i) {
+    const double a = cv::contourArea(contours[i]);
     if (a > best_area) {
       best_area = a;
-      best = i;
+      best = static_cast<int>(i);
     }
   }
-  if (best == 0) return std::nullopt;
+  if (best < 0) return std::nullopt;
   Component c;
-  c.area = best_area;
-  c.box = cv::Rect(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                   stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
-  if (only != nullptr) {
-    only->create(mask.size());
-    for (int y = 0; y < mask.rows; ++y) {
-      const int* l = labels[y];
-      std::uint8_t* o = (*only)[y];
-      for (int x = 0; x < mask.cols; ++x) o[x] = l[x] == best ? 255 : 0;
-    }
-  }
+  c.box = cv::boundingRect(contours[static_cast<std::size_t>(best)]);
+  c.pixels = cv::Mat1b(c.box.size(), std::uint8_t{0});
+  cv::drawContours(c.pixels, contours, best, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), 0,
+                   -c.box.tl());
+  c.pixels &= mask(c.box);
+  c.area = cv::countNonZero(c.pixels);
   return c;
 }
 
@@ -112,14 +108,15 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
     cv::inRange(hsv, cv::Scalar(0, r.s_low, r.v_low), cv::Scalar(r.h_high, r.s_high, r.v_high), upper);
     mask |= upper;
   }
-  cv::Mat1b scratch, only;
+  cv::Mat1b scratch;
   clean_mask(mask, c, frame.cols, scratch);
-  cv::Mat1i labels;
-  auto comp = largest_component(mask, labels, &only);
+  std::vector<std::vector<cv::Point>> contours;
+  auto comp = largest_component(mask, contours);
   if (!comp) return std::nullopt;
   const double share = static_cast<double>(comp->area) / (frame.rows * frame.cols);
   if (!area_is_hand(share, c)) return std::nullopt;
-  return Segmentation{comp->box, to_network_input(only, comp->box, c.output_size), share, only(comp->box)};
+  const cv::Rect all(0, 0, comp->box.width, comp->box.height);
+  return Segmentation{comp->box, to_network_input(comp->pixels, all, c.output_size), share, comp->pixels};
 }
 
 Segmenter::Segmenter(const SegmentConfig& config) : config_(config), lut_(32 * 32 * 32) {
@@ -164,12 +161,11 @@ void lut_mask(const cv::Mat3b& frame, const cv::Rect& roi, int step,
 std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
   const int W = frame.cols, H = frame.rows;
   const cv::Rect whole(0, 0, W, H);
-  cv::Mat1i labels;
   // 1. Find the hand at reduced resolution.
   const int step = std::max(1, std::min(config_.detect_scale, W / 160));
   lut_mask(frame, whole, step, lut_, small_);
   clean_mask(small_, config_, small_.cols, scratch_);
-  auto coarse = largest_component(small_, labels, nullptr);
+  auto coarse = largest_component(small_, contours_);
   if (!coarse) return std::nullopt;
   // 2. Crop it from the frame at the resolution the network input needs
   //    (about twice its size over the hand's longer side), with a margin of
@@ -182,15 +178,15 @@ std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
       std::clamp(std::max(roi.width, roi.height) / (2 * config_.output_size), 1, step);
   lut_mask(frame, roi, fine_step, lut_, crop_mask_);
   clean_mask(crop_mask_, config_, W / fine_step, scratch_);
-  cv::Mat1b only;
-  auto fine = largest_component(crop_mask_, labels, &only);
+  auto fine = largest_component(crop_mask_, contours_);
   if (!fine) return std::nullopt;
   const double cell = static_cast<double>(fine_step) * fine_step;
   const double share = fine->area * cell / (static_cast<double>(W) * H);
   if (!area_is_hand(share, config_)) return std::nullopt;
   const cv::Rect box(roi.x + fine->box.x * fine_step, roi.y + fine->box.y * fine_step,
                      fine->box.width * fine_step, fine->box.height * fine_step);
-  return Segmentation{box, to_network_input(only, fine->box, config_.output_size), share, only(fine->box)};
+  const cv::Rect all(0, 0, fine->box.width, fine->box.height);
+  return Segmentation{box, to_network_input(fine->pixels, all, config_.output_size), share, fine->pixels};
 }
 
 Result<ColorRange> calibrate(const cv::Mat3b& image, const cv::Rect& roi_in) {

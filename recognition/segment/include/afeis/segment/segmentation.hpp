@@ -84,6 +84,7 @@ class Segmenter {
   SegmentConfig config_;
   std::vector<std::uint8_t> lut_;  // 32×32×32 BGR cells → in range
   cv::Mat1b small_, crop_mask_, scratch_;
+  std::vector<std::vector<cv::Point>> contours_;
 };
 
 // Calibration: the colour range of the glove from a sample image, robust

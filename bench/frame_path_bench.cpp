@@ -42,6 +42,7 @@ struct Row {
   int frames = 0;
   double ref_segment = 0, ref_network = 0, ours_segment = 0, ours_network = 0;  // mean [ms]
   double ref_accuracy = 0, ours_accuracy = 0;  // share of frames with the right class
+  afeis::segment::ReferenceStages ref_stages;   // the reference's segmentation by stage, summed [ms]
 };
 
 int argmax(const float* p, int k) { return static_cast<int>(std::max_element(p, p + k) - p); }
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
     int ref_right = 0, ours_right = 0;
     for (int i = 0; i < frames; ++i) {  // reference
       const auto t0 = Clock::now();
-      auto hand = afeis::segment::segment_reference(images[static_cast<std::size_t>(i)], seg);
+      auto hand = afeis::segment::segment_reference(images[static_cast<std::size_t>(i)], seg, &r.ref_stages);
       const auto t1 = Clock::now();
       r.ref_segment += ms(t0, t1);
       if (!hand) continue;
@@ -130,7 +131,11 @@ int main(int argc, char** argv) {
       r.ours_network += ms(t1, Clock::now());
       ours_right += argmax(p, k) == truth[static_cast<std::size_t>(i)];
     }
-    for (double* v : {&r.ref_segment, &r.ref_network, &r.ours_segment, &r.ours_network}) *v /= frames;
+    afeis::segment::ReferenceStages& st = r.ref_stages;
+    for (double* v : {&r.ref_segment, &r.ref_network, &r.ours_segment, &r.ours_network, &st.hsv_ms, &st.range_ms,
+                      &st.clean_ms, &st.region_ms, &st.input_ms}) {
+      *v /= frames;
+    }
     r.ref_accuracy = static_cast<double>(ref_right) / frames;
     r.ours_accuracy = static_cast<double>(ours_right) / frames;
     rows.push_back(r);
@@ -146,6 +151,13 @@ int main(int argc, char** argv) {
     std::printf("%4dx%-5d | %8.3f %8.3f %8.3f %5.3f | %8.3f %8.3f %8.3f %5.3f | %6.2fx\n", r.size.width,
                 r.size.height, r.ref_segment, r.ref_network, ref, r.ref_accuracy, r.ours_segment, r.ours_network,
                 ours, r.ours_accuracy, ref / ours);
+  }
+  std::printf("\nthe reference's segmentation by stage [ms per frame]\n");
+  std::printf("%-10s | %8s %8s %8s %8s %8s\n", "resolution", "BGR>HSV", "inRange", "clean", "contour", "input");
+  for (const Row& r : rows) {
+    const afeis::segment::ReferenceStages& st = r.ref_stages;
+    std::printf("%4dx%-5d | %8.3f %8.3f %8.3f %8.3f %8.3f\n", r.size.width, r.size.height, st.hsv_ms, st.range_ms,
+                st.clean_ms, st.region_ms, st.input_ms);
   }
 
   // The plot: time per frame (bars) and accuracy (line) against resolution.

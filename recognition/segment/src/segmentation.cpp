@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -95,9 +96,20 @@ cv::Mat1b to_network_input(const cv::Mat1b& mask, const cv::Rect& box, int n) {
   return out;
 }
 
-std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& c) {
+std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& c,
+                                              ReferenceStages* stages) {
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
+  // Adds the time since the last mark to *ms (when the caller asked).
+  auto mark = [&](double ReferenceStages::*ms) {
+    if (stages == nullptr) return;
+    const auto now = Clock::now();
+    stages->*ms += std::chrono::duration<double, std::milli>(now - t).count();
+    t = now;
+  };
   cv::Mat hsv;
   cv::cvtColor(frame, hsv, cv::COLOR_BGR2HSV);
+  mark(&ReferenceStages::hsv_ms);
   const ColorRange& r = c.color;
   cv::Mat1b mask;
   if (r.h_low <= r.h_high) {
@@ -108,15 +120,20 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
     cv::inRange(hsv, cv::Scalar(0, r.s_low, r.v_low), cv::Scalar(r.h_high, r.s_high, r.v_high), upper);
     mask |= upper;
   }
+  mark(&ReferenceStages::range_ms);
   cv::Mat1b scratch;
   clean_mask(mask, c, frame.cols, scratch);
+  mark(&ReferenceStages::clean_ms);
   std::vector<std::vector<cv::Point>> contours;
   auto comp = largest_component(mask, contours);
+  mark(&ReferenceStages::region_ms);
   if (!comp) return std::nullopt;
   const double share = static_cast<double>(comp->area) / (frame.rows * frame.cols);
   if (!area_is_hand(share, c)) return std::nullopt;
   const cv::Rect all(0, 0, comp->box.width, comp->box.height);
-  return Segmentation{comp->box, to_network_input(comp->pixels, all, c.output_size), share, comp->pixels};
+  Segmentation out{comp->box, to_network_input(comp->pixels, all, c.output_size), share, comp->pixels};
+  mark(&ReferenceStages::input_ms);
+  return out;
 }
 
 Segmenter::Segmenter(const SegmentConfig& config) : config_(config), lut_(32 * 32 * 32) {

@@ -61,9 +61,20 @@ struct Segmentation {
   cv::Mat1b mask;
 };
 
+// Where segment_reference's time goes: each stage's milliseconds, added to
+// by every call it is passed to (the per-frame path benchmark's breakdown).
+struct ReferenceStages {
+  double hsv_ms = 0;     // BGR → HSV of the whole frame
+  double range_ms = 0;   // inRange (twice for a hue range through 0)
+  double clean_ms = 0;   // blur, opening, closing
+  double region_ms = 0;  // the largest external contour, filled
+  double input_ms = 0;   // crop and resize to the network's input
+};
+
 // The paper's steps, plainly, at full resolution. nullopt: no hand, or a
 // contour too small or too large to be a hand. `frame` is BGR.
-std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& config);
+std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const SegmentConfig& config,
+                                              ReferenceStages* stages = nullptr);
 
 // Crops `mask` (0/255) to `box` and resizes it into an n×n binary image,
 // keeping the aspect ratio, centred: what the network sees. Also for

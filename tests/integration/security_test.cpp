@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "convert.hpp"
@@ -22,6 +23,7 @@
 #include "observer.hpp"
 #include "run_afeis.hpp"
 #include "temp_dir.hpp"
+#include "udp_capture.hpp"
 #include "web_server.hpp"
 
 #include <httplib.h>
@@ -98,15 +100,18 @@ const ip::Program kRogue = {{"DOWN", {ip::Value::of(7.0)}}, {"SNAPSHOT", {}}};
 
 // A secure vehicle service (real process, sim-1) and, in this process, the
 // legitimate interpreter's writer and a console's view (both secure).
+// (Or a plain one, for the controls: no security directory.)
 class SecureVehicle {
  public:
   SecureVehicle(const Deployment& d, int domain, const std::string& security_dir = "")
-      : domain_(domain), security_dir_(security_dir.empty() ? d.path() : security_dir) {
+      : SecureVehicle(domain, security_dir.empty() ? d.path() : security_dir) {}
+  SecureVehicle(int domain, const std::optional<std::string>& security_dir, const std::string& profiles = kProfiles)
+      : domain_(domain) {
     CommonFlags flags;
     flags.domain = domain;
-    flags.profiles = kProfiles;
+    flags.profiles = profiles;
     flags.log_level = "info";
-    flags.security = security_dir_;
+    flags.security = security_dir;
     LauncherOptions lo;
     lo.output = [this](const std::string&, const std::string& line, bool) {
       std::lock_guard<std::mutex> lock(mu_);
@@ -129,8 +134,8 @@ class SecureVehicle {
     if (::testing::Test::HasFailure()) std::cerr << "---- vehicle (domain " << domain_ << ") ----\n" << log() << "----\n";
   }
 
-  // A console's view, with identity `f`.
-  void watch(const SecurityFiles& f) {
+  // A console's view, with identity `f` (none: plain).
+  void watch(const std::optional<SecurityFiles>& f) {
     auto node = Node::create(options(domain_, f), "security test console");
     ASSERT_TRUE(node.ok()) << node.error().message;
     console_ = std::move(*node);
@@ -163,7 +168,6 @@ class SecureVehicle {
 
  private:
   int domain_;
-  std::string security_dir_;
   TempDir state_{"secstate"};
   LaunchFile file_;
   std::unique_ptr<Launcher> launcher_;
@@ -464,43 +468,208 @@ TEST(RogueTest, AConsoleIdentityCannotSendAProgramButItsAbortArrives) {
 
 // ---- replay ------------------------------------------------------------
 
-// A program is run once: redelivered by durability to a restarted vehicle,
-// and written again, the same sample with a fresh stamp, by a restarted
-// interpreter with the same identity.
-TEST(ReplayTest, AProgramWrittenAgainAfterRestartsRunsOnce) {
+// The vehicle's QoS profile for the wire tests: deploy/afeis-profiles.xml
+// without shared memory, so that everything that reaches the vehicle goes
+// as UDP datagrams over lo, where UdpCapture sees it.
+std::string udp_only_profiles(const TempDir& dir) {
+  std::string xml = read(kProfiles);
+  const std::string shm = "<userTransports>\n          <transport_id>afeis.shm</transport_id>\n";
+  const auto at = xml.find(shm);
+  EXPECT_NE(at, std::string::npos) << kProfiles << ": afeis.shm is no longer the first of userTransports";
+  if (at != std::string::npos) xml.replace(at, shm.size(), "<userTransports>\n");
+  return dir.write("udp-profiles.xml", xml);
+}
+
+// RTPS on the wire (RTPS 2.x, section 9.4): a 20-byte header ("RTPS",
+// version, vendor, the sending participant's GUID prefix), then submessages:
+// an id, flags (bit 0: little endian), a 16-bit length, the body.
+constexpr unsigned char kDataSubmessage = 0x15, kSecBody = 0x30, kPad = 0x01, kInfoTs = 0x09;
+
+std::string prefix_of(const Peer& p) {
+  const auto& prefix = p.programs->raw()->guid().guidPrefix;
+  return std::string(reinterpret_cast<const char*>(prefix.value), sizeof prefix.value);
+}
+
+// Each submessage of `m`: its id and where its body starts.
+std::vector<std::pair<unsigned char, std::size_t>> submessages(const std::string& m) {
+  std::vector<std::pair<unsigned char, std::size_t>> out;
+  for (std::size_t at = 20; at + 4 <= m.size();) {
+    const auto id = static_cast<unsigned char>(m[at]);
+    const auto b2 = static_cast<unsigned char>(m[at + 2]), b3 = static_cast<unsigned char>(m[at + 3]);
+    const std::size_t length = (m[at + 1] & 1) != 0 ? (b2 | b3 << 8) : (b3 | b2 << 8);
+    out.emplace_back(id, at + 4);
+    if (length == 0 && id != kPad && id != kInfoTs) break;  // the last one: to the end
+    at += 4 + length;
+  }
+  return out;
+}
+
+// What participant `from` (a GUID prefix) sent to process `pid`'s unicast
+// ports on `domain` (the multicast ports, PB + DG * domain + 0 and + 1, are
+// every participant's on this host), in `captured`.
+std::vector<testing::Datagram> sent_to(const std::vector<testing::Datagram>& captured, const std::string& from,
+                                       pid_t pid, int domain) {
+  const std::set<int> ports = testing::udp_ports_of(pid);
+  std::vector<testing::Datagram> out;
+  for (const auto& d : captured) {
+    const bool unicast = d.port >= testing::rtps_port_base(domain) + 10;
+    if (unicast && ports.count(d.port) > 0 && d.payload.size() >= 20 && d.payload.compare(0, 4, "RTPS") == 0 &&
+        d.payload.compare(8, 12, from) == 0) {
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
+// Whether process `pid` has every port `datagrams` went to: a replay to them reaches it.
+bool listens_at(pid_t pid, const std::vector<testing::Datagram>& datagrams) {
+  const std::set<int> ports = testing::udp_ports_of(pid);
+  return std::all_of(datagrams.begin(), datagrams.end(), [&](const auto& d) { return ports.count(d.port) > 0; });
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+// A program runs once, whatever comes again. The vehicle has no shared
+// memory (udp_only_profiles), so that what the legitimate interpreter's
+// participant sends it while its program goes (handshake, discovery, the
+// program, heartbeats) is captured on lo; it is then sent again byte for
+// byte to the same addresses and ports: (a) to the vehicle that ran it; (b)
+// to the vehicle killed -9 and restarted (a new participant, the same
+// identity; the writer is still there, and durability delivers the program
+// again); (c) after the interpreter's participant is replaced by a new one
+// of the same identity, which also writes the program again (the same
+// sample, a fresh stamp). After each, a legitimate program runs (the
+// datagrams before it have been read by then), and in the end the
+// program's one command has run once (the vehicle's log), its journal
+// lines are the first run's, and the vehicle is at the depth of the
+// legitimate programs since the restart. docs/security.md "Replay" says
+// which layer stops which.
+TEST(ReplayTest, ACapturedProgramSentAgainOnTheWireRunsOnce) {
   Deployment d;
-  SecureVehicle v(d, 66);
+  TempDir dir("sec-replay");
+  constexpr int kDomain = 66;
+  SecureVehicle v(kDomain, d.path(), udp_only_profiles(dir));
   v.watch(*security_files(d.path(), "console"));
   ASSERT_TRUE(v.up());
   const auto interpreter = *security_files(d.path(), "interpreter");
+  const int base = testing::rtps_port_base(kDomain);
+  testing::UdpCapture capture(base, base + 249);
+  ASSERT_EQ(capture.error(), "");
+  auto first = std::make_unique<Peer>(peer(kDomain, interpreter, "interpreter run 1"));
+  ASSERT_NE(first->programs, nullptr);
   const msg::Program captured = program("interpreter/1", kDown1);
-  {
-    Peer first = peer(66, interpreter, "interpreter run 1");
-    ASSERT_TRUE(first.programs->write(captured).ok());
-    ASSERT_TRUE(v.completed("interpreter/1"));
-    // The vehicle dies and comes back (its writer of interpreter/1 still up:
-    // durability delivers the sample again to the new vehicle).
-    ASSERT_TRUE(v.launcher().kill("vehicle", SIGKILL).ok());
-    ASSERT_TRUE(eventually([&] { return v.launcher().starts("vehicle") == 2 && v.launcher().running("vehicle"); },
-                           20s));
-    ASSERT_TRUE(eventually([&] { return v.log().find("program interpreter/1 has been run already; not again") !=
-                                        std::string::npos; }, 30s)) << "durability did not deliver it again";
+  ASSERT_TRUE(first->programs->write(captured).ok());
+  ASSERT_TRUE(v.completed("interpreter/1"));
+  const std::vector<testing::Datagram> wire = sent_to(capture.stop(), prefix_of(*first), *v.launcher().pid("vehicle"),
+                                                      kDomain);
+  EXPECT_EQ(capture.dropped(), 0u);
+  EXPECT_EQ(capture.fragments(), 0);
+  // Encrypted: the program's id is nowhere on the wire, but its writer's
+  // submessages to the vehicle's user-data port are, sealed.
+  ASSERT_FALSE(wire.empty()) << "nothing captured from the interpreter to the vehicle";
+  std::size_t sealed = 0;
+  for (const auto& dg : wire) {
+    EXPECT_EQ(dg.payload.find("interpreter/1"), std::string::npos) << "the program id in the clear, to port " << dg.port;
+    const auto subs = submessages(dg.payload);
+    if (testing::rtps_user_unicast(dg.port, kDomain) &&
+        std::any_of(subs.begin(), subs.end(), [](const auto& s) { return s.first == kSecBody; })) {
+      ++sealed;
+    }
   }
-  // The interpreter restarted: a new participant, the same identity, the captured sample again.
-  Peer second = peer(66, interpreter, "interpreter run 2");
-  msg::Program replayed = captured;
-  replayed.stamp_ns(now_ns());  // fresh: not refused as stale, only as run already
-  ASSERT_TRUE(eventually([&] { return second.programs->matched() > 0; }, 20s));
-  ASSERT_TRUE(second.programs->write(replayed).ok());
-  ASSERT_TRUE(second.programs->write(program("interpreter/2", kDown1)).ok());
+  EXPECT_GT(sealed, 0u) << "no encrypted submessage to the vehicle's user-data port among " << wire.size();
+  const std::string journal = v.journal();
+  std::cerr << "captured " << wire.size() << " datagrams from the interpreter to the vehicle, " << sealed
+            << " with encrypted user data\n";
+
+  // (a) The vehicle that ran it.
+  ASSERT_EQ(testing::replay(wire), "");
+  ASSERT_TRUE(first->programs->write(program("interpreter/2", kDown1)).ok());
   ASSERT_TRUE(v.completed("interpreter/2"));
+  // Not even handed to the vehicle service (which would log that it ran it
+  // already): the reader had those sequence numbers of that writer.
+  EXPECT_EQ(v.log().find("program interpreter/1 has been run already"), std::string::npos) << v.log();
+
+  // (b) The vehicle dies and comes back: durability delivers the writer's
+  // last sample, interpreter/2, again (the journal refuses it).
+  ASSERT_TRUE(v.launcher().kill("vehicle", SIGKILL).ok());
+  ASSERT_TRUE(eventually([&] { return v.launcher().starts("vehicle") == 2 && v.launcher().running("vehicle"); }, 20s));
+  ASSERT_TRUE(eventually([&] { return v.log().find("program interpreter/2 has been run already; not again") !=
+                                      std::string::npos; }, 30s)) << "durability did not deliver it again";
+  const pid_t restarted = *v.launcher().pid("vehicle");
+  ASSERT_TRUE(listens_at(restarted, wire)) << "the restarted vehicle has other ports: the replay would not reach it";
+  ASSERT_EQ(testing::replay(wire), "");
+  ASSERT_TRUE(first->programs->write(program("interpreter/3", kDown1)).ok());
+  ASSERT_TRUE(v.completed("interpreter/3"));
+  EXPECT_EQ(v.log().find("program interpreter/1 has been run already"), std::string::npos) << v.log();
+
+  // (c) The interpreter restarts: a new participant of the same identity;
+  // the old participant's datagrams come, then the new one writes the
+  // program again.
+  first.reset();
+  Peer second = peer(kDomain, interpreter, "interpreter run 2");
+  ASSERT_NE(second.programs, nullptr);
+  ASSERT_TRUE(eventually([&] { return second.programs->matched() >= 2; }, 20s));  // the vehicle and the console
+  ASSERT_TRUE(listens_at(restarted, wire));
+  ASSERT_EQ(testing::replay(wire), "");
+  ASSERT_TRUE(second.programs->write(program("interpreter/4", kDown1)).ok());
+  ASSERT_TRUE(v.completed("interpreter/4"));
+  EXPECT_EQ(v.log().find("program interpreter/1 has been run already"), std::string::npos) << v.log();
+  msg::Program again = captured;
+  again.stamp_ns(now_ns());  // fresh: not refused as stale, only as run already
+  ASSERT_TRUE(second.programs->write(again).ok());
+  // New sequence numbers of a new writer, decoded with its keys: only the journal stops it.
+  EXPECT_TRUE(eventually([&] { return v.log().find("program interpreter/1 has been run already; not again") !=
+                                      std::string::npos; }, 10s)) << v.log();
+
+  // 0 commands more: interpreter/1's one command ran once, its journal lines
+  // are the first run's, and the restarted vehicle (at the surface again) ran
+  // interpreter/3 and /4 only.
+  EXPECT_EQ(count(v.log(), "interpreter/1: command "), 1u) << v.log();
+  EXPECT_EQ(count(v.journal(), "interpreter/1"), count(journal, "interpreter/1")) << v.journal();
   const auto& completed = v.view().completed;
   EXPECT_EQ(std::count(completed.begin(), completed.end(), "interpreter/1"), 1);
-  // The restarted vehicle (at the surface again) ran interpreter/2 only.
   EXPECT_TRUE(v.wait([](const VehicleView& view) {
-    return view.status && std::abs(view.status->depth() - 1.0) < 0.05 && view.status->mode() == msg::MODE_IDLE;
+    return view.status && std::abs(view.status->depth() - 2.0) < 0.05 && view.status->mode() == msg::MODE_IDLE;
   }, 10s));
-  EXPECT_NE(v.log().find("program interpreter/1 has been run already; not again"), std::string::npos) << v.log();
+  EXPECT_EQ(v.view().status->snapshots(), 0);
+}
+
+// The control: the same capture without security holds the program itself,
+// its id in the clear in a DATA submessage of its writer to the vehicle's
+// user-data port. So the capture above is the real traffic, and that the id
+// is not in it is the encryption's doing.
+TEST(ReplayTest, WithoutSecurityTheCaptureHoldsTheProgramInTheClear) {
+  TempDir dir("sec-plain");
+  constexpr int kDomain = 68;
+  SecureVehicle v(kDomain, std::nullopt, udp_only_profiles(dir));
+  v.watch(std::nullopt);
+  ASSERT_TRUE(v.up());
+  const int base = testing::rtps_port_base(kDomain);
+  testing::UdpCapture capture(base, base + 249);
+  ASSERT_EQ(capture.error(), "");
+  Peer plain = peer(kDomain, std::nullopt, "plain interpreter");
+  ASSERT_NE(plain.programs, nullptr);
+  ASSERT_TRUE(plain.programs->write(program("interpreter/1", kDown1)).ok());
+  ASSERT_TRUE(v.completed("interpreter/1"));
+  const auto wire = sent_to(capture.stop(), prefix_of(plain), *v.launcher().pid("vehicle"), kDomain);
+  const auto& writer = plain.programs->raw()->guid().entityId.value;
+  std::size_t found = 0;
+  for (const auto& dg : wire) {
+    for (const auto& [id, body] : submessages(dg.payload)) {
+      // DATA: extra flags (2), octets to inline QoS (2), reader id (4), writer id (4), ...
+      if (id == kDataSubmessage && testing::rtps_user_unicast(dg.port, kDomain) && body + 12 <= dg.payload.size() &&
+          dg.payload.compare(body + 8, 4, reinterpret_cast<const char*>(writer), 4) == 0 &&
+          dg.payload.find("interpreter/1", body) != std::string::npos) {
+        ++found;
+      }
+    }
+  }
+  EXPECT_GT(found, 0u) << "no DATA of the programs writer with the program's id among " << wire.size()
+                       << " datagrams to the vehicle";
 }
 
 // ---- the whole system --------------------------------------------------

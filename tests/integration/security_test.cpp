@@ -1,8 +1,9 @@
 // DDS Security end to end (docs/security.md): the material `afeis security`
 // makes, real secure participants (a real vehicle service and peers in this
 // process), four rogue participants that must get 0 commands executed while
-// the legitimate path works in the same test, a replayed program, and the web
-// console's token and HTTPS. Domains 60-69.
+// the legitimate path works in the same test, a program's datagrams captured
+// on the wire and sent again, and the web console's token and HTTPS.
+// Domains 60-69.
 #include <sys/stat.h>
 
 #include <gtest/gtest.h>
@@ -505,15 +506,14 @@ std::vector<std::pair<unsigned char, std::size_t>> submessages(const std::string
 }
 
 // What participant `from` (a GUID prefix) sent to process `pid`'s unicast
-// ports on `domain` (the multicast ports, PB + DG * domain + 0 and + 1, are
-// every participant's on this host), in `captured`.
+// ports on `domain` (the multicast ports are every participant's on this
+// host), in `captured`.
 std::vector<testing::Datagram> sent_to(const std::vector<testing::Datagram>& captured, const std::string& from,
                                        pid_t pid, int domain) {
   const std::set<int> ports = testing::udp_ports_of(pid);
   std::vector<testing::Datagram> out;
   for (const auto& d : captured) {
-    const bool unicast = d.port >= testing::rtps_port_base(domain) + 10;
-    if (unicast && ports.count(d.port) > 0 && d.payload.size() >= 20 && d.payload.compare(0, 4, "RTPS") == 0 &&
+    if (testing::rtps_unicast(d.port, domain) && ports.count(d.port) > 0 && d.payload.size() >= 20 && d.payload.compare(0, 4, "RTPS") == 0 &&
         d.payload.compare(8, 12, from) == 0) {
       out.push_back(d);
     }
@@ -539,8 +539,8 @@ std::size_t count(const std::string& text, const std::string& what) {
 // program, heartbeats) is captured on lo; it is then sent again byte for
 // byte to the same addresses and ports: (a) to the vehicle that ran it; (b)
 // to the vehicle killed -9 and restarted (a new participant, the same
-// identity; the writer is still there, and durability delivers the program
-// again); (c) after the interpreter's participant is replaced by a new one
+// identity; the writer is still there, and durability delivers its last
+// program again); (c) after the interpreter's participant is replaced by a new one
 // of the same identity, which also writes the program again (the same
 // sample, a fresh stamp). After each, a legitimate program runs (the
 // datagrams before it have been read by then), and in the end the
@@ -564,8 +564,9 @@ TEST(ReplayTest, ACapturedProgramSentAgainOnTheWireRunsOnce) {
   const msg::Program captured = program("interpreter/1", kDown1);
   ASSERT_TRUE(first->programs->write(captured).ok());
   ASSERT_TRUE(v.completed("interpreter/1"));
-  const std::vector<testing::Datagram> wire = sent_to(capture.stop(), prefix_of(*first), *v.launcher().pid("vehicle"),
-                                                      kDomain);
+  const auto pid = v.launcher().pid("vehicle");
+  ASSERT_TRUE(pid.has_value());
+  const std::vector<testing::Datagram> wire = sent_to(capture.stop(), prefix_of(*first), *pid, kDomain);
   EXPECT_EQ(capture.dropped(), 0u);
   EXPECT_EQ(capture.fragments(), 0);
   // Encrypted: the program's id is nowhere on the wire, but its writer's
@@ -599,7 +600,13 @@ TEST(ReplayTest, ACapturedProgramSentAgainOnTheWireRunsOnce) {
   ASSERT_TRUE(eventually([&] { return v.launcher().starts("vehicle") == 2 && v.launcher().running("vehicle"); }, 20s));
   ASSERT_TRUE(eventually([&] { return v.log().find("program interpreter/2 has been run already; not again") !=
                                       std::string::npos; }, 30s)) << "durability did not deliver it again";
-  const pid_t restarted = *v.launcher().pid("vehicle");
+  // The console hears the restarted vehicle (at the surface again) before its acks matter: they are volatile.
+  ASSERT_TRUE(v.wait([](const VehicleView& view) {
+    return view.alive && view.status && std::abs(view.status->depth()) < 0.05;
+  }, 30s));
+  const auto restarted_pid = v.launcher().pid("vehicle");
+  ASSERT_TRUE(restarted_pid.has_value());
+  const pid_t restarted = *restarted_pid;
   ASSERT_TRUE(listens_at(restarted, wire)) << "the restarted vehicle has other ports: the replay would not reach it";
   ASSERT_EQ(testing::replay(wire), "");
   ASSERT_TRUE(first->programs->write(program("interpreter/3", kDown1)).ok());
@@ -635,6 +642,7 @@ TEST(ReplayTest, ACapturedProgramSentAgainOnTheWireRunsOnce) {
   EXPECT_TRUE(v.wait([](const VehicleView& view) {
     return view.status && std::abs(view.status->depth() - 2.0) < 0.05 && view.status->mode() == msg::MODE_IDLE;
   }, 10s));
+  ASSERT_TRUE(v.view().status.has_value());
   EXPECT_EQ(v.view().status->snapshots(), 0);
 }
 
@@ -655,7 +663,9 @@ TEST(ReplayTest, WithoutSecurityTheCaptureHoldsTheProgramInTheClear) {
   ASSERT_NE(plain.programs, nullptr);
   ASSERT_TRUE(plain.programs->write(program("interpreter/1", kDown1)).ok());
   ASSERT_TRUE(v.completed("interpreter/1"));
-  const auto wire = sent_to(capture.stop(), prefix_of(plain), *v.launcher().pid("vehicle"), kDomain);
+  const auto pid = v.launcher().pid("vehicle");
+  ASSERT_TRUE(pid.has_value());
+  const auto wire = sent_to(capture.stop(), prefix_of(plain), *pid, kDomain);
   const auto& writer = plain.programs->raw()->guid().entityId.value;
   std::size_t found = 0;
   for (const auto& dg : wire) {

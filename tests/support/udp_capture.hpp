@@ -38,9 +38,14 @@ namespace afeis::testing {
 // + d3 + PG*i. Ids count per process and a port in use moves on by PG, so a
 // participant's actual ports are read from the system (udp_ports_of).
 inline int rtps_port_base(int domain) { return 7400 + 250 * domain; }
-inline bool rtps_user_unicast(int port, int domain) {
+// A participant's own port on `domain` (not one of the two multicast ports).
+inline bool rtps_unicast(int port, int domain) {
   const int offset = port - rtps_port_base(domain);
-  return offset >= 11 && offset < 250 && offset % 2 == 1;
+  return offset >= 10 && offset < 250;
+}
+// A participant's user-data port on `domain` (not its discovery port).
+inline bool rtps_user_unicast(int port, int domain) {
+  return rtps_unicast(port, domain) && (port - rtps_port_base(domain)) % 2 == 1;
 }
 
 // One datagram as it went: its destination and its UDP payload.

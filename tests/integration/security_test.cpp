@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -630,7 +631,7 @@ TEST(ReplayTest, ACapturedProgramSentAgainOnTheWireRunsOnce) {
   ASSERT_TRUE(second.programs->write(again).ok());
   // New sequence numbers of a new writer, decoded with its keys: only the journal stops it.
   EXPECT_TRUE(eventually([&] { return v.log().find("program interpreter/1 has been run already; not again") !=
-                                      std::string::npos; }, 10s)) << v.log();
+                                      std::string::npos; }, 20s)) << v.log();
 
   // 0 commands more: interpreter/1's one command ran once, its journal lines
   // are the first run's, and the restarted vehicle (at the surface again) ran

@@ -6,5 +6,3 @@ target_link_libraries(afeis PRIVATE afeis_interpreter afeis_segment afeis_synth 
                       afeis_recognizer_service afeis_interpreter_service afeis_vehicle_service
                       afeis_console afeis_demo afeis_launch afeis_record opencv_imgcodecs
                       opencv_highgui)
-# `afeis security` runs the source tree's deploy/security/afeis-security.sh.
-target_compile_definitions(afeis PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

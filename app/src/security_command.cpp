@@ -1,5 +1,5 @@
 // afeis security: the DDS Security material of a deployment (docs/security.md).
-// The work is deploy/security/afeis-security.sh, a script around the openssl
+// The work is the data directory's deploy/security/afeis-security.sh, a script around the openssl
 // command (auditable, the commands an operator would type); this runs it.
 #include <unistd.h>
 
@@ -9,15 +9,16 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "afeis/common/data_dir.hpp"
 #include "afeis/common/flags.hpp"
 
 namespace afeis::app {
 
 int run_security(const std::vector<std::string>& args) {
-  const std::string script = std::string(AFEIS_SOURCE_DIR) + "/deploy/security/afeis-security.sh";
+  const std::string script = data_path("deploy/security/afeis-security.sh");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(script, ec)) {
-    std::cerr << "afeis security: " << script << ": missing (it ships with the source tree)\n";
+    std::cerr << "afeis security: " << script << ": missing (it ships in the data directory: the source tree, or /usr/share/afeis installed)\n";
     return kExitFailed;
   }
   std::vector<char*> argv;

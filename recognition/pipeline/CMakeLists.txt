@@ -3,4 +3,3 @@
 add_library(afeis_pipeline STATIC src/recognizer.cpp)
 target_include_directories(afeis_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(afeis_pipeline PUBLIC afeis_segment afeis_cnn afeis_synth opencv_imgcodecs)
-target_compile_definitions(afeis_pipeline PRIVATE AFEIS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

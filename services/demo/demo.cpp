@@ -17,6 +17,7 @@
 #include <optional>
 #include <sstream>
 
+#include "afeis/common/data_dir.hpp"
 #include "afeis/common/flags.hpp"
 #include "afeis/interpreter/interpreter.hpp"
 #include "convert.hpp"
@@ -91,7 +92,7 @@ std::string seconds_text(double s) {
 }  // namespace
 
 int run_demo(const std::vector<std::string>& args) {
-  const std::string root = AFEIS_SOURCE_DIR;
+  const std::string root = data_dir();
   Flags flags("afeis demo", "[--report FILE] [--headless] [FLAGS]",
               "The main job: starts the all-in-one set of services (deploy/all-in-one.yaml) on a private DDS "
               "domain. The synthetic diver performs a gesture script (default: the paper's worked example: define "

@@ -6,4 +6,3 @@ add_library(afeis_node STATIC ${_sources})
 target_include_directories(afeis_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afeis_node PUBLIC afeis_idl afeis_common afeis_interpreter afeis_vehicle
                       Threads::Threads)
-target_compile_definitions(afeis_node PRIVATE AFEIS_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "afeis/common/data_dir.hpp"
+
 namespace afeis::services {
 
 void add_common_flags(Flags& flags, const CommonDefaults& defaults) {
@@ -62,7 +64,7 @@ std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::stri
 
 std::string default_profiles_path() {
   if (const char* env = std::getenv("AFEIS_PROFILES"); env != nullptr && *env != '\0') return env;
-  return std::string(AFEIS_DEPLOY_DIR) + "/afeis-profiles.xml";
+  return data_path("deploy/afeis-profiles.xml");
 }
 
 namespace {

@@ -51,7 +51,8 @@ Result<CommonOptions> common_options(const Flags& flags, int fallback_domain = 0
 std::optional<int> parse_service_flags(Flags& flags, const std::vector<std::string>& args, CommonOptions* common,
                                        const CommonDefaults& defaults = {}, int fallback_domain = 0);
 
-// $AFEIS_PROFILES, else the source tree's deploy/afeis-profiles.xml.
+// $AFEIS_PROFILES, else the data directory's deploy/afeis-profiles.xml
+// (afeis/common/data_dir.hpp; installed, that is /etc/afeis/afeis-profiles.xml).
 std::string default_profiles_path();
 
 // The identity NAME of the security directory DIR: DIR/identities/NAME/

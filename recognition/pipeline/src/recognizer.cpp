@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/cnn/mirror.hpp"
+#include "afeis/common/data_dir.hpp"
 #include "afeis/synth/hand.hpp"
 
 namespace afeis::pipeline {
@@ -138,7 +139,7 @@ bool same_gestures(const cnn::Model& a, const cnn::Model& b) {
 
 std::string default_model_path() {
   if (const char* env = std::getenv("AFEIS_MODEL"); env != nullptr && *env != '\0') return env;
-  return std::string(AFEIS_MODELS_DIR) + "/gestures.afm";
+  return data_path("models/gestures.afm");
 }
 
 SyntheticDataset::SyntheticDataset(const synth::SynthConfig& config,

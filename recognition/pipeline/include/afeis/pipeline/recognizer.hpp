@@ -78,7 +78,7 @@ class Recognizer {
 bool same_gestures(const cnn::Model& a, const cnn::Model& b);
 
 // The model `afeis eval` and the services use when none is given: $AFEIS_MODEL,
-// else models/gestures.afm of the source tree this binary was built from.
+// else models/gestures.afm of the data directory (afeis/common/data_dir.hpp).
 std::string default_model_path();
 
 // The synthetic diver as a training set: sample i is gesture i / per_class,

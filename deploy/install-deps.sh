@@ -34,6 +34,9 @@ PACKAGES=(
   # ip (network namespaces) and unshare: the two-host tether tests (tests/tether/)
   # and the full-disk tests (a tmpfs in a private mount namespace).
   iproute2 util-linux
+  # The package test (tests/package/): mmdebstrap makes a clean Debian root
+  # for the .deb (cpack's dpkg-shlibdeps comes with build-essential's dpkg-dev).
+  mmdebstrap
   # zstd and LZ4 for the chunks of afeis record's MCAP files (afeis_recording).
   libzstd-dev liblz4-dev
   # Node.js for the MAVLink test peers on node-mavlink (tests/peers/mavlink/),

@@ -1,0 +1,139 @@
+#!/usr/bin/env bash
+# The Debian package on a clean Debian 12 (docs/deploy.md, "The package
+# test"): makes the .deb of this build with cpack, installs it with apt into
+# a clean root made by mmdebstrap from this machine's apt sources (so the
+# declared dependencies are what brings the libraries), runs `afeis demo
+# --headless` and `afeis security init` from the installed files only (no
+# source tree in the root), and checks the installed units with the root's
+# own `systemd-analyze verify`. Needs root (chroot, mounts, namespaces).
+#
+# The clean root is slow to make (minutes: downloads). It is cached, keyed by
+# what makes it: the suite, the variant, the apt sources, and the package's
+# declared Depends. A cold run makes it by installing the .deb with apt into
+# a fresh mmdebstrap root and purging the package again (the root keeps what
+# apt brought for those declarations, and nothing else); a warm run installs
+# the .deb with apt into a copy-on-write view of it, offline: a dependency
+# that the declarations would not bring is missing there, and apt fails. A
+# change to the Depends is a new key, so a cold run.
+#
+# Usage: package_test.sh SOURCE_DIR BUILD_DIR OUT_DIR
+#   $AFEIS_PACKAGE_ROOT_CACHE: where cached roots live (default OUT_DIR/roots)
+set -euo pipefail
+
+source=$(readlink -f "$1")
+build=$(readlink -f "$2")
+out=$(readlink -m "$3")
+cache=${AFEIS_PACKAGE_ROOT_CACHE:-$out/roots}
+suite=bookworm
+variant=apt
+# systemd only for systemd-analyze verify (sysinit.target and the rest the
+# units are verified against); not a dependency of afeis.
+test_tools=systemd
+
+t0=$SECONDS
+say() { echo "package_test: [$((SECONDS - t0)) s] $*"; }
+fail() { echo "package_test: FAILED: $*" >&2; exit 1; }
+
+[[ $(id -u) -eq 0 ]] || fail "needs root (chroot, mounts): run as root"
+for tool in cpack mmdebstrap dpkg-deb unshare ip sha256sum; do
+  command -v "$tool" >/dev/null || fail "$tool is missing: run bash deploy/install-deps.sh"
+done
+
+# 1. The package, as `cmake --build BUILD --target package` makes it.
+rm -rf "$out/deb"
+mkdir -p "$out/deb"
+say "cpack"
+cpack --config "$build/CPackConfig.cmake" -B "$out/deb" >"$out/cpack.log" 2>&1 ||
+  { cat "$out/cpack.log" >&2; fail "cpack failed (above)"; }
+arch=$(dpkg --print-architecture)
+version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$build/CPackConfig.cmake")
+deb="$out/deb/afeis_${version}_${arch}.deb"
+[[ -f $deb ]] || fail "no $deb (Debian's file name) among: $(ls "$out/deb")"
+depends=$(dpkg-deb -f "$deb" Pre-Depends Depends)
+for want in libfastrtps libopencv-core libyaml-cpp openssl adduser fastdds-tools; do
+  grep -q "$want" <<<"$depends" || fail "$deb: Depends does not name $want: $depends"
+done
+conffiles=$(dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles 2>/dev/null || true)
+for want in /etc/afeis/afeis-profiles.xml /etc/afeis/config/interpreter.yaml /etc/afeis/vehicles/vehicle-1.yaml; do
+  grep -qx "$want" <<<"$conffiles" || fail "$deb: $want is not a conffile (conffiles: $conffiles)"
+done
+say "$(basename "$deb"): $(stat -c %s "$deb") bytes"
+
+# 2. The clean root: this machine's apt sources, cached by key.
+sources=()
+for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
+  [[ -s $f ]] && sources+=("$f")
+done
+[[ ${#sources[@]} -gt 0 ]] || fail "no apt sources in /etc/apt"
+key=$( { echo "$suite $variant $test_tools"; cat "${sources[@]}"; dpkg-deb -f "$deb" Pre-Depends Depends; } |
+  sha256sum | cut -c1-16)
+root="$cache/root-$key"
+if [[ -d $root ]]; then
+  say "warm: the cached root $root"
+else
+  say "cold: making the clean root (mmdebstrap $suite, variant $variant) and installing the package's dependencies"
+  mkdir -p "$cache"
+  rm -rf "$cache"/root-* "$root.tmp"
+  mmdebstrap --variant="$variant" --include="$test_tools" --quiet \
+    --customize-hook="copy-in '$deb' /tmp" \
+    --customize-hook="chroot \"\$1\" sh -c 'DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends /tmp/$(basename "$deb")'" \
+    --customize-hook="chroot \"\$1\" sh -c 'dpkg --purge afeis && deluser --system --quiet afeis && rm -f /tmp/*.deb'" \
+    "$suite" "$root.tmp" "${sources[@]}" >"$out/mmdebstrap.log" 2>&1 ||
+    { tail -40 "$out/mmdebstrap.log" >&2; fail "mmdebstrap failed (above; $out/mmdebstrap.log)"; }
+  mv "$root.tmp" "$root"
+  say "cold: root made"
+fi
+
+# 3. In private mount, network and pid namespaces: a copy-on-write view of the
+# root (its writes on a tmpfs), /proc, /dev and /dev/shm (Fast DDS's shared
+# memory), only a loopback network, and every process and mount gone when it
+# ends, failed or not.
+export ROOT="$root" DEB="$deb" BUILD="$build" SOURCE="$source"
+unshare --mount --net --pid --fork --kill-child bash -euo pipefail -c '
+  mount --make-rprivate /
+  view=$(mktemp -d)
+  mount -t tmpfs -o size=2G tmpfs "$view"
+  mkdir "$view/upper" "$view/work" "$view/root"
+  mount -t overlay overlay -o "lowerdir=$ROOT,upperdir=$view/upper,workdir=$view/work" "$view/root"
+  r=$view/root
+  mount -t proc proc "$r/proc"
+  mount --bind /dev "$r/dev"
+  mount -t tmpfs -o mode=1777 tmpfs "$r/dev/shm"
+  mount -t devpts -o newinstance,ptmxmode=0666 devpts "$r/dev/pts"
+  mount -t tmpfs tmpfs "$r/tmp"
+  mount -t tmpfs tmpfs "$r/run"
+  ip link set lo up
+  cp "$DEB" "$r/tmp/"
+  in_root() { chroot "$r" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root "$@"; }
+  say() { echo "package_test: $*"; }
+
+  say "apt install ./$(basename "$DEB") (offline, no network here: every dependency must already be in the root)"
+  in_root sh -c "DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+    /tmp/$(basename "$DEB")" >"$r/tmp/apt.log" 2>&1 || { cat "$r/tmp/apt.log" >&2; exit 1; }
+  for tree in "$SOURCE" "$BUILD"; do   # the installed files only: no source or build tree
+    [[ ! -e "$r$tree" ]] || { echo "$tree is in the root" >&2; exit 1; }
+  done
+  in_root getent passwd afeis >/dev/null || { echo "postinst made no afeis user" >&2; exit 1; }
+
+  say "afeis demo --headless, from /"
+  in_root sh -c "cd / && afeis demo --headless --report /tmp/report.json" >"$r/tmp/demo.log" 2>&1 || { cat "$r/tmp/demo.log" >&2; echo "afeis demo failed" >&2; exit 1; }
+  grep -q "OK: the vehicle did exactly what the diver signed." "$r/tmp/demo.log" ||
+    { cat "$r/tmp/demo.log" >&2; exit 1; }
+  grep -q "\"ok\":true" "$r/tmp/report.json" || { cat "$r/tmp/report.json" >&2; exit 1; }
+  grep -q "keymaps /usr/share/afeis/keymaps/paper" "$r/tmp/demo.log" ||
+    { echo "the demo did not use the installed keymaps:" >&2; head -3 "$r/tmp/demo.log" >&2; exit 1; }
+  say "$(grep "OK:" "$r/tmp/demo.log")"
+
+  say "afeis security init (the installed script and the openssl command)"
+  in_root afeis security init /tmp/security >"$r/tmp/security.log" 2>&1 ||
+    { cat "$r/tmp/security.log" >&2; echo "afeis security init failed" >&2; exit 1; }
+  [[ -s "$r/tmp/security/governance.p7s" ]] || { echo "afeis security init made no governance.p7s" >&2; exit 1; }
+
+  say "systemd-analyze verify (the root'"'"'s systemd)"
+  units=$(cd "$r/lib/systemd/system" && ls afeis*.service afeis*.target | sed "s/^afeis@\.service$/afeis@vehicle-1.service/")
+  in_root sh -c "cd /lib/systemd/system && systemd-analyze verify --man=no --generators=no $(echo $units)" \
+    >"$r/tmp/verify.log" 2>&1 || { cat "$r/tmp/verify.log" >&2; echo "systemd-analyze verify failed" >&2; exit 1; }
+  if [[ -s "$r/tmp/verify.log" ]]; then cat "$r/tmp/verify.log" >&2; echo "systemd-analyze verify warned" >&2; exit 1; fi
+  say "verified: $(echo $units)"
+' || fail "in the clean root (above)"
+say "passed"

@@ -4,9 +4,9 @@
 #
 #   afeis launch deploy/vehicle.yaml
 #
-# Paths are relative to the working directory (the install's root). To run it
-# at boot, start this command from a system service unit with that directory
-# as its working directory; SIGTERM stops the set cleanly.
+# Paths are relative to the working directory (the source tree, or installed
+# /usr/share/afeis). At boot, installed from the Debian package, the same
+# services run as systemd units: afeis-vehicle.target (docs/deploy.md).
 
 domain: 0                  # must match the topside's
 log_level: info            # error | warn | info | debug

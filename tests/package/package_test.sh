@@ -17,13 +17,15 @@
 # change to the Depends is a new key, so a cold run.
 #
 # Usage: package_test.sh SOURCE_DIR BUILD_DIR OUT_DIR
-#   $AFEIS_PACKAGE_ROOT_CACHE: where cached roots live (default OUT_DIR/roots)
+#   $AFEIS_PACKAGE_ROOT_CACHE: where the cached root lives (default
+#   $XDG_CACHE_HOME/afeis/package-roots, else ~/.cache/afeis/package-roots:
+#   outside the build tree, so that a fresh clone's build, as in CI, finds it)
 set -euo pipefail
 
 source=$(readlink -f "$1")
 build=$(readlink -f "$2")
 out=$(readlink -m "$3")
-cache=${AFEIS_PACKAGE_ROOT_CACHE:-$out/roots}
+cache=${AFEIS_PACKAGE_ROOT_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/afeis/package-roots}
 suite=bookworm
 variant=apt
 # systemd only for systemd-analyze verify (sysinit.target and the rest the
@@ -35,7 +37,7 @@ say() { echo "package_test: [$((SECONDS - t0)) s] $*"; }
 fail() { echo "package_test: FAILED: $*" >&2; exit 1; }
 
 [[ $(id -u) -eq 0 ]] || fail "needs root (chroot, mounts): run as root"
-for tool in cpack mmdebstrap dpkg-deb unshare ip sha256sum; do
+for tool in cpack mmdebstrap dpkg-deb unshare ip sha256sum flock; do
   command -v "$tool" >/dev/null || fail "$tool is missing: run bash deploy/install-deps.sh"
 done
 
@@ -68,12 +70,16 @@ done
 key=$( { echo "$suite $variant $test_tools"; cat "${sources[@]}"; dpkg-deb -f "$deb" Pre-Depends Depends; } |
   sha256sum | cut -c1-16)
 root="$cache/root-$key"
+# Made and pruned under an exclusive lock, used under a shared one (another
+# build's test may be using a root as its lower layer).
+mkdir -p "$cache"
+exec 9>"$cache/.lock"
+flock -x 9
 if [[ -d $root ]]; then
   say "warm: the cached root $root"
 else
   say "cold: making the clean root (mmdebstrap $suite, variant $variant) and installing the package's dependencies"
-  mkdir -p "$cache"
-  rm -rf "$cache"/root-* "$root.tmp"
+  rm -rf "$cache"/root-* "$root.tmp"   # one root at a time: about 850 MB
   mmdebstrap --variant="$variant" --include="$test_tools" --quiet \
     --customize-hook="copy-in '$deb' /tmp" \
     --customize-hook="chroot \"\$1\" sh -c 'DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends /tmp/$(basename "$deb")'" \
@@ -83,6 +89,7 @@ else
   mv "$root.tmp" "$root"
   say "cold: root made"
 fi
+flock -s 9
 
 # 3. In private mount, network and pid namespaces: a copy-on-write view of the
 # root (its writes on a tmpfs), /proc, /dev and /dev/shm (Fast DDS's shared

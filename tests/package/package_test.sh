@@ -91,56 +91,9 @@ else
 fi
 flock -s 9
 
-# 3. In private mount, network and pid namespaces: a copy-on-write view of the
-# root (its writes on a tmpfs), /proc, /dev and /dev/shm (Fast DDS's shared
-# memory), only a loopback network, and every process and mount gone when it
-# ends, failed or not.
-export ROOT="$root" DEB="$deb" BUILD="$build" SOURCE="$source"
-unshare --mount --net --pid --fork --kill-child bash -euo pipefail -c '
-  mount --make-rprivate /
-  view=$(mktemp -d)
-  mount -t tmpfs -o size=2G tmpfs "$view"
-  mkdir "$view/upper" "$view/work" "$view/root"
-  mount -t overlay overlay -o "lowerdir=$ROOT,upperdir=$view/upper,workdir=$view/work" "$view/root"
-  r=$view/root
-  mount -t proc proc "$r/proc"
-  mount --bind /dev "$r/dev"
-  mount -t tmpfs -o mode=1777 tmpfs "$r/dev/shm"
-  mount -t devpts -o newinstance,ptmxmode=0666 devpts "$r/dev/pts"
-  mount -t tmpfs tmpfs "$r/tmp"
-  mount -t tmpfs tmpfs "$r/run"
-  ip link set lo up
-  cp "$DEB" "$r/tmp/"
-  in_root() { chroot "$r" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root "$@"; }
-  say() { echo "package_test: $*"; }
-
-  say "apt install ./$(basename "$DEB") (offline, no network here: every dependency must already be in the root)"
-  in_root sh -c "DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-    /tmp/$(basename "$DEB")" >"$r/tmp/apt.log" 2>&1 || { cat "$r/tmp/apt.log" >&2; exit 1; }
-  for tree in "$SOURCE" "$BUILD"; do   # the installed files only: no source or build tree
-    [[ ! -e "$r$tree" ]] || { echo "$tree is in the root" >&2; exit 1; }
-  done
-  in_root getent passwd afeis >/dev/null || { echo "postinst made no afeis user" >&2; exit 1; }
-
-  say "afeis demo --headless, from /"
-  in_root sh -c "cd / && afeis demo --headless --report /tmp/report.json" >"$r/tmp/demo.log" 2>&1 || { cat "$r/tmp/demo.log" >&2; echo "afeis demo failed" >&2; exit 1; }
-  grep -q "OK: the vehicle did exactly what the diver signed." "$r/tmp/demo.log" ||
-    { cat "$r/tmp/demo.log" >&2; exit 1; }
-  grep -q "\"ok\":true" "$r/tmp/report.json" || { cat "$r/tmp/report.json" >&2; exit 1; }
-  grep -q "keymaps /usr/share/afeis/keymaps/paper" "$r/tmp/demo.log" ||
-    { echo "the demo did not use the installed keymaps:" >&2; head -3 "$r/tmp/demo.log" >&2; exit 1; }
-  say "$(grep "OK:" "$r/tmp/demo.log")"
-
-  say "afeis security init (the installed script and the openssl command)"
-  in_root afeis security init /tmp/security >"$r/tmp/security.log" 2>&1 ||
-    { cat "$r/tmp/security.log" >&2; echo "afeis security init failed" >&2; exit 1; }
-  [[ -s "$r/tmp/security/governance.p7s" ]] || { echo "afeis security init made no governance.p7s" >&2; exit 1; }
-
-  say "systemd-analyze verify (the root'"'"'s systemd)"
-  units=$(cd "$r/lib/systemd/system" && ls afeis*.service afeis*.target | sed "s/^afeis@\.service$/afeis@vehicle-1.service/")
-  in_root sh -c "cd /lib/systemd/system && systemd-analyze verify --man=no --generators=no $(echo $units)" \
-    >"$r/tmp/verify.log" 2>&1 || { cat "$r/tmp/verify.log" >&2; echo "systemd-analyze verify failed" >&2; exit 1; }
-  if [[ -s "$r/tmp/verify.log" ]]; then cat "$r/tmp/verify.log" >&2; echo "systemd-analyze verify warned" >&2; exit 1; fi
-  say "verified: $(echo $units)"
-' || fail "in the clean root (above)"
+# 3. In private mount, network and pid namespaces (in_root.sh): every
+# process and mount gone when it ends, failed or not.
+here=$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")
+ROOT="$root" DEB="$deb" BUILD="$build" SOURCE="$source" \
+  unshare --mount --net --pid --fork --kill-child bash "$here/in_root.sh" || fail "in the clean root (above)"
 say "passed"

@@ -22,6 +22,11 @@
 #   outside the build tree, so that a fresh clone's build, as in CI, finds it)
 set -euo pipefail
 
+if [[ $# -ne 3 ]]; then
+  echo "usage: package_test.sh SOURCE_DIR BUILD_DIR OUT_DIR (ctest -R package_test runs it)" >&2
+  exit 2
+fi
+[[ -f $2/CPackConfig.cmake ]] || { echo "package_test: $2: no CPackConfig.cmake (not a configured build tree)" >&2; exit 2; }
 source=$(readlink -f "$1")
 build=$(readlink -f "$2")
 out=$(readlink -m "$3")

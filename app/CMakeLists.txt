@@ -4,7 +4,7 @@ add_executable(afeis ${_sources})
 target_include_directories(afeis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(afeis PRIVATE afeis_interpreter afeis_segment afeis_synth afeis_cnn afeis_pipeline
                       afeis_recognizer_service afeis_interpreter_service afeis_vehicle_service
-                      afeis_console afeis_demo afeis_launch afeis_record opencv_imgcodecs
+                      afeis_console afeis_demo afeis_launch afeis_record afeis_trials opencv_imgcodecs
                       opencv_highgui)
 # `afeis security` runs the source tree's deploy/security/afeis-security.sh.
 target_compile_definitions(afeis PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,3 +3,4 @@
 # emulator (docs/tether.md).
 add_subdirectory(fault_soak)
 add_subdirectory(tether_link)
+add_subdirectory(trials)

@@ -21,6 +21,8 @@ int run_collect(const std::vector<std::string>& args);
 // afeis train / afeis eval: the gesture CNN.
 int run_train(const std::vector<std::string>& args);
 int run_eval(const std::vector<std::string>& args);
+// afeis trials: the paper's field trials on the synthetic diver, without DDS.
+int run_trials(const std::vector<std::string>& args);
 // afeis security init|issue: runs deploy/security/afeis-security.sh (docs/security.md).
 int run_security(const std::vector<std::string>& args);
 

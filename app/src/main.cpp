@@ -33,6 +33,8 @@ const Subcommand kSubcommands[] = {
     {"collect", "a guided capture of your own glove data for train and eval", afeis::app::run_collect},
     {"train", "train the gesture CNN on synthetic frames or an image folder", afeis::app::run_train},
     {"eval", "accuracy of a model on synthetic frames or an image folder", afeis::app::run_eval},
+    {"trials", "the paper's field trials on the synthetic diver: the table of successes per task and keymap",
+     afeis::app::run_trials},
     {"demo", "the main job: a simulated diver programs a simulated vehicle over DDS", afeis::services::run_demo},
     {"recognizer", "service: camera -> gestures on gesture/frames", afeis::services::run_recognizer},
     {"interpreter", "service: gestures -> AFEIS programs on vehicle/programs", afeis::services::run_interpreter},

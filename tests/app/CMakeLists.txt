@@ -28,3 +28,8 @@ add_dependencies(finetune_cli_test afeis)
 afeis_add_test(record_cli_test SOURCES record_cli_test.cpp LINKS afeis_record)
 target_compile_definitions(record_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(record_cli_test afeis)
+# The field trials' pieces (variants, classifier, the diver's plan) and the command on a small slice.
+afeis_add_test(trials_test SOURCES trials_test.cpp LINKS afeis_trials)
+afeis_add_test(trials_cli_test SOURCES trials_cli_test.cpp LINKS opencv_imgcodecs TIMEOUT 300)
+target_compile_definitions(trials_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(trials_cli_test afeis)

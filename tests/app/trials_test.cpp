@@ -1,0 +1,231 @@
+// The field trials' pieces without frames: the keymap variants (empty slots
+// counted per variant, on the field set and on the paper's), the failure
+// classifier on hand-made programs and signal sequences, and the diver's plan.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "afeis/interpreter/interpreter.hpp"
+#include "afeis/trials/outcome.hpp"
+#include "afeis/trials/trials.hpp"
+#include "afeis/trials/variants.hpp"
+
+namespace afeis::trials {
+namespace {
+
+namespace ki = afeis::interpreter;
+
+const std::string kRoot = AFEIS_SOURCE_DIR;
+
+std::vector<std::string> vocabulary() {
+  auto v = ki::read_vocabulary(kRoot + "/keymaps/vocabulary.txt");
+  EXPECT_TRUE(v.ok()) << v.error().message;
+  return v.ok() ? v.value() : std::vector<std::string>{};
+}
+
+ki::KeymapSet load(const std::string& dir, const std::vector<std::string>& vocab) {
+  auto set = ki::load_keymap_set(kRoot + "/" + dir, &vocab);
+  EXPECT_TRUE(set.ok()) << set.error().message;
+  return set.ok() ? set.value() : ki::KeymapSet{};
+}
+
+std::vector<std::string> words(const std::string& text) { return ki::split_signals(text); }
+
+// Whether `part` is `whole` with some items left out.
+bool is_subsequence(const std::vector<std::string>& part, const std::vector<std::string>& whole) {
+  std::size_t i = 0;
+  for (const std::string& w : whole)
+    if (i < part.size() && part[i] == w) ++i;
+  return i == part.size();
+}
+
+TEST(TrialVariants, FieldKeymapEmptySlotsPerVariant) {
+  const auto vocab = vocabulary();
+  ASSERT_EQ(vocab.size(), 50u);
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  // 12 gestures bound to grammar symbols, 15 commands, 12 parameter values.
+  const EmptySlots base = count_empty(*field.slot(0), vocab);
+  EXPECT_EQ(base.fn, 50 - 12 - 15);
+  EXPECT_EQ(base.param, 50 - 12 - 12);
+  const auto task1 = words("A 1 A thumb_down 1 D l_shape B");
+  auto minimal = make_variant(field, Variant::kMinimal, task1, vocab);
+  ASSERT_TRUE(minimal.ok()) << minimal.error().message;
+  // A B C D E, ABORT (palm) and UNDO (claw) stay; commands thumb_down and l_shape; digit 1.
+  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).fn, 50 - 7 - 2);
+  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).param, 50 - 7 - 1);
+  EXPECT_EQ(minimal->slot(0)->gesture_for(ki::SystemSymbol::kDot), "");
+  EXPECT_EQ(minimal->slot(0)->gesture_for(ki::SystemSymbol::kUndo), "claw");
+  auto ten = make_variant(field, Variant::kTen, task1, vocab);
+  ASSERT_TRUE(ten.ok()) << ten.error().message;
+  EXPECT_EQ(count_empty(*ten->slot(0), vocab).fn, 10);
+  EXPECT_EQ(count_empty(*ten->slot(0), vocab).param, 10);
+  // The ten kept empty are the set's own empty gestures (tulip, the last, is filled).
+  EXPECT_TRUE(ten->slot(0)->find("fist") == nullptr || ten->slot(0)->find("fist")->empty());
+  ASSERT_NE(ten->slot(0)->find("tulip"), nullptr);
+  EXPECT_TRUE(ten->slot(0)->find("tulip")->fn.has_value());
+  auto none = make_variant(field, Variant::kNone, task1, vocab);
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_EQ(count_empty(*none->slot(0), vocab).fn, 0);
+  EXPECT_EQ(count_empty(*none->slot(0), vocab).param, 0);
+  // A digit gesture gets a command too, a command gesture a value; the task's own meanings stay.
+  EXPECT_TRUE(none->slot(0)->find("5")->fn.has_value());
+  EXPECT_TRUE(none->slot(0)->find("point_up")->param.has_value());
+  EXPECT_EQ(*none->slot(0)->find("thumb_down")->fn, "DOWN");
+}
+
+TEST(TrialVariants, EveryVariantStillProgramsTheTask) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  const auto task4 = words("A 1 A A 3 A cup B D point_up 2 D l_shape D shaka B");
+  for (Variant v : kAllVariants) {
+    auto set = make_variant(field, v, task4, vocab);
+    ASSERT_TRUE(set.ok()) << set.error().message;
+    ki::Interpreter interp(std::move(set.value()));
+    std::vector<std::string> programs;
+    for (const std::string& g : task4)
+      for (const ki::Event& e : interp.feed(g).events)
+        if (e.kind == ki::Event::Kind::kProgram) programs.push_back(ki::to_json(e));
+    ASSERT_EQ(programs.size(), 1u) << variant_name(v);
+    EXPECT_NE(programs[0].find("\"CIRCLE\""), std::string::npos) << variant_name(v);
+    EXPECT_NE(programs[0].find("{\"name\":\"FORWARD\",\"args\":[2]}"), std::string::npos) << variant_name(v);
+  }
+}
+
+TEST(TrialVariants, PaperKeymapBothSlots) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet paper = load("keymaps/paper", vocab);
+  ASSERT_EQ(paper.slots.size(), 2u);
+  // Five grammar gestures, commands on 0 1 2, digits 0 1 2 3, in each slot.
+  EXPECT_EQ(count_empty(*paper.slot(1), vocab).fn, 50 - 5 - 3);
+  EXPECT_EQ(count_empty(*paper.slot(1), vocab).param, 50 - 5 - 4);
+  const auto used = words("A 1 A 0 2 B");
+  auto minimal = make_variant(paper, Variant::kMinimal, used, vocab);
+  ASSERT_TRUE(minimal.ok()) << minimal.error().message;
+  for (int slot : {0, 1}) {
+    EXPECT_EQ(count_empty(*minimal->slot(slot), vocab).fn, 50 - 5 - 3) << slot;
+    EXPECT_EQ(count_empty(*minimal->slot(slot), vocab).param, 50 - 5 - 3) << slot;  // digit 3 emptied
+  }
+  for (Variant v : {Variant::kTen, Variant::kNone}) {
+    auto set = make_variant(paper, v, used, vocab);
+    ASSERT_TRUE(set.ok()) << set.error().message;
+    const int want = v == Variant::kTen ? 10 : 0;
+    for (int slot : {0, 1}) {
+      EXPECT_EQ(count_empty(*set->slot(slot), vocab).fn, want) << variant_name(v) << " slot " << slot;
+      EXPECT_EQ(count_empty(*set->slot(slot), vocab).param, want) << variant_name(v) << " slot " << slot;
+    }
+    // Filled from the file's own meanings: slot 1's commands are UP, DOWN, SNAPSHOT.
+    const ki::GestureMeaning* filled = set->slot(1)->find("tulip");
+    ASSERT_NE(filled, nullptr);
+    ASSERT_TRUE(filled->fn.has_value());
+    EXPECT_TRUE(*filled->fn == "UP" || *filled->fn == "DOWN" || *filled->fn == "SNAPSHOT") << *filled->fn;
+  }
+}
+
+TEST(TrialVariants, TenFailsWhenTooFewSlotsCanBeEmptied) {
+  // 45 of 50 gestures are signed by the task and hold meanings: only 5 can be empty.
+  std::string ini = "[system]\nBEGIN=A\nEND=B\nCALL=C\nCMD_SEP=D\nPARAM_SEP=E\n[fn]\n";
+  const auto vocab = vocabulary();
+  std::vector<std::string> used{"A", "B", "C", "D", "E"};
+  for (std::size_t i = 5; i < vocab.size(); ++i) {
+    ini += vocab[i] + "=FORWARD\n";
+    used.push_back(vocab[i]);
+  }
+  ini += "[param]\n" + vocab[5] + "=0\n";
+  std::vector<ki::Diagnostic> problems;
+  const ki::KeymapSet set = ki::build_keymap_set({{"0.ini", ini}}, &vocab, &problems);
+  ASSERT_TRUE(problems.empty()) << problems.front().str();
+  auto ten = make_variant(set, Variant::kTen, used, vocab);
+  ASSERT_FALSE(ten.ok());
+  EXPECT_NE(ten.error().message.find("0.ini: cannot leave 10 FN slots empty"), std::string::npos)
+      << ten.error().message;
+  EXPECT_EQ(variant_from_string("foo"), std::nullopt);
+  EXPECT_EQ(variant_from_string("ten"), Variant::kTen);
+}
+
+TEST(TrialOutcome, ProgramsClassified) {
+  const std::string a = "{\"kind\":\"program\",\"commands\":[{\"name\":\"DOWN\",\"args\":[1]}]}";
+  const std::string b = "{\"kind\":\"program\",\"commands\":[{\"name\":\"DOWN\",\"args\":[3]}]}";
+  EXPECT_EQ(classify({a}, {a}), Outcome::kSuccess);
+  EXPECT_EQ(classify({a}, {}), Outcome::kNoProgram);
+  EXPECT_EQ(classify({a}, {b}), Outcome::kWrongProgram);
+  EXPECT_EQ(classify({a}, {a, b}), Outcome::kWrongProgram);  // a different one sent is the worst
+  EXPECT_EQ(classify({a}, {a, a}), Outcome::kExtraProgram);
+  EXPECT_STREQ(outcome_name(Outcome::kWrongProgram), "wrong_program");
+}
+
+TEST(TrialOutcome, SignalsAligned) {
+  const auto meant = words("A 1 A thumb_down 1 D l_shape B");
+  EXPECT_EQ(align_signals(meant, meant).total(), 0);
+  // The first sign lost.
+  SignalErrors e = align_signals(meant, words("1 A thumb_down 1 D l_shape B"));
+  EXPECT_EQ(e.missed, 1);
+  EXPECT_EQ(e.total(), 1);
+  // A transient shape confirmed between two signs.
+  e = align_signals(meant, words("A 1 A fist thumb_down 1 D l_shape B"));
+  EXPECT_EQ(e.extra, 1);
+  EXPECT_EQ(e.total(), 1);
+  // 1 read as D.
+  e = align_signals(meant, words("A 1 A thumb_down D D l_shape B"));
+  EXPECT_EQ(e.wrong, 1);
+  EXPECT_EQ(e.total(), 1);
+  // Nothing confirmed; everything extra.
+  e = align_signals(meant, {});
+  EXPECT_EQ(e.missed, 8);
+  e = align_signals({}, words("A B"));
+  EXPECT_EQ(e.extra, 2);
+  // One of each: A missed, fist extra, l_shape read as cup.
+  e = align_signals(meant, words("1 A thumb_down fist 1 D cup B"));
+  EXPECT_EQ(e.missed, 1);
+  EXPECT_EQ(e.extra, 1);
+  EXPECT_EQ(e.wrong, 1);
+}
+
+TEST(TrialDiver, PlanIsSeededAndMeansTheTask) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  auto task = find_task(kRoot + "/tests/interpreter/golden", 8);
+  ASSERT_TRUE(task.ok()) << task.error().message;
+  ASSERT_EQ(task->statements.size(), 2u);
+  ASSERT_EQ(task->expected_programs.size(), 1u);
+  DiverModel diver;
+  int undos = 0, aborts = 0;
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    const Performance p = plan_interaction(*task, field, diver, 7, i);
+    const Performance again = plan_interaction(*task, field, diver, 7, i);
+    ASSERT_EQ(p.intended, again.intended);
+    ASSERT_EQ(p.script.steps.size(), again.script.steps.size());
+    // Whatever the diver did, what they meant programs the task.
+    ki::Interpreter interp(field);
+    std::vector<std::string> programs;
+    for (const std::string& g : p.intended)
+      for (const ki::Event& e : interp.feed(g).events)
+        if (e.kind == ki::Event::Kind::kProgram) programs.push_back(ki::to_json(e));
+    EXPECT_EQ(programs, task->expected_programs) << i;
+    // The script signs what is meant: its gestures minus the passing shapes.
+    std::vector<std::string> signed_;
+    for (const auto& s : p.script.steps)
+      if (s.gesture_index >= 0) signed_.push_back(s.gesture);
+    EXPECT_TRUE(is_subsequence(p.intended, signed_)) << i;
+    undos += p.undo;
+    aborts += p.abort;
+  }
+  // About 15 % and 10 % of 200.
+  EXPECT_GT(undos, 10);
+  EXPECT_LT(undos, 60);
+  EXPECT_GT(aborts, 5);
+  EXPECT_LT(aborts, 45);
+  EXPECT_NE(plan_interaction(*task, field, diver, 7, 0).script.duration_s(),
+            plan_interaction(*task, field, diver, 8, 0).script.duration_s());
+}
+
+TEST(TrialTasks, BadTaskFilesNamed) {
+  EXPECT_FALSE(find_task(kRoot + "/tests/interpreter/golden", 9).ok());
+  auto missing = find_task(kRoot + "/no-such-folder", 1);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("no-such-folder"), std::string::npos) << missing.error().message;
+}
+
+}  // namespace
+}  // namespace afeis::trials

@@ -1,0 +1,367 @@
+// The field trials: the golden tasks read, the diver planned, and each
+// interaction run through the whole per-frame path (trials.hpp).
+#include "afeis/trials/trials.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "afeis/common/text_file.hpp"
+#include "afeis/interpreter/interpreter.hpp"
+#include "afeis/pipeline/recognizer.hpp"
+#include "afeis/synth/random.hpp"
+
+namespace afeis::trials {
+
+namespace ki = afeis::interpreter;
+namespace sy = afeis::synth;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double draw(sy::Rng& r, const Between& b) { return r.uniform(b.lo, b.hi); }
+
+// The value of `// name: value` on `line`, trimmed; false if it has none.
+bool directive(const std::string& line, const std::string& name, std::string* value) {
+  const std::string tag = "// " + name + ":";
+  const auto at = line.find(tag);
+  if (at == std::string::npos) return false;
+  *value = line.substr(at + tag.size());
+  value->erase(0, value->find_first_not_of(' '));
+  value->erase(value->find_last_not_of(" \r") + 1);
+  return true;
+}
+
+// A script step: gesture `g` ("-" for no hand), held `hold` s, then `move` s to the next.
+sy::ScriptStep step_of(const std::string& g, double hold, double move) {
+  sy::ScriptStep s;
+  s.gesture = g;
+  s.gesture_index = g == "-" ? -1 : sy::gesture_index(g).value_or(-1);
+  s.hold_s = std::clamp(hold, 0.01, 60.0);
+  s.transition_s = std::clamp(move, 0.0, 10.0);
+  return s;
+}
+
+// Whether `a` and `b` have the same kind of meaning in `k` (a command, or a
+// digit, or a named value) and no grammar symbol: a plausible slip.
+bool same_kind(const ki::Keymap& k, const std::string& a, const std::string& b) {
+  const ki::GestureMeaning* ma = k.find(a);
+  const ki::GestureMeaning* mb = k.find(b);
+  if (ma == nullptr || mb == nullptr || ma->system != 0 || mb->system != 0) return false;
+  if (ma->fn && mb->fn && !ma->param) return true;
+  return ma->param && mb->param && ma->param->is_digit == mb->param->is_digit && !ma->fn == !mb->fn;
+}
+
+// An index into `count` (> 0) items from a uniform draw u in [0, 1).
+std::size_t pick(double u, std::size_t count) {
+  return std::min(count - 1, static_cast<std::size_t>(u * static_cast<double>(count)));
+}
+
+double bump(double local, double length) {
+  return length > 0.0 ? std::sin(kPi * std::clamp(local / length, 0.0, 1.0)) : 0.0;
+}
+
+}  // namespace
+
+std::vector<std::string> Task::signals() const {
+  std::vector<std::string> out;
+  for (const auto& s : statements) out.insert(out.end(), s.begin(), s.end());
+  return out;
+}
+
+Result<Task> read_task(const std::string& path, int number) {
+  AFEIS_TRY(text, read_text_file(path, "task file"));
+  Task t;
+  t.number = number;
+  t.path = path;
+  std::istringstream in(*text);
+  std::string line, v;
+  while (std::getline(in, line)) {
+    if (directive(line, "keymaps", &v)) t.keymaps = v;
+    if (directive(line, "expect", &v) && v.find("\"kind\":\"program\"") != std::string::npos) {
+      t.expected_programs.push_back(v);
+    }
+    auto signals = ki::split_signals(line);
+    if (!signals.empty()) t.statements.push_back(std::move(signals));
+  }
+  if (t.keymaps.empty()) return Error{path + ": no '// keymaps: DIR' line"};
+  if (t.statements.empty()) return Error{path + ": no signals"};
+  if (t.expected_programs.empty()) return Error{path + ": no '// expect:' line of a program"};
+  return t;
+}
+
+Result<Task> find_task(const std::string& dir, int number) {
+  namespace fs = std::filesystem;
+  const std::string prefix = "task" + std::to_string(number) + "_";
+  std::vector<std::string> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && it->path().extension() == ".afeis") found.push_back(it->path().string());
+  }
+  if (ec) return Error{dir + ": cannot read the task folder: " + ec.message()};
+  if (found.size() != 1) {
+    return Error{dir + ": " + std::to_string(found.size()) + " files " + prefix + "*.afeis for task " +
+                 std::to_string(number) + " (need one)"};
+  }
+  return read_task(found.front(), number);
+}
+
+Performance plan_interaction(const Task& task, const ki::KeymapSet& keymaps, const DiverModel& d,
+                             std::uint64_t seed, std::uint64_t index) {
+  sy::Rng r = sy::Rng::for_item(seed, sy::hash_words(static_cast<std::uint64_t>(task.number), index), 11);
+  Performance perf;
+  const double hold = draw(r, d.hold_s), move = draw(r, d.transition_s);
+  perf.options.seed = sy::hash_words(seed, static_cast<std::uint64_t>(task.number), index);
+  perf.options.hidden_probability = draw(r, d.hidden_probability);
+  const double sway = draw(r, d.sway);
+  perf.options.sway_position *= sway;
+  perf.options.sway_rotation_deg *= sway;
+  perf.options.sway_distance *= sway;
+
+  // Every draw below happens whatever the keymap, so that the diver is the
+  // same in every variant (only which wrong sign differs).
+  const ki::Keymap* k = keymaps.slot(0);
+  const std::string undo = k != nullptr ? k->gesture_for(ki::SystemSymbol::kUndo) : "";
+  const std::string abort = k != nullptr ? k->gesture_for(ki::SystemSymbol::kAbort) : "";
+  std::vector<std::vector<std::string>> statements = task.statements;
+  const bool want_undo = r.bernoulli(d.undo_probability);
+  const double undo_at = r.uniform(), undo_which = r.uniform();
+  const bool want_abort = r.bernoulli(d.abort_probability);
+  const double abort_statement = r.uniform(), abort_at = r.uniform();
+  if (want_undo && !undo.empty() && k != nullptr) {
+    // A slip: a sign replaced by another of the same kind, seen, taken back.
+    std::vector<std::pair<std::size_t, std::size_t>> places;
+    for (std::size_t s = 0; s < statements.size(); ++s)
+      for (std::size_t j = 0; j < statements[s].size(); ++j) {
+        const std::string& g = statements[s][j];
+        const ki::GestureMeaning* m = k->find(g);
+        if (m != nullptr && m->system == 0 && (m->fn || m->param)) places.emplace_back(s, j);
+      }
+    if (!places.empty()) {
+      const auto [s, j] = places[pick(undo_at, places.size())];
+      std::vector<std::string> wrong;
+      for (const auto& [g, m] : k->gestures)
+        if (g != statements[s][j] && same_kind(*k, statements[s][j], g)) wrong.push_back(g);
+      if (!wrong.empty()) {
+        const std::string w = wrong[pick(undo_which, wrong.size())];
+        statements[s].insert(statements[s].begin() + static_cast<std::ptrdiff_t>(j), {w, undo});
+        perf.undo = true;
+      }
+    }
+  }
+  if (want_abort && !abort.empty()) {
+    // Part of a statement, ABORT, the hand down, then the statement again.
+    const std::size_t s = pick(abort_statement, statements.size());
+    if (statements[s].size() >= 2) {
+      const std::size_t cut = 1 + pick(abort_at, statements[s].size() - 1);
+      std::vector<std::string> part(statements[s].begin(), statements[s].begin() + static_cast<std::ptrdiff_t>(cut));
+      part.push_back(abort);
+      statements.insert(statements.begin() + static_cast<std::ptrdiff_t>(s), part);
+      perf.abort = true;
+    }
+  }
+
+  const auto& table = sy::gesture_table();
+  auto& steps = perf.script.steps;
+  perf.script.name = "task " + std::to_string(task.number) + " interaction " + std::to_string(index);
+  steps.push_back(step_of("-", d.lead_in_s, 0.0));
+  for (std::size_t s = 0; s < statements.size(); ++s) {
+    if (s > 0) steps.push_back(step_of("-", d.between_statements_s, 0.0));
+    for (std::size_t j = 0; j < statements[s].size(); ++j) {
+      const std::string& g = statements[s][j];
+      if (j > 0) {
+        const bool hesitate = r.bernoulli(d.hesitation_probability);
+        const double pause = draw(r, d.hesitation_s);
+        const bool lowered = r.bernoulli(0.5);
+        const bool through = r.bernoulli(d.through_probability);
+        const double through_hold = draw(r, d.through_s);
+        const std::size_t other = r.choice(table.size());
+        if (hesitate && lowered) steps.push_back(step_of("-", pause, 0.0));
+        if (hesitate && !lowered) steps.back().hold_s += pause;
+        if (through && !(hesitate && lowered)) {
+          const std::string& o = table[other].name;
+          if (o != g && o != steps.back().gesture) steps.push_back(step_of(o, through_hold, move * 0.5));
+        }
+      }
+      const double sign_hold = hold * draw(r, d.hold_jitter), sign_move = move * draw(r, d.transition_jitter);
+      steps.push_back(step_of(g, sign_hold, sign_move));
+      perf.intended.push_back(g);
+      const int at = static_cast<int>(steps.size()) - 1;
+      for (int kind = 0; kind < 2; ++kind) {
+        const bool edge = kind == 0;
+        const bool happens = r.bernoulli(edge ? d.edge_probability : d.occlusion_probability);
+        Disturbance dist;
+        dist.kind = edge ? Disturbance::Kind::kEdge : Disturbance::Kind::kOcclusion;
+        dist.step = at;
+        dist.length_s = std::min(sign_hold, draw(r, edge ? d.edge_s : d.occlusion_s));
+        dist.t0_s = r.uniform(0.0, sign_hold - dist.length_s);
+        dist.amount = edge ? draw(r, d.edge_x) * (r.bernoulli(0.5) ? 1.0 : -1.0) : draw(r, d.occlusion);
+        if (happens) perf.disturbances.push_back(dist);
+      }
+    }
+  }
+  steps.push_back(step_of("-", d.lead_out_s, 0.0));
+  if (r.bernoulli(d.second_hand_probability)) {
+    Disturbance dist;
+    dist.kind = Disturbance::Kind::kSecondHand;
+    dist.length_s = draw(r, d.second_hand_s);
+    dist.t0_s = r.uniform(d.lead_in_s, std::max(d.lead_in_s, perf.script.duration_s() - dist.length_s));
+    dist.amount = r.bernoulli(0.5) ? 1.6 : -1.6;
+    dist.gesture = static_cast<int>(r.choice(table.size()));
+    dist.share = draw(r, d.second_hand_share);
+    perf.disturbances.push_back(dist);
+  }
+  return perf;
+}
+
+struct TrialRunner::Worker {
+  Worker(const cnn::Model& model, const segment::SegmentConfig& segmentation)
+      : recognizer(model, segmentation, 1) {}
+  pipeline::Recognizer recognizer;
+  sy::FrameScratch scratch, second_scratch;
+  cv::Mat3b frame, second_frame;
+};
+
+TrialRunner::TrialRunner(const cnn::Model& model, TrialSettings settings, FilterFactory filters)
+    : model_(model), settings_(std::move(settings)), filters_(std::move(filters)) {
+  sy::SynthConfig config;
+  config.width = settings_.width;
+  config.height = settings_.height;
+  renderer_ = std::make_unique<sy::SceneRenderer>(config);
+}
+
+TrialRunner::~TrialRunner() = default;
+
+Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t index, Worker* w) const {
+  const Performance perf = plan_interaction(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index);
+  sy::ScriptOptions options = perf.options;
+  options.fps = settings_.fps;
+  const sy::ScriptTimeline timeline(perf.script, options, renderer_->config());
+  AFEIS_TRY(filter, filters_());
+  ki::Interpreter interpreter(*cell.keymaps);
+  InteractionResult out;
+  out.intended = perf.intended;
+  out.undo = perf.undo;
+  out.abort = perf.abort;
+  auto handle = [&out](const std::vector<ki::Event>& events) {
+    for (const ki::Event& e : events)
+      if (e.kind == ki::Event::Kind::kProgram) out.sent.push_back(ki::to_json(e));
+  };
+  auto accept = [&](const std::vector<ki::ConfirmedSignal>& signals) {
+    for (const ki::ConfirmedSignal& s : signals) {
+      out.confirmed.push_back(s.gesture);
+      handle(interpreter.feed(s.gesture, s.t_ms).events);
+    }
+  };
+  const auto& names = w->recognizer.class_names();
+  std::vector<double> hold_start(perf.script.steps.size(), -1.0);
+  for (int i = 0; i < timeline.frame_count(); ++i) {
+    const sy::FrameTruth truth = timeline.truth(i);
+    sy::FrameParams p = timeline.frame(i);
+    const double t = truth.t_s;
+    const bool held = truth.kind == sy::FrameTruth::Kind::kGesture;
+    if (held && hold_start[static_cast<std::size_t>(truth.step)] < 0.0) hold_start[static_cast<std::size_t>(truth.step)] = t;
+    const Disturbance* second = nullptr;
+    for (const Disturbance& d : perf.disturbances) {
+      if (d.kind == Disturbance::Kind::kSecondHand) {
+        if (t >= d.t0_s && t < d.t0_s + d.length_s) second = &d;
+        continue;
+      }
+      if (!held || truth.step != d.step) continue;
+      const double local = t - hold_start[static_cast<std::size_t>(d.step)] - d.t0_s;
+      if (local < 0.0 || local >= d.length_s) continue;
+      const double b = bump(local, d.length_s);
+      if (d.kind == Disturbance::Kind::kEdge) {
+        p.pos_x += (d.amount - p.pos_x) * b;
+      } else {
+        p.curtain = std::max(p.curtain, d.amount * b);
+        p.bubbles = std::max(p.bubbles, 6);
+      }
+    }
+    AFEIS_CHECK(renderer_->render(p, &w->scratch, &w->frame));
+    if (second != nullptr) {
+      // Another diver's glove, in front: the same water, its own hand.
+      out.second_hand = true;
+      sy::FrameParams q = p;
+      q.gesture = second->gesture;
+      q.gesture_to = -1;
+      q.blend = q.relax = q.curtain = 0.0;
+      q.visible = true;
+      q.share = p.share * second->share;
+      q.pos_x = second->amount * (1.0 - 2.0 * (t - second->t0_s) / second->length_s);
+      q.pos_y = 0.3;
+      q.scene_seed ^= 0x5ECD;
+      AFEIS_CHECK(renderer_->render(q, &w->second_scratch, &w->second_frame));
+      const sy::HandBuffers& h = w->second_scratch.hand;
+      const cv::Rect r = h.drawn & cv::Rect(0, 0, w->frame.cols, w->frame.rows);
+      w->second_frame(r).copyTo(w->frame(r), h.part(r));
+    }
+    const pipeline::FrameResult f = w->recognizer.recognize(w->frame);
+    ki::Recognition rec;
+    rec.t_ms = std::llround(t * 1000.0);
+    const int cls = settings_.rejection ? f.class_index : (f.hand ? f.best : -1);
+    if (cls >= 0 && static_cast<std::size_t>(cls) < names.size()) {
+      rec.gesture = names[static_cast<std::size_t>(cls)];
+      rec.confidence = f.confidence;
+    }
+    handle(interpreter.tick(rec.t_ms));
+    accept((*filter)->push(rec));
+    ++out.frames;
+  }
+  const std::int64_t end_ms = std::llround(out.frames / settings_.fps * 1000.0) + settings_.flush_ms;
+  accept((*filter)->flush(end_ms));
+  handle(interpreter.tick(end_ms));
+  out.duration_s = out.frames / settings_.fps;
+  out.outcome = classify(cell.task->expected_programs, out.sent);
+  out.errors = align_signals(out.intended, out.confirmed);
+  return out;
+}
+
+Result<std::vector<std::vector<InteractionResult>>> TrialRunner::run(
+    const std::vector<Cell>& cells, int n, int threads,
+    const std::function<void(std::int64_t, std::int64_t)>& progress) const {
+  const std::int64_t total = static_cast<std::int64_t>(cells.size()) * n;
+  std::vector<std::vector<InteractionResult>> results(cells.size(), std::vector<InteractionResult>(static_cast<std::size_t>(n)));
+  std::atomic<std::int64_t> next{0}, done{0};
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::optional<std::pair<std::int64_t, Error>> failure;  // the first failed item, by index
+  auto work = [&] {
+    Worker w(model_, settings_.segmentation);
+    for (std::int64_t i; (i = next++) < total;) {
+      const std::size_t c = static_cast<std::size_t>(i / n), k = static_cast<std::size_t>(i % n);
+      auto r = run_one(cells[c], k, &w);
+      std::lock_guard<std::mutex> lock(mutex);
+      if (r.ok()) {
+        results[c][k] = std::move(r.value());
+      } else if (!failure || i < failure->first) {
+        failure.emplace(i, r.error());
+      }
+      ++done;
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (std::int64_t seen = -1; seen < total;) {
+      changed.wait_for(lock, std::chrono::seconds(1), [&] { return done.load() != seen; });
+      seen = done.load();
+      if (progress) progress(seen, total);
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  if (failure) return failure->second;
+  return results;
+}
+
+}  // namespace afeis::trials

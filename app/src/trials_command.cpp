@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -65,34 +66,37 @@ Result<tr::FilterFactory> filter_factory(const std::string& name) {
   return Error{"--mode must be 'window' or 'edge', got '" + name + "'"};
 }
 
-// "1,4,8" → {1, 4, 8}: each a task 1-8, none twice.
-Result<std::vector<int>> parse_tasks(const std::string& text) {
-  std::vector<int> out;
+// A comma-separated list for --`flag`, each item read by `one` (nullopt: not
+// a valid item, `what` says what is), none given twice.
+template <typename T, typename One>
+Result<std::vector<T>> parse_list(const std::string& flag, const std::string& text, const std::string& what,
+                                  One one) {
+  std::vector<T> out;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 1 || v > kTasks) {
-      return Error{"--tasks: '" + item + "' is not a task (tasks are 1 to 8, e.g. --tasks 1,4)"};
-    }
-    if (std::find(out.begin(), out.end(), v) != out.end()) return Error{"--tasks: task " + item + " given twice"};
-    out.push_back(static_cast<int>(v));
+    const std::optional<T> v = one(item);
+    if (!v) return Error{"--" + flag + ": '" + item + "' " + what};
+    if (std::find(out.begin(), out.end(), *v) != out.end()) return Error{"--" + flag + ": '" + item + "' given twice"};
+    out.push_back(*v);
   }
-  if (out.empty()) return Error{"--tasks: no task given"};
+  if (out.empty()) return Error{"--" + flag + ": nothing given"};
   return out;
 }
 
+// "1,4,8" → {1, 4, 8}: each a task 1-8.
+Result<std::vector<int>> parse_tasks(const std::string& text) {
+  return parse_list<int>("tasks", text, "is not a task (tasks are 1 to 8, e.g. --tasks 1,4)",
+                         [](const std::string& item) -> std::optional<int> {
+                           char* end = nullptr;
+                           const long v = std::strtol(item.c_str(), &end, 10);
+                           if (item.empty() || *end != '\0' || v < 1 || v > kTasks) return std::nullopt;
+                           return static_cast<int>(v);
+                         });
+}
+
 Result<std::vector<tr::Variant>> parse_variants(const std::string& text) {
-  std::vector<tr::Variant> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    auto v = tr::variant_from_string(item);
-    if (!v) return Error{"--variants: unknown variant '" + item + "' (minimal, ten or none)"};
-    if (std::find(out.begin(), out.end(), *v) != out.end()) return Error{"--variants: '" + item + "' given twice"};
-    out.push_back(*v);
-  }
-  if (out.empty()) return Error{"--variants: no variant given"};
-  return out;
+  return parse_list<tr::Variant>("variants", text, "is not a variant (minimal, ten or none)",
+                                 [](const std::string& item) { return tr::variant_from_string(item); });
 }
 
 // What one cell of the table measured.

@@ -53,8 +53,8 @@ TEST(TrialsCli, BadFlagsNamed) {
     const char* message;
   };
   for (const Case& c : {Case{"--tasks 9", "--tasks: '9' is not a task (tasks are 1 to 8"},
-                        Case{"--tasks 1,1", "--tasks: task 1 given twice"},
-                        Case{"--variants foo", "--variants: unknown variant 'foo' (minimal, ten or none)"},
+                        Case{"--tasks 1,1", "--tasks: '1' given twice"},
+                        Case{"--variants foo", "--variants: 'foo' is not a variant (minimal, ten or none)"},
                         Case{"--n 0", "--n must be a whole number from 1 to 100000, got '0'"},
                         Case{"--mode fast", "--mode must be 'window' or 'edge', got 'fast'"},
                         Case{"--rejection maybe", "--rejection must be 'on' or 'off', got 'maybe'"},

@@ -1,6 +1,6 @@
 # Tools beside the afeis program: soaks that run the real system for longer
 # than a test may (a short slice of each runs in ctest), and the tether link
-# emulator (docs/tether.md).
+# emulator (docs/tether.md); trials/ is the library of `afeis trials` (docs/field-trials.md).
 add_subdirectory(fault_soak)
 add_subdirectory(tether_link)
 add_subdirectory(trials)

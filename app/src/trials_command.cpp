@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/cnn/model_file.hpp"
+#include "afeis/common/data_dir.hpp"
 #include "afeis/common/files.hpp"
 #include "afeis/common/flags.hpp"
 #include "afeis/interpreter/interpreter.hpp"
@@ -250,7 +251,7 @@ int run_trials(const std::vector<std::string>& args) {
   if (flags.has("keymap-out")) {
     if (Status s = check_output_dir(*flags.get("keymap-out")); !s.ok()) return flags.usage_error("--keymap-out " + s.message());
   }
-  const std::string root = flags.get("root").value_or(AFEIS_SOURCE_DIR);
+  const std::string root = flags.get("root").value_or(afeis::data_dir());
   const std::string golden = flags.get("golden").value_or(root + "/tests/interpreter/golden");
   const std::string model_path = flags.get("model").value_or(pipeline::default_model_path());
   auto model = cnn::load_model(model_path);

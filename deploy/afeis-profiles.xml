@@ -16,7 +16,8 @@
   Every reliable writer sends heartbeats every 100 ms while a sample is
   unacknowledged (Fast DDS's default is 3 s): over a lossy tether a lost
   sample is repaired only after the next heartbeat, a NACK and the resend.
-  vehicle/programs, which carries ABORT, every 20 ms (docs/tether.md).
+  vehicle/programs and vehicle/abort, which carry ABORT, every 20 ms
+  (docs/tether.md).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -166,6 +167,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="vehicle/abort">

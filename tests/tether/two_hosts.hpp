@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -49,11 +50,11 @@ inline const std::string kRoot = AFEIS_SOURCE_DIR;
 inline constexpr const char* kVehicleAddress = "10.77.0.2";
 inline constexpr const char* kTopsideAddress = "10.77.0.1";
 
-// The shipped files the hosts run, relative to the source root. The secure
-// sets are these with other names: one line in the test.
+// The shipped files the hosts run, relative to the source root: the secure
+// sets (docs/security.md), as a field engineer deploys them across a tether.
 struct HostFiles {
-  std::string vehicle_launch = "deploy/vehicle.yaml";
-  std::string topside_launch = "deploy/topside.yaml";
+  std::string vehicle_launch = "deploy/vehicle-secure.yaml";
+  std::string topside_launch = "deploy/topside-secure.yaml";
   std::string camera_config = "deploy/config/recognizer-camera.yaml";  // the recognizer's in vehicle_launch
   std::string profiles = "deploy/afeis-profiles.xml";
 };
@@ -261,22 +262,38 @@ class TwoHosts {
     opened_at_ = Clock::now();
     std::cout << "link seed " << o_.seed << std::endl;
 
-    // The vehicle host: deploy/vehicle.yaml with the topside's address on
-    // this link, the synthetic diver for the camera, journals here.
+    // The deployment's security material, as `afeis security init` makes it,
+    // and an identity of its own for this test: role console, so it reads
+    // every topic and writes nothing but the ABORT (docs/security.md).
+    security_ = dir_.file("security");
+    for (const std::vector<std::string>& argv :
+         {std::vector<std::string>{AFEIS_BINARY, "security", "init", security_},
+          std::vector<std::string>{AFEIS_BINARY, "security", "issue", security_, "--role", "console", "--name",
+                                   kTestIdentity}}) {
+      const Ran r = run(argv);
+      if (r.code != 0) return Error{"afeis security " + argv[1] + " " + security_ + ": " + r.out};
+    }
+
+    // The vehicle host: deploy/vehicle-secure.yaml with the synthetic diver
+    // for the camera, journals and security material here.
     const std::string script = dir_.write("diver.script", o_.script);
     AFEIS_TRY(camera, adjusted(o_.files.camera_config, {{"camera: bluerov:5600", "camera: synthetic:" + script}}));
     // The diver starts once the interpreter, the console and this test read
     // gesture/frames, after a second.
     const std::string camera_file = dir_.write("recognizer.yaml", *camera + "wait_for_readers: 3\nlead_in_s: 1.0\n");
     AFEIS_TRY(vehicle, adjusted(o_.files.vehicle_launch,
-                                {{"192.168.2.1:11811", std::string(kTopsideAddress) + ":11811"},
+                                {{"security: security", "security: " + security_},
                                  {"deploy/config/vehicle.yaml]", "deploy/config/vehicle.yaml, --state-dir, " +
                                                                      dir_.file("vehicle-state") + "]"},
                                  {"deploy/config/interpreter.yaml]", "deploy/config/interpreter.yaml, --state-dir, " +
                                                                          dir_.file("vehicle-state") + "]"},
                                  {o_.files.camera_config, camera_file}}));
-    // The topside host: deploy/topside.yaml, the web console on any free port.
-    AFEIS_TRY(topside, adjusted(o_.files.topside_launch, {{"\"127.0.0.1:8080\"", "\"127.0.0.1:0\""}}));
+    // The topside host: deploy/topside-secure.yaml, the web console on any
+    // free port.
+    AFEIS_TRY(topside, adjusted(o_.files.topside_launch, {{"security: security", "security: " + security_},
+                                                          {"\"127.0.0.1:8443\"", "\"127.0.0.1:0\""},
+                                                          {"security/web/127.0.0.1", security_ + "/web/127.0.0.1"},
+                                                          {"security/web-token", security_ + "/web-token"}}));
     const std::string vehicle_file = dir_.write("vehicle.yaml", *vehicle);
     const std::string topside_file = dir_.write("topside.yaml", *topside);
     // This process shares no /dev/shm with the topside's services: UDP only.
@@ -284,20 +301,19 @@ class TwoHosts {
                                                       "<userTransports>"}}));
     const std::string profiles_file = dir_.write("udp-profiles.xml", *profiles);
 
-    // This process joins the topside host, a client of its discovery server
-    // like the console.
+    // This process joins the topside host and discovers like the console,
+    // with an identity of its own.
     AFEIS_CHECK(enter_netns(topside_ns_->name()));
     services::CommonOptions common;
     common.domain = o_.domain;
     common.profiles = profiles_file;
-    ::setenv("ROS_DISCOVERY_SERVER", ";127.0.0.1:11811", 1);  // the topside's server, id 1
-    auto node = services::Node::create(common, "tether test");
-    ::unsetenv("ROS_DISCOVERY_SERVER");
-    if (!node.ok()) return node.error();
+    AFEIS_TRY(identity, services::security_files(security_, kTestIdentity));
+    common.security = *identity;
+    AFEIS_TRY(node, services::Node::create(common, "tether test"));
     node_ = std::move(*node);
     AFEIS_TRY(obs, services::Observer::create(*node_, o_.previews));
     observer_ = std::move(*obs);
-    AFEIS_TRY(abort_out, node_->open_writer(services::topic::kPrograms));
+    AFEIS_TRY(abort_out, node_->open_writer(services::topic::kAbort));
     abort_out_ = *abort_out;
 
     services::LauncherOptions lo;
@@ -363,12 +379,16 @@ class TwoHosts {
   std::string log() {
     std::lock_guard<std::mutex> lock(mu_);
     std::string out;
-    for (const auto& l : lines_) out += "[" + l.host + "] " + l.text + "\n";
+    char at[32];
+    for (const auto& l : lines_) {  // seconds since the link was opened
+      std::snprintf(at, sizeof at, "%7.3f ", std::chrono::duration<double>(l.at - opened_at_).count());
+      out += at + ("[" + l.host + "] ") + l.text + "\n";
+    }
     return out;
   }
 
-  // Writes an ABORT to every vehicle from the topside, as the web console's
-  // button does; returns the sample written (its stamp_ns is the moment).
+  // Writes an ABORT to every vehicle from the topside on vehicle/abort, as
+  // the web console's button does (the console role may write nothing else); returns the sample written (its stamp_ns is the moment).
   Result<msg::Program> abort() {
     msg::Program p;
     const std::int64_t now = services::now_ns();
@@ -449,8 +469,12 @@ class TwoHosts {
     }
   }
 
+  // The test's own identity in the deployment's security directory.
+  static constexpr const char* kTestIdentity = "tether-test";
+
   TwoHostsOptions o_;
   afeis::testing::TempDir dir_{"tether"};
+  std::string security_;  // dir_/security: `afeis security init`'s
   // Destroyed in reverse: the launcher first, the namespaces last.
   std::unique_ptr<Netns> vehicle_ns_, topside_ns_;
   std::unique_ptr<tether::TetherLink> link_;

@@ -7,7 +7,12 @@
 #
 # The topside runs deploy/topside-secure.yaml. No discovery server (it does
 # not work with security in Fast DDS 2.9.1, docs/security.md): the hosts find
-# each other by multicast over the tether.
+# each other by multicast over the tether, so there is no address to edit
+# here (a tether that drops multicast needs initial peers: docs/security.md,
+# "Discovery"). Announcements also go to this computer's loopback: with the
+# tether cut the services here still find each other. `ctest -L tether` runs
+# this file and the topside's across a lossy, cut and slow link
+# (docs/tether.md).
 
 domain: 0                  # must match the topside's
 security: security         # the identities vehicle-1, interpreter, camera-1

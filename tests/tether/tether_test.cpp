@@ -1,6 +1,6 @@
 // Two hosts over a bad tether (docs/tether.md): the vehicle host and the
-// topside host as deploy/vehicle.yaml and deploy/topside.yaml run them, in
-// two network namespaces joined by the userspace link; the link loses,
+// topside host as deploy/vehicle-secure.yaml and deploy/topside-secure.yaml
+// run them (DDS Security), in two network namespaces joined by the userspace link; the link loses,
 // delays, is cut, or is slow. The synthetic diver signs on the vehicle's
 // camera; this test is a participant on the topside host. Figures are
 // printed; every wait is bounded.
@@ -61,7 +61,10 @@ std::optional<msg::ProgramAck> wait_ack(TwoHosts& h, const std::string& id, msg:
 // the ABORT (stamped when it had stopped) against the write's stamp, both on
 // this machine's one clock. Prints both figures; returns the one-way one [ms].
 double abort_running(TwoHosts& h, const std::string& id) {
-  auto running = h.wait_line("vehicle", "program " + id + ": FORWARD 3", 60s);
+  // The diver starts once its readers topside are matched: secure discovery
+  // over the 20 % link took up to 27 s of this (docs/tether.md), the diver's
+  // three programs 21 s.
+  auto running = h.wait_line("vehicle", "program " + id + ": FORWARD 3", 90s);
   EXPECT_TRUE(running.has_value()) << "the vehicle never started " << id;
   auto abort = h.abort();
   EXPECT_TRUE(abort.ok()) << abort.error().message;
@@ -168,7 +171,7 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   // Topside: the vehicle is lost. Vehicle side: the program signed now runs;
   // then the interpreter is killed, and restarted by the vehicle host's
   // launcher it finds the vehicle and the camera again without the topside
-  // (deploy/vehicle.yaml's own discovery server).
+  // (the announcements every participant also sends to its host's loopback).
   const auto lost = h.wait_line("topside", "vehicle vehicle-1: LOST", 5s);
   const auto accepted = h.wait_line("vehicle", "info: accepted interpreter/2", 9s);
   ASSERT_TRUE(lost.has_value()) << "the console did not show the vehicle lost";

@@ -51,10 +51,13 @@ inline constexpr const char* kVehicleAddress = "10.77.0.2";
 inline constexpr const char* kTopsideAddress = "10.77.0.1";
 
 // The shipped files the hosts run, relative to the source root: the secure
-// sets (docs/security.md), as a field engineer deploys them across a tether.
+// sets (docs/security.md), as a field engineer deploys them across a tether;
+// with AFEIS_TETHER_PLAIN set, the plain ones (tools/tether_soak.sh --plain,
+// for comparison: not in ctest).
 struct HostFiles {
-  std::string vehicle_launch = "deploy/vehicle-secure.yaml";
-  std::string topside_launch = "deploy/topside-secure.yaml";
+  bool secure = std::getenv("AFEIS_TETHER_PLAIN") == nullptr;
+  std::string vehicle_launch = secure ? "deploy/vehicle-secure.yaml" : "deploy/vehicle.yaml";
+  std::string topside_launch = secure ? "deploy/topside-secure.yaml" : "deploy/topside.yaml";
   std::string camera_config = "deploy/config/recognizer-camera.yaml";  // the recognizer's in vehicle_launch
   std::string profiles = "deploy/afeis-profiles.xml";
 };
@@ -262,38 +265,44 @@ class TwoHosts {
     opened_at_ = Clock::now();
     std::cout << "link seed " << o_.seed << std::endl;
 
-    // The deployment's security material, as `afeis security init` makes it,
-    // and an identity of its own for this test: role console, so it reads
-    // every topic and writes nothing but the ABORT (docs/security.md).
-    security_ = dir_.file("security");
-    for (const std::vector<std::string>& argv :
-         {std::vector<std::string>{AFEIS_BINARY, "security", "init", security_},
-          std::vector<std::string>{AFEIS_BINARY, "security", "issue", security_, "--role", "console", "--name",
-                                   kTestIdentity}}) {
-      const Ran r = run(argv);
-      if (r.code != 0) return Error{"afeis security " + argv[1] + " " + security_ + ": " + r.out};
-    }
-
-    // The vehicle host: deploy/vehicle-secure.yaml with the synthetic diver
-    // for the camera, journals and security material here.
+    // The vehicle host: the vehicle's launch file with the synthetic diver
+    // for the camera and journals here; the topside host: the web console on
+    // any free port.
     const std::string script = dir_.write("diver.script", o_.script);
     AFEIS_TRY(camera, adjusted(o_.files.camera_config, {{"camera: bluerov:5600", "camera: synthetic:" + script}}));
     // The diver starts once the interpreter, the console and this test read
     // gesture/frames, after a second.
     const std::string camera_file = dir_.write("recognizer.yaml", *camera + "wait_for_readers: 3\nlead_in_s: 1.0\n");
-    AFEIS_TRY(vehicle, adjusted(o_.files.vehicle_launch,
-                                {{"security: security", "security: " + security_},
-                                 {"deploy/config/vehicle.yaml]", "deploy/config/vehicle.yaml, --state-dir, " +
-                                                                     dir_.file("vehicle-state") + "]"},
-                                 {"deploy/config/interpreter.yaml]", "deploy/config/interpreter.yaml, --state-dir, " +
-                                                                         dir_.file("vehicle-state") + "]"},
-                                 {o_.files.camera_config, camera_file}}));
-    // The topside host: deploy/topside-secure.yaml, the web console on any
-    // free port.
-    AFEIS_TRY(topside, adjusted(o_.files.topside_launch, {{"security: security", "security: " + security_},
-                                                          {"\"127.0.0.1:8443\"", "\"127.0.0.1:0\""},
-                                                          {"security/web/127.0.0.1", security_ + "/web/127.0.0.1"},
-                                                          {"security/web-token", security_ + "/web-token"}}));
+    std::vector<std::pair<std::string, std::string>> vehicle_changes = {
+        {"deploy/config/vehicle.yaml]", "deploy/config/vehicle.yaml, --state-dir, " + dir_.file("vehicle-state") + "]"},
+        {"deploy/config/interpreter.yaml]",
+         "deploy/config/interpreter.yaml, --state-dir, " + dir_.file("vehicle-state") + "]"},
+        {o_.files.camera_config, camera_file}};
+    std::vector<std::pair<std::string, std::string>> topside_changes;
+    if (o_.files.secure) {
+      // The deployment's security material, as `afeis security init` makes
+      // it, and an identity of its own for this test: role console, so it
+      // reads every topic and writes nothing but the ABORT (docs/security.md).
+      security_ = dir_.file("security");
+      for (const std::vector<std::string>& argv :
+           {std::vector<std::string>{AFEIS_BINARY, "security", "init", security_},
+            std::vector<std::string>{AFEIS_BINARY, "security", "issue", security_, "--role", "console", "--name",
+                                     kTestIdentity}}) {
+        const Ran r = run(argv);
+        if (r.code != 0) return Error{"afeis security " + argv[1] + " " + security_ + ": " + r.out};
+      }
+      vehicle_changes.push_back({"security: security", "security: " + security_});
+      topside_changes = {{"security: security", "security: " + security_},
+                         {"\"127.0.0.1:8443\"", "\"127.0.0.1:0\""},
+                         {"security/web/127.0.0.1", security_ + "/web/127.0.0.1"},
+                         {"security/web-token", security_ + "/web-token"}};
+    } else {
+      // The topside's discovery server at its address on this link.
+      vehicle_changes.push_back({"192.168.2.1:11811", std::string(kTopsideAddress) + ":11811"});
+      topside_changes = {{"\"127.0.0.1:8080\"", "\"127.0.0.1:0\""}};
+    }
+    AFEIS_TRY(vehicle, adjusted(o_.files.vehicle_launch, vehicle_changes));
+    AFEIS_TRY(topside, adjusted(o_.files.topside_launch, topside_changes));
     const std::string vehicle_file = dir_.write("vehicle.yaml", *vehicle);
     const std::string topside_file = dir_.write("topside.yaml", *topside);
     // This process shares no /dev/shm with the topside's services: UDP only.
@@ -301,15 +310,22 @@ class TwoHosts {
                                                       "<userTransports>"}}));
     const std::string profiles_file = dir_.write("udp-profiles.xml", *profiles);
 
-    // This process joins the topside host and discovers like the console,
-    // with an identity of its own.
+    // This process joins the topside host and discovers like the console:
+    // secure with an identity of its own, or plain as a client of the
+    // topside's discovery server (id 1).
     AFEIS_CHECK(enter_netns(topside_ns_->name()));
     services::CommonOptions common;
     common.domain = o_.domain;
     common.profiles = profiles_file;
-    AFEIS_TRY(identity, services::security_files(security_, kTestIdentity));
-    common.security = *identity;
-    AFEIS_TRY(node, services::Node::create(common, "tether test"));
+    if (o_.files.secure) {
+      AFEIS_TRY(identity, services::security_files(security_, kTestIdentity));
+      common.security = *identity;
+    } else {
+      ::setenv("ROS_DISCOVERY_SERVER", ";127.0.0.1:11811", 1);
+    }
+    auto node = services::Node::create(common, "tether test");
+    ::unsetenv("ROS_DISCOVERY_SERVER");
+    if (!node.ok()) return node.error();
     node_ = std::move(*node);
     AFEIS_TRY(obs, services::Observer::create(*node_, o_.previews));
     observer_ = std::move(*obs);
@@ -474,7 +490,7 @@ class TwoHosts {
 
   TwoHostsOptions o_;
   afeis::testing::TempDir dir_{"tether"};
-  std::string security_;  // dir_/security: `afeis security init`'s
+  std::string security_;  // secure: dir_/security, made by `afeis security init`
   // Destroyed in reverse: the launcher first, the namespaces last.
   std::unique_ptr<Netns> vehicle_ns_, topside_ns_;
   std::unique_ptr<tether::TetherLink> link_;

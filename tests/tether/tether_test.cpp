@@ -161,9 +161,12 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   TwoHosts h(o);
   ASSERT_TRUE(h.start().ok());
   ASSERT_TRUE(h.wait_line("topside", "program interpreter/1 → all vehicles: LEFT 1", 40s)) << "no program before the cut";
-  // The cut comes as the diver starts the second program.
-  const std::size_t a_before = h.lines_with("vehicle", ": A accepted").size();
-  ASSERT_TRUE(h.wait_line("vehicle", ": A accepted", 10s, a_before));
+  // The cut comes as the diver signs the second program's RIGHT (the first
+  // 2 of the script): its count and END are signed during the cut. Early
+  // enough that the interpreter, killed once the program is accepted, has
+  // 8 s of the cut to find the others again (secure: 2.5-4.4 s,
+  // docs/tether.md).
+  ASSERT_TRUE(h.wait_line("vehicle", ": 2 accepted", 15s));
   h.link().cut();
   const auto cut_at = Clock::now();
   const tether::LinkStats at_cut = h.link().stats();
@@ -181,14 +184,18 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   ASSERT_TRUE(started.has_value());
   const pid_t pid = static_cast<pid_t>(std::stol(started->text.substr(started->text.find("(pid ") + 5)));
   ASSERT_EQ(::kill(pid, SIGKILL), 0) << "interpreter pid " << pid;
-  const auto found_vehicle = h.wait_line("vehicle", "info: vehicle vehicle-1 is alive", 5s, 1);
-  const auto found_camera = h.wait_line("vehicle", "info: recognizer camera-1: 50 gestures", 5s, 1);
-  ASSERT_TRUE(found_vehicle && found_camera) << "the restarted interpreter did not find the vehicle and the camera";
+  const auto killed_at = Clock::now();
+  const auto rest_of_cut = [&] {
+    return std::max(0ms, std::chrono::duration_cast<std::chrono::milliseconds>(cut_at + 10s - Clock::now()));
+  };
+  const auto found_vehicle = h.wait_line("vehicle", "info: vehicle vehicle-1 is alive", rest_of_cut(), 1);
+  const auto found_camera = h.wait_line("vehicle", "info: recognizer camera-1: 50 gestures", rest_of_cut(), 1);
+  ASSERT_TRUE(found_vehicle && found_camera)
+      << "the restarted interpreter did not find the vehicle and the camera during the cut";
   EXPECT_LT(found_vehicle->at, cut_at + 10s) << "the restarted interpreter needed the tether to find the vehicle";
   EXPECT_LT(found_camera->at, cut_at + 10s) << "the restarted interpreter needed the tether to find the camera";
   // The rest of the 10 s: the length of the cut is the scenario itself.
-  h.wait_until([](const services::Observer&) { return false; }, std::chrono::duration_cast<std::chrono::milliseconds>(
-                                                                    cut_at + 10s - Clock::now()));
+  h.wait_until([](const services::Observer&) { return false; }, rest_of_cut());
   const auto completed = h.find_line("vehicle", "info: completed interpreter/2");
   const tether::LinkStats at_restore = h.link().stats();
   h.link().restore();
@@ -209,11 +216,11 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   ASSERT_TRUE(back && done && state) << "the console did not catch up after the cut";
   EXPECT_GT(done->at, restored_at) << "the console saw an ack written during the cut before the cut ended";
   std::printf("cut: vehicle LOST at the console %.0f ms after the cut; program accepted on the vehicle %.0f ms and "
-              "completed %s after it; the interpreter killed then, found the vehicle again %.0f ms after the cut "
-              "(all during the cut)\n",
+              "completed %s after it; the interpreter killed then, found the vehicle again %.0f ms after the cut, "
+              "%.0f ms after the kill (all during the cut)\n",
               between(cut_at, lost->at), between(cut_at, accepted->at),
               completed ? (std::to_string(static_cast<int>(between(cut_at, completed->at))) + " ms").c_str() : "after the cut",
-              between(cut_at, found_vehicle->at));
+              between(cut_at, found_vehicle->at), between(killed_at, found_vehicle->at));
   std::printf("restore: console shows the vehicle back after %.0f ms, the program's COMPLETED ack after %.0f ms, the "
               "interpreter's state after %.0f ms\n",
               between(restored_at, back->at), between(restored_at, done->at), between(restored_at, state->at));

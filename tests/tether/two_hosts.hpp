@@ -51,15 +51,25 @@ inline constexpr const char* kVehicleAddress = "10.77.0.2";
 inline constexpr const char* kTopsideAddress = "10.77.0.1";
 
 // The shipped files the hosts run, relative to the source root: the secure
-// sets (docs/security.md), as a field engineer deploys them across a tether;
-// with AFEIS_TETHER_PLAIN set, the plain ones (tools/tether_soak.sh --plain,
-// for comparison: not in ctest).
+// sets (docs/security.md), as a field engineer deploys them across a tether,
+// or the plain ones.
 struct HostFiles {
-  bool secure = std::getenv("AFEIS_TETHER_PLAIN") == nullptr;
-  std::string vehicle_launch = secure ? "deploy/vehicle-secure.yaml" : "deploy/vehicle.yaml";
-  std::string topside_launch = secure ? "deploy/topside-secure.yaml" : "deploy/topside.yaml";
+  bool secure = true;
+  std::string vehicle_launch = "deploy/vehicle-secure.yaml";
+  std::string topside_launch = "deploy/topside-secure.yaml";
   std::string camera_config = "deploy/config/recognizer-camera.yaml";  // the recognizer's in vehicle_launch
   std::string profiles = "deploy/afeis-profiles.xml";
+
+  static HostFiles plain() {
+    HostFiles f;
+    f.secure = false;
+    f.vehicle_launch = "deploy/vehicle.yaml";
+    f.topside_launch = "deploy/topside.yaml";
+    return f;
+  }
+  // The secure sets, or with AFEIS_TETHER_PLAIN set the plain ones
+  // (tools/tether_soak.sh --plain, for comparison).
+  static HostFiles from_environment() { return std::getenv("AFEIS_TETHER_PLAIN") != nullptr ? plain() : HostFiles{}; }
 };
 
 // Runs `argv` (no shell) to its end: exit code (-1: did not run or died by
@@ -227,7 +237,7 @@ struct TwoHostsOptions {
   tether::Impairment impairment;        // the link from the start
   std::uint64_t seed = 1;               // the link's loss
   bool previews = false;                // this test reads camera/preview too (a second web console)
-  HostFiles files;
+  HostFiles files = HostFiles::from_environment();
 };
 
 class TwoHosts {

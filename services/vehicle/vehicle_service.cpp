@@ -31,6 +31,12 @@ class VehicleService : public Service {
     AFEIS_CHECK(publish_capabilities());
     core_.start(now_ns());
     last_ = next_status_ = clock::now();
+    // The start's acks (programs interrupted by the restart: ABORTED) are
+    // held until the readers of vehicle/acks have matched (their count has
+    // not changed for a second), 10 s at most: the writer is volatile, and
+    // written now they would reach nobody (found by tools/fault_soak).
+    start_acks_ = core_.take_acks();
+    start_acks_by_ = last_ + kStartAcksHold;
     return Status::Ok();
   }
 
@@ -57,6 +63,17 @@ class VehicleService : public Service {
       core_.tick(dt);
     }
     write_snapshot_requests();  // first: a photo's request goes out before its program's COMPLETED
+    if (!start_acks_.empty()) {
+      if (const int m = acks_out_->matched(); m != start_matched_) {
+        start_matched_ = m;
+        matched_changed_ = now;
+      }
+      const bool matched = start_matched_ > 0 && now >= matched_changed_ + kStartAcksSettle;
+      if (matched || now >= start_acks_by_) {
+        write_acks(start_acks_);
+        start_acks_.clear();
+      }
+    }
     write_acks();
     if (now >= next_status_) {
       // Capabilities change at run time (a real vehicle's GOTO needs a position estimate).
@@ -71,6 +88,8 @@ class VehicleService : public Service {
   void close() override {
     core_.stop("the vehicle service stopped");
     write_snapshot_requests();
+    write_acks(start_acks_);
+    start_acks_.clear();
     write_acks();
     publish_status();
   }
@@ -113,7 +132,11 @@ class VehicleService : public Service {
   }
 
   void write_acks() {
-    for (const auto& a : core_.take_acks()) {
+    // After the start's: an interrupted program's ABORTED before anything newer.
+    if (start_acks_.empty()) write_acks(core_.take_acks());
+  }
+  void write_acks(const std::vector<AckOutput>& acks) {
+    for (const auto& a : acks) {
       msg::ProgramAck m;
       m.vehicle_id(core_.settings().id);
       m.program_id(a.program_id);
@@ -162,6 +185,10 @@ class VehicleService : public Service {
   Writer<msg::VehicleCapabilities>* capabilities_out_ = nullptr;
   std::uint64_t ack_seq_ = 0, status_seq_ = 0, snapshot_seq_ = 0;
   clock::time_point last_, next_status_;
+  static constexpr std::chrono::milliseconds kStartAcksHold{10000}, kStartAcksSettle{1000};
+  std::vector<AckOutput> start_acks_;
+  clock::time_point start_acks_by_, matched_changed_;
+  int start_matched_ = 0;
 };
 
 }  // namespace

@@ -1,9 +1,10 @@
 // fault_soak: kill -9 a service of the real system at a random moment while
-// the synthetic diver programs the vehicle, let the launcher restart it, and
-// check from the services' own records that nothing was lost or done twice
-// (docs/faults.md, "The fault soak"). One trial per kill; a table of counts
-// per killed service at the end; exit 1 on any loss, duplicate or wrong
-// program, 2 for bad flags.
+// the synthetic diver programs the vehicle — a uniform moment, one while the
+// vehicle runs a program, or one while a statement is half signed — let the
+// launcher restart it, and check from the services' own records that nothing
+// was lost or done twice (docs/faults.md, "The fault soak"). One trial per
+// kill; tables of counts per killed service and per aim at the end; exit 1 on
+// any loss, duplicate or wrong program, 2 for bad flags.
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -43,6 +45,14 @@ using namespace std::chrono_literals;
 const char* const kVehicle = "sim-1";
 const std::vector<std::string> kServices = {"recognizer", "interpreter", "vehicle"};
 
+// Where a trial's kill is aimed. kUniform: a uniform moment of the script's
+// length plus 4 s. kRunning: when the vehicle's status says it is executing
+// a program, at a command index drawn from that program's. kSigning: when
+// the interpreter's state holds a statement in progress of at least 1 to 3
+// signals, a moment before the next one.
+enum class Aim { kUniform, kRunning, kSigning };
+const char* const kAimNames[] = {"uniform", "running", "signing"};
+
 struct Options {
   int trials = 50;
   std::uint64_t seed = 1;
@@ -50,6 +60,7 @@ struct Options {
   std::string script = "tools/fault_soak/calls.script";
   std::string keymaps = "keymaps/field";
   std::vector<std::string> kill;  // the services to choose from
+  std::string aim = "mixed";       // any (= uniform), running, signing, mixed
   std::string afeis;
   bool verbose = false;
 };
@@ -130,25 +141,28 @@ VehicleRecord read_vehicle_journal(const std::string& path) {
 // The counts of one trial, and of all trials that killed one service.
 struct Counts {
   int trials = 0;
-  int completed = 0;    // programs the interpreter journalled as sent
+  int completed = 0;    // programs the diver completed (the journal's replay): executed + interrupted + refused + lost
   int executed = 0;     // ... accepted once by the vehicle and run to their end
   int interrupted = 0;  // ... accepted once, then stopped by a kill of the vehicle (acked ABORTED)
   int refused = 0;      // completed by the diver, refused by the interpreter (no vehicle alive)
-  int lost = 0;         // sent, never accepted by the vehicle or never finished
+  int lost = 0;         // sent, never accepted by the vehicle or never finished: skipped
   int duplicated = 0;   // accepted twice, or a program nobody signed, or the sim did more
   int wrong = 0;        // the vehicle got other commands than those signed
   int definitions_lost = 0;
+  int ack_lost = 0;     // interrupted, but its ABORTED ack never came (the diver is not told)
+  int missed = 0;       // aimed trials whose aim never came (killed at the window's end)
   void add(const Counts& c) {
     trials += c.trials, completed += c.completed, executed += c.executed, interrupted += c.interrupted;
     refused += c.refused, lost += c.lost, duplicated += c.duplicated, wrong += c.wrong;
-    definitions_lost += c.definitions_lost;
+    definitions_lost += c.definitions_lost, ack_lost += c.ack_lost, missed += c.missed;
   }
-  bool bad() const { return lost + duplicated + wrong + definitions_lost > 0; }
+  bool bad() const { return lost + duplicated + wrong + definitions_lost + ack_lost > 0; }
 };
 
 class Trial {
  public:
-  Trial(const Options& o, int number, std::mt19937_64& rng) : o_(o), number_(number), rng_(rng) {}
+  Trial(const Options& o, int number, std::mt19937_64& rng, Aim aim, std::string killed)
+      : o_(o), number_(number), rng_(rng), aim_(aim), killed_(std::move(killed)) {}
 
   // Runs the trial: returns its counts; `problems` gets a line per fault.
   Counts run(std::vector<std::string>* problems) {
@@ -219,21 +233,31 @@ class Trial {
       ++c.lost;
       return c;
     }
-    std::uniform_real_distribution<double> when(0.0, window_s_);
-    const double at_s = when(rng_);
-    killed_ = o_.kill[std::uniform_int_distribution<std::size_t>(0, o_.kill.size() - 1)(rng_)];
-    poll_until([] { return false; }, std::chrono::milliseconds(static_cast<int>(at_s * 1000)));
-    moment_ = describe_moment(obs, at_s);
+    const auto first_frame = Clock::now();
+    const bool hit = wait_for_aim(obs, poll_until);
+    if (!hit) ++c.missed;
+    moment_ = describe_moment(obs, std::chrono::duration<double>(Clock::now() - first_frame).count());
+    if (!hit) moment_ += " (the aim never came: killed at the window's end)";
+    const std::string interp_journal = (dir_ / "interpreter.signals").string();
+    const std::string vehicle_journal = (dir_ / (std::string(kVehicle) + ".programs")).string();
     if (auto st = launcher.kill(killed_, SIGKILL); !st.ok()) {
       // The recognizer ends with its script: a moment after that kills nothing.
       moment_ += " (" + killed_ + " had ended: nothing killed)";
       killed_ = "none";
+    } else if (killed_ == "vehicle") {
+      // What the kill interrupted: accepted and not done in the dead
+      // vehicle's journal (read 0.1 s after the kill, before the restart's
+      // backoff of 0.2 s is over).
+      poll_until([] { return false; }, 100ms);
+      const VehicleRecord at_kill = read_vehicle_journal(vehicle_journal);
+      for (const auto& [id, n] : at_kill.accepted) {
+        if (at_kill.done.count(id) == 0) interrupted_at_kill_.insert(id);
+      }
     }
     // Done when the diver has finished (the recognizer ends at the script's
     // end, after any restart), every program sent has an end (an ack or the
-    // vehicle's journal) and the vehicle is idle.
-    const std::string interp_journal = (dir_ / "interpreter.signals").string();
-    const std::string vehicle_journal = (dir_ / (std::string(kVehicle) + ".programs")).string();
+    // vehicle's journal; the ABORTED ack for those the kill interrupted) and
+    // the vehicle is idle.
     const bool quiet = poll_until([&] {
       if (launcher.running("recognizer") || launcher.exit_code("recognizer") != 0) return false;
       if (!launcher.running("interpreter") || !launcher.running("vehicle")) return false;
@@ -245,6 +269,9 @@ class Trial {
       for (std::uint64_t seq = 1; seq <= st->second.programs_sent(); ++seq) {
         const std::string id = "interpreter/" + std::to_string(seq);
         if (rec.done.count(id) == 0 && !ended(obs, id)) return false;
+      }
+      for (const auto& id : interrupted_at_kill_) {
+        if (!ended(obs, id)) return false;
       }
       return true;
     }, 120s);
@@ -267,12 +294,47 @@ class Trial {
     return c;
   }
 
+  // Waits for the moment of the kill; false when an aimed moment did not
+  // come within the window (the kill then comes at its end).
+  template <typename PollUntil>
+  bool wait_for_aim(const Observer& obs, PollUntil& poll_until) {
+    const auto window = std::chrono::milliseconds(static_cast<int>(window_s_ * 1000));
+    if (aim_ == Aim::kUniform) {
+      const double at_s = std::uniform_real_distribution<double>(0.0, window_s_)(rng_);
+      poll_until([] { return false; }, std::chrono::milliseconds(static_cast<int>(at_s * 1000)));
+      return true;
+    }
+    if (aim_ == Aim::kRunning) {
+      // A fraction of the program: its command is the first whose index is
+      // at least that fraction of the program's length (status every 50 ms).
+      const double fraction = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+      return poll_until([&] {
+        auto v = obs.vehicles().find(kVehicle);
+        if (v == obs.vehicles().end() || !v->second.status) return false;
+        const auto& s = *v->second.status;
+        if (s.mode() != msg::MODE_EXECUTING) return false;
+        auto p = obs.programs().find(s.program_id().to_string());
+        const std::size_t n = p == obs.programs().end() ? 1 : std::max<std::size_t>(1, p->second.program.commands().size());
+        return s.command_index() >= static_cast<int>(fraction * static_cast<double>(n));
+      }, window);
+    }
+    const std::size_t signals = std::uniform_int_distribution<std::size_t>(1, 3)(rng_);
+    const int delay_ms = std::uniform_int_distribution<int>(0, 500)(rng_);
+    const bool hit = poll_until([&] {
+      auto st = obs.interpreters().find("interpreter");
+      return st != obs.interpreters().end() && st->second.pending().size() >= signals;
+    }, window);
+    // Within the gesture after it (a signal is held 0.6 s and more).
+    if (hit) poll_until([] { return false; }, std::chrono::milliseconds(delay_ms));
+    return hit;
+  }
+
   void check(const Observer& obs, const Signed& signed_, const VehicleRecord& rec,
              const std::map<int, std::vector<std::string>>& final_functions,
              const std::optional<msg::VehicleStatus>& status, Counts& c,
              const std::function<void(const std::string&)>& problem) {
     for (const auto& u : signed_.unreadable) problem("interpreter journal: " + u);
-    c.completed = static_cast<int>(signed_.sent.size());
+    c.completed = static_cast<int>(signed_.sent.size()) + signed_.refused;
     c.refused = signed_.refused;
     int snapshots_expected = 0;
     for (const auto& [seq, program] : signed_.sent) {
@@ -297,13 +359,20 @@ class Trial {
           problem(id + ": the vehicle got '" + got + "', the diver signed '" + program + "'");
         }
       }
+      if (interrupted_at_kill_.count(id) && !interrupted) {
+        // The vehicle's journal says the kill interrupted it; its restart
+        // must say so on vehicle/acks.
+        ++c.ack_lost;
+        problem(id + " was interrupted by the kill, and no ABORTED ack \"interrupted by a restart\" came" +
+                (completed ? " (it was acked COMPLETED)" : ""));
+      }
       if (accepted > 1 || accepted_acks > 1) {
         ++c.duplicated;
         problem(id + " accepted " + std::to_string(std::max(accepted, accepted_acks)) + " times");
       } else if (accepted == 0) {
         ++c.lost;
         problem(id + " (" + program + ") was never accepted by the vehicle" + (why.empty() ? "" : ": " + why));
-      } else if (interrupted) {
+      } else if (interrupted || interrupted_at_kill_.count(id)) {
         ++c.interrupted;
       } else if (completed || rec.done.count(id)) {
         ++c.executed;
@@ -393,11 +462,15 @@ class Trial {
       s.restart = RestartPolicy::kOnFailure;
       return s;
     };
+    // A status every 50 ms and time scale 4: a running aim sees each command
+    // of a program while it runs (a DOWN 1 runs 0.83 s, a SNAPSHOT 0.125 s).
+    std::ofstream(dir_ / "vehicle.yaml") << "status_period_s: 0.05\n";
     LaunchFile f;
     f.restart_limit = RestartLimit{20, 60s, ""};
     f.restart_backoff = RestartBackoff{200ms, 1000ms, 10000ms};
     f.services.push_back(
-        spec("vehicle", {"vehicle", "--adapter", "sim", "--id", kVehicle, "--time-scale", "8", "--state-dir", state}, {}));
+        spec("vehicle", {"vehicle", "--config", state + "/vehicle.yaml", "--adapter", "sim", "--id", kVehicle, "--time-scale", "4",
+                  "--state-dir", state}, {}));
     f.services.push_back(spec("interpreter", {"interpreter", "--keymaps", o_.keymaps, "--state-dir", state}, {"vehicle"}));
     f.services.push_back(spec("recognizer", {"recognizer", "--config", state + "/recognizer.yaml"}, {"interpreter"}));
     return f;
@@ -411,29 +484,35 @@ class Trial {
   const Options& o_;
   int number_;
   std::mt19937_64& rng_;
+  Aim aim_;
   fs::path dir_;
   std::string killed_, moment_;
+  std::set<std::string> interrupted_at_kill_;  // program ids
   std::map<int, bool> ever_defined_;
   std::string log_;  // the services' and the launcher's output
 };
 
-void print_table(const std::map<std::string, Counts>& by_service) {
-  const char* const head[] = {"killed",   "trials", "completed", "executed", "interrupted",
-                              "refused", "lost",   "duplicated", "wrong",   "definitions lost"};
+// One row per key (a killed service, or an aim), and their sum.
+void print_table(const char* key, const std::map<std::string, Counts>& rows) {
+  const char* const head[] = {key,       "trials", "completed",  "executed", "interrupted",      "refused",
+                              "lost",    "duplicated", "wrong",  "definitions lost", "ack lost", "aim missed"};
+  constexpr int kColumns = 12;
   std::printf("\n| %-11s |", head[0]);
-  for (int i = 1; i < 10; ++i) std::printf(" %s |", head[i]);
+  for (int i = 1; i < kColumns; ++i) std::printf(" %s |", head[i]);
   std::printf("\n|-------------|");
-  for (int i = 1; i < 10; ++i) std::printf("%s|", std::string(std::string(head[i]).size() + 2, '-').c_str());
+  for (int i = 1; i < kColumns; ++i) std::printf("%s|", std::string(std::string(head[i]).size() + 2, '-').c_str());
   std::printf("\n");
   Counts all;
   auto row = [&](const std::string& name, const Counts& c) {
-    const int v[] = {c.trials, c.completed, c.executed, c.interrupted, c.refused,
-                     c.lost,   c.duplicated, c.wrong,  c.definitions_lost};
+    const int v[] = {c.trials,     c.completed, c.executed,         c.interrupted, c.refused,
+                     c.lost,       c.duplicated, c.wrong,           c.definitions_lost, c.ack_lost, c.missed};
     std::printf("| %-11s |", name.c_str());
-    for (int i = 0; i < 9; ++i) std::printf(" %*d |", static_cast<int>(std::string(head[i + 1]).size()), v[i]);
+    for (int i = 0; i + 1 < kColumns; ++i) {
+      std::printf(" %*d |", static_cast<int>(std::string(head[i + 1]).size()), v[i]);
+    }
     std::printf("\n");
   };
-  for (const auto& [name, c] : by_service) {
+  for (const auto& [name, c] : rows) {
     row(name, c);
     all.add(c);
   }
@@ -441,17 +520,24 @@ void print_table(const std::map<std::string, Counts>& by_service) {
 }
 
 int run(const std::vector<std::string>& args) {
-  Flags flags("fault_soak", "fault_soak [--trials N] [--seed S] [--domain D] [--script FILE] [--keymaps DIR]",
-              "Kills a random service (kill -9) of the real recognizer + interpreter + simulated vehicle at a random "
-              "moment while the synthetic diver signs a script, once per trial; the launcher restarts it. Checks "
-              "that every program the interpreter journalled is run exactly once and no function is lost. Run it "
-              "from the source tree (docs/faults.md).");
+  Flags flags("fault_soak",
+              "fault_soak [--trials N] [--seed S] [--aim any|running|signing|mixed] [--domain D] [--script FILE] "
+              "[--keymaps DIR]",
+              "Kills a service (kill -9) of the real recognizer + interpreter + simulated vehicle while the "
+              "synthetic diver signs a script, once per trial, at a uniform moment, while the vehicle runs a "
+              "program or while a statement is half signed; the launcher restarts it. Checks that every program "
+              "the interpreter journalled is run exactly once and no function is lost. Run it from the source "
+              "tree (docs/faults.md).");
   flags.value("trials", "N", "trials, one kill each", "50")
       .value("seed", "S", "the random moments and services", "1")
       .value("domain", "D", "DDS domain id", "50")
       .value("script", "FILE", "what the diver signs", "tools/fault_soak/calls.script")
       .value("keymaps", "DIR", "the script's keymap set", "keymaps/field")
       .value("kill", "LIST", "services to choose from", "recognizer,interpreter,vehicle")
+      .value("aim", "WHEN",
+             "any: a uniform moment; running: while the vehicle executes a program; signing: while a statement "
+             "is in progress; mixed: trial 1 uniform, 2 signing, 3 running, ..., each with each service in turn",
+             "mixed")
       .value("afeis", "FILE", "the afeis program", AFEIS_BINARY)
       .toggle("verbose", "print every trial's service output");
   if (auto outcome = flags.parse(args); outcome != Flags::Outcome::kRun) {
@@ -471,6 +557,11 @@ int run(const std::vector<std::string>& args) {
   o.keymaps = *flags.get("keymaps");
   o.afeis = *flags.get("afeis");
   o.verbose = flags.has("verbose");
+  o.aim = *flags.get("aim");
+  const std::vector<std::string> aims = {"any", "running", "signing", "mixed"};
+  if (std::find(aims.begin(), aims.end(), o.aim) == aims.end()) {
+    return flags.usage_error("--aim: unknown aim '" + o.aim + "' (any, running, signing, mixed)");
+  }
   std::stringstream list(*flags.get("kill"));
   for (std::string name; std::getline(list, name, ',');) {
     if (std::find(kServices.begin(), kServices.end(), name) == kServices.end()) {
@@ -485,27 +576,40 @@ int run(const std::vector<std::string>& args) {
   if (!keymaps.ok()) return flags.usage_error("--keymaps: " + keymaps.error().message);
 
   std::mt19937_64 rng(o.seed);
-  std::map<std::string, Counts> by_service;
+  std::map<std::string, Counts> by_service, by_aim;
   std::vector<std::string> problems;
   const auto start = Clock::now();
   for (int i = 1; i <= o.trials; ++i) {
-    Trial trial(o, i, rng);
+    // mixed: the aims in turn (uniform, signing, running) and the services
+    // shifted by one every round of three, so that nine trials meet every
+    // pair and the slice's three kill each service once.
+    Aim aim = o.aim == "running" ? Aim::kRunning : o.aim == "signing" ? Aim::kSigning : Aim::kUniform;
+    std::string service = o.kill[std::uniform_int_distribution<std::size_t>(0, o.kill.size() - 1)(rng)];
+    if (o.aim == "mixed") {
+      const Aim order[] = {Aim::kUniform, Aim::kSigning, Aim::kRunning};
+      const std::size_t k = static_cast<std::size_t>(i - 1);
+      aim = order[k % 3];
+      service = o.kill[(k + k / 3) % o.kill.size()];
+    }
+    Trial trial(o, i, rng, aim, service);
     trial.keymaps_ = *keymaps;
     // A kill anywhere from the first signal to the end of the last program's run.
     trial.window_s_ = script->duration_s() + 4.0;
     const std::size_t before = problems.size();
     const Counts c = trial.run(&problems);
     by_service[trial.killed()].add(c);
-    std::printf("trial %d: kill -9 %s at %s: %d completed, %d executed, %d interrupted, %d refused%s\n", i,
-                trial.killed().c_str(), trial.moment().c_str(), c.completed, c.executed, c.interrupted, c.refused,
-                problems.size() > before ? "  FAULT" : "");
+    by_aim[kAimNames[static_cast<int>(aim)]].add(c);
+    std::printf("trial %d: kill -9 %s (%s) at %s: %d completed, %d executed, %d interrupted, %d refused%s\n", i,
+                trial.killed().c_str(), kAimNames[static_cast<int>(aim)], trial.moment().c_str(), c.completed,
+                c.executed, c.interrupted, c.refused, problems.size() > before ? "  FAULT" : "");
     for (std::size_t k = before; k < problems.size(); ++k) std::printf("  %s\n", problems[k].c_str());
     std::fflush(stdout);
   }
-  print_table(by_service);
-  std::printf("\n%d trials in %.0f s, seed %llu, script %s\n", o.trials,
+  print_table("killed", by_service);
+  print_table("aim", by_aim);
+  std::printf("\n%d trials in %.0f s, seed %llu, aim %s, script %s\n", o.trials,
               std::chrono::duration<double>(Clock::now() - start).count(), static_cast<unsigned long long>(o.seed),
-              o.script.c_str());
+              o.aim.c_str(), o.script.c_str());
   Counts all;
   for (const auto& [name, c] : by_service) all.add(c);
   if (all.bad()) {

@@ -16,11 +16,18 @@
 //                     each its own participant in its own child process
 //                     (--in-process: threads of this one); time until the
 //                     last subscriber has taken the program.
+//   --security compare  plain against DDS Security in alternating rounds of
+//                     the same run (material from `afeis security init` in a
+//                     temporary directory; each role its own identity): frame
+//                     -> program, gesture/frames camera -> interpreter (100 a
+//                     second, then a burst), fan-out, and each round's start
+//                     (participants created, time to the first match).
 // Steady clock throughout (CLOCK_MONOTONIC, the same in every process).
 //
 //   build/bench/dds_bench [--programs N] [--browsers N] [--samples N] [--domain N]
-//                         [--in-process] [--profiles FILE] [--state-dir DIR]
+//                         [--security off|compare] [--in-process] [--profiles FILE] [--state-dir DIR]
 #include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -114,7 +121,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 struct Stats {
   std::size_t n = 0;
-  double p50 = 0, p99 = 0, max = 0;  // [ms]
+  double p50 = 0, p90 = 0, p99 = 0, max = 0;  // [ms]
 };
 
 // Nearest-rank percentiles: p99 of fewer than 100 samples is the maximum.
@@ -128,6 +135,7 @@ Stats stats_of(std::vector<double> v) {
     return v[std::min(v.size(), std::max<std::size_t>(k, 1)) - 1];
   };
   s.p50 = rank(0.50);
+  s.p90 = rank(0.90);
   s.p99 = rank(0.99);
   s.max = v.back();
   return s;
@@ -146,13 +154,112 @@ msg::Program bench_program(std::uint64_t seq, const std::string& id) {
   return p;
 }
 
+// ---- plain or secure --------------------------------------------------------
+
+// The participants' options of one set-up, per role. Plain: all the same,
+// no security. Secure: each role its own identity of a directory made by
+// `afeis security init` (recognizer camera-1, interpreter, vehicle sim-1),
+// whose permissions allow what that role publishes here.
+struct Setup {
+  std::string name = "plain";
+  std::string security_dir;  // "": plain
+  sv::CommonOptions camera, interpreter, vehicle;
+  // The flags that make a child process (a fan-out subscriber) take `identity`.
+  std::vector<std::string> child_flags(const std::string& identity) const {
+    if (security_dir.empty()) return {};
+    return {"--security-dir", security_dir, "--identity", identity};
+  }
+};
+
+Setup plain_setup(const sv::CommonOptions& common) {
+  Setup s;
+  s.camera = s.interpreter = s.vehicle = common;
+  return s;
+}
+
+// Makes the material with `afeis security init DIR` and the set-up that uses it.
+afeis::Result<Setup> secure_setup(const sv::CommonOptions& common, const fs::path& dir) {
+  const std::string cmd = std::string("'") + AFEIS_BINARY + "' security init '" + dir.string() + "' 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return afeis::Error{"cannot run " + cmd};
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int status = ::pclose(p);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return afeis::Error{"afeis security init failed:\n" + out};
+  Setup s = plain_setup(common);
+  s.name = "secure";
+  s.security_dir = dir.string();
+  for (auto [options, identity] : {std::pair{&s.camera, "camera-1"}, std::pair{&s.interpreter, "interpreter"},
+                                   std::pair{&s.vehicle, "sim-1"}}) {
+    options->security_dir = s.security_dir;
+    if (auto st = sv::use_identity(options, identity); !st.ok()) return afeis::Error{st.message()};
+  }
+  return s;
+}
+
 // ---- fan-out subscriber ---------------------------------------------------
 
-// Takes vehicle/programs as a vehicle service does (wait, then take) and
-// stamps each sample when taken, until the end marker. `on_ready` is called
-// once the reader has matched a writer.
+// What a fan-out row sends: vehicle/programs from the interpreter to
+// vehicles, or gesture/frames from the camera to the interpreter. Each
+// knows its sample, its end marker and how its writer paces them.
+struct ProgramsPath {
+  using Msg = msg::Program;
+  static constexpr const char* kName = "programs";
+  static const auto& topic() { return sv::topic::kPrograms; }
+  static Msg sample(std::uint64_t seq) { return bench_program(seq, "dds_bench/" + std::to_string(seq)); }
+  static Msg end() { return bench_program(0, kEndId); }
+  static bool is_end(const Msg& m) { return m.program_id().to_string() == kEndId; }
+  static std::uint64_t seq(const Msg& m) { return m.seq(); }
+  // 40–60 ms apart, far apart compared with the latency, so one sample is
+  // taken everywhere before the next (keep last 1, at the writer and at each
+  // reader, replaces one not yet acknowledged or taken), and not in step
+  // with Fast DDS's periodic work.
+  static constexpr int kGapMinUs = 40000, kGapMaxUs = 60000;
+  static constexpr int kBurst = 0;  // no burst: the writer keeps the last one only
+  static const char* writer_role() { return "interpreter"; }
+  static const char* reader_identity() { return "sim-1"; }  // a vehicle
+};
+
+struct FramesPath {
+  using Msg = msg::GestureFrame;
+  static constexpr const char* kName = "frames";
+  static const auto& topic() { return sv::topic::kFrames; }
+  static Msg sample(std::uint64_t seq) {
+    msg::GestureFrame f;
+    f.source_id("dds_bench-camera");
+    f.seq(seq);
+    f.stamp_ns(sv::now_ns());
+    f.class_index(static_cast<std::int16_t>(seq % 20));
+    f.confidence(1.0f);
+    f.width(640);
+    f.height(480);
+    return f;
+  }
+  static Msg end() {
+    Msg f = sample(0);
+    f.source_id(kEndId);
+    return f;
+  }
+  static bool is_end(const Msg& m) { return m.source_id().to_string() == kEndId; }
+  static std::uint64_t seq(const Msg& m) { return m.seq(); }
+  static constexpr int kGapMinUs = 10000, kGapMaxUs = 10000;  // the camera's 100 frames a second
+  // Then this many back to back: what the path can carry (best effort: the
+  // reader takes what it can).
+  static constexpr int kBurst = 2000;
+  static const char* writer_role() { return "camera"; }
+  static const char* reader_identity() { return "interpreter"; }
+};
+
+// Burst samples are numbered from here, apart from the paced ones.
+constexpr std::uint64_t kBurstSeq = 1000000000;
+
+// Takes the path's topic as a service does (wait, then take) and stamps
+// each sample when taken, until the end marker. `on_ready` is called once
+// the reader has matched a writer.
+template <typename Path>
 std::vector<std::pair<std::uint64_t, std::int64_t>> subscribe_until_end(
-    sv::Node& node, sv::Reader<msg::Program>& reader, const std::function<void()>& on_ready,
+    sv::Node& node, sv::Reader<typename Path::Msg>& reader, const std::function<void()>& on_ready,
     const std::atomic<bool>& abandon) {
   std::vector<std::pair<std::uint64_t, std::int64_t>> got;
   got.reserve(4096);
@@ -160,12 +267,12 @@ std::vector<std::pair<std::uint64_t, std::int64_t>> subscribe_until_end(
   const auto deadline = Clock::now() + 10min;
   while (!done && !abandon.load() && !sv::stop_requested() && Clock::now() < deadline) {
     node.wait(50ms);
-    must(reader.take([&](const msg::Program& p, const eprosima::fastdds::dds::SampleInfo&) {
+    must(reader.take([&](const typename Path::Msg& p, const eprosima::fastdds::dds::SampleInfo&) {
       const std::int64_t t = steady_ns();
-      if (p.program_id().to_string() == kEndId) {
+      if (Path::is_end(p)) {
         done = true;
       } else {
-        got.emplace_back(p.seq(), t);
+        got.emplace_back(Path::seq(p), t);
       }
     }));
     if (!ready) {
@@ -180,9 +287,10 @@ std::vector<std::pair<std::uint64_t, std::int64_t>> subscribe_until_end(
   return got;
 }
 
-// `dds_bench --fanout-child NAME`: one subscriber participant; prints
-// "ready" once matched, then after the end marker "recv SEQ T_NS" per sample
-// and "done".
+// `dds_bench --fanout-child NAME [--path frames]`: one subscriber
+// participant; prints "ready" once matched, then after the end marker
+// "recv SEQ T_NS" per sample and "done".
+template <typename Path>
 int run_fanout_child(const std::string& name, const sv::CommonOptions& common) {
   sv::install_stop_handlers();
   auto node = sv::Node::create(common, "dds_bench " + name);
@@ -190,13 +298,13 @@ int run_fanout_child(const std::string& name, const sv::CommonOptions& common) {
     std::fprintf(stderr, "%s\n", node.error().message.c_str());
     return afeis::kExitFailed;
   }
-  auto reader = (*node)->open_reader(sv::topic::kPrograms);
+  auto reader = (*node)->open_reader(Path::topic());
   if (!reader.ok()) {
     std::fprintf(stderr, "%s\n", reader.error().message.c_str());
     return afeis::kExitFailed;
   }
   std::atomic<bool> abandon{false};
-  auto got = subscribe_until_end(**node, **reader, [] {
+  auto got = subscribe_until_end<Path>(**node, **reader, [] {
     std::printf("ready\n");
     std::fflush(stdout);
   }, abandon);
@@ -212,21 +320,45 @@ struct FanoutResult {
   int readers = 0;
   std::vector<double> ms;   // per sample: last subscriber's take − write [ms]
   int incomplete = 0;       // samples some subscriber did not report
-  double discovery_s = 0;   // start of the subscribers → all matched [s]
+  std::vector<double> discovery_s;  // per round: start of the subscribers → all matched [s]
   int extra_matched = 0;    // readers matched beyond ours (a busy domain)
+  // The burst (frames): samples written back to back, the time the writes
+  // took, how many the (one) subscriber took and when it took the last.
+  int burst_written = 0, burst_taken = 0;
+  double burst_write_s = 0, burst_take_s = 0;  // first write → last write, → last take [s]
   std::string error;
+  void add(const FanoutResult& o) {
+    ms.insert(ms.end(), o.ms.begin(), o.ms.end());
+    incomplete += o.incomplete;
+    discovery_s.insert(discovery_s.end(), o.discovery_s.begin(), o.discovery_s.end());
+    extra_matched = std::max(extra_matched, o.extra_matched);
+    burst_written += o.burst_written, burst_taken += o.burst_taken;
+    burst_write_s += o.burst_write_s, burst_take_s += o.burst_take_s;
+    if (error.empty()) error = o.error;
+  }
 };
 
-FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::CommonOptions& common,
-                        const std::string& self) {
+// One writer of the path (the writer role's options of `setup`) and
+// `readers` subscribers (the reader's identity).
+template <typename Path>
+FanoutResult run_fanout(int readers, int samples, bool in_process, const Setup& setup, const std::string& self) {
   FanoutResult r;
   r.readers = readers;
-  auto wnode = sv::Node::create(common, "dds_bench fan-out writer");
+  const sv::CommonOptions& wcommon = std::string(Path::writer_role()) == "camera" ? setup.camera : setup.interpreter;
+  sv::CommonOptions rcommon = setup.camera;  // the domain and profiles; the identity below
+  rcommon.security.reset();
+  if (!setup.security_dir.empty()) {
+    if (auto st = sv::use_identity(&rcommon, Path::reader_identity()); !st.ok()) {
+      r.error = st.message();
+      return r;
+    }
+  }
+  auto wnode = sv::Node::create(wcommon, "dds_bench fan-out writer");
   if (!wnode.ok()) {
     r.error = wnode.error().message;
     return r;
   }
-  auto writer = (*wnode)->open_writer(sv::topic::kPrograms);
+  auto writer = (*wnode)->open_writer(Path::topic());
   if (!writer.ok()) {
     r.error = writer.error().message;
     return r;
@@ -276,8 +408,9 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
     for (int i = 1; i <= readers; ++i) {
       sv::ServiceSpec s;
       s.name = "sub-" + std::to_string(i);
-      s.exec = {self, "--fanout-child", s.name, "--domain", std::to_string(common.domain), "--profiles",
-                common.profiles};
+      s.exec = {self, "--fanout-child", s.name, "--path", Path::kName, "--domain", std::to_string(rcommon.domain),
+                "--profiles", rcommon.profiles};
+      for (const auto& f : setup.child_flags(Path::reader_identity())) s.exec.push_back(f);
       file.services.push_back(s);
     }
     if (auto st = launcher->start(file); !st.ok()) {
@@ -287,21 +420,21 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
   } else {
     for (int i = 1; i <= readers; ++i) {
       const std::string name = "sub-" + std::to_string(i);
-      auto node = sv::Node::create(common, "dds_bench " + name);
+      auto node = sv::Node::create(rcommon, "dds_bench " + name);
       if (!node.ok()) {
         r.error = node.error().message;
         break;
       }
-      auto reader = (*node)->open_reader(sv::topic::kPrograms);
+      auto reader = (*node)->open_reader(Path::topic());
       if (!reader.ok()) {
         r.error = reader.error().message;
         break;
       }
       sv::Node* n = node->get();
-      sv::Reader<msg::Program>* rd = *reader;
+      sv::Reader<typename Path::Msg>* rd = *reader;
       nodes.push_back(std::move(*node));
       threads.emplace_back([&, n, rd, name] {
-        auto got = subscribe_until_end(*n, *rd, [&] {
+        auto got = subscribe_until_end<Path>(*n, *rd, [&] {
           std::lock_guard<std::mutex> lock(m);
           ready.insert(name);
         }, abandon);
@@ -322,16 +455,20 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
     return r;
   }
 
-  const auto discovery_deadline = Clock::now() + 60s;
+  // Secure, 17 participants shake hands pair by pair: on a loaded 2-core
+  // machine that took more than a minute.
+  constexpr auto kDiscoveryLimit = 180s;
+  const auto discovery_deadline = Clock::now() + kDiscoveryLimit;
   while (((*writer)->matched() < readers || ready_count() < static_cast<std::size_t>(readers)) &&
          Clock::now() < discovery_deadline) {
     std::this_thread::sleep_for(5ms);
   }
-  r.discovery_s = seconds_since(t0);
+  r.discovery_s.push_back(seconds_since(t0));
   if ((*writer)->matched() < readers || ready_count() < static_cast<std::size_t>(readers)) {
     std::lock_guard<std::mutex> lock(m);
     r.error = std::to_string(readers) + " subscribers: only " + std::to_string((*writer)->matched()) +
-              " matched and " + std::to_string(ready.size()) + " ready after 60 s";
+              " matched and " + std::to_string(ready.size()) + " ready after " +
+              std::to_string(kDiscoveryLimit.count()) + " s";
     for (const auto& e : child_errors) r.error += "\n  " + e;
   }
   if (!r.error.empty()) {
@@ -341,25 +478,34 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
   r.extra_matched = std::max(0, (*writer)->matched() - readers);
   std::this_thread::sleep_for(300ms);  // let both ends settle (heartbeats, acknacks)
 
-  // Writes 40–60 ms apart, far apart compared with the latency, so one
-  // sample is taken everywhere before the next (keep last 1, at the writer
-  // and at each reader, replaces one not yet acknowledged or taken), and not
-  // in step with Fast DDS's periodic work.
   std::minstd_rand rng(12345);
-  std::uniform_int_distribution<int> gap_us(40000, 60000);
+  std::uniform_int_distribution<int> gap_us(Path::kGapMinUs, Path::kGapMaxUs);
   std::map<std::uint64_t, std::int64_t> written;
   const int total = kWarmupPrograms + samples;
+  auto next = Clock::now();
   for (int i = 1; i <= total; ++i) {
     const auto seq = static_cast<std::uint64_t>(i);
-    msg::Program p = bench_program(seq, "dds_bench/" + std::to_string(i));
+    const typename Path::Msg p = Path::sample(seq);
     const std::int64_t t = steady_ns();
     must((*writer)->write(p));
     if (i > kWarmupPrograms) written[seq] = t;
-    std::this_thread::sleep_for(std::chrono::microseconds(gap_us(rng)));
+    next += std::chrono::microseconds(gap_us(rng));
+    std::this_thread::sleep_until(next);
+  }
+  std::int64_t burst_t0 = 0;
+  if (Path::kBurst > 0) {
+    std::this_thread::sleep_for(100ms);
+    burst_t0 = steady_ns();
+    for (int i = 0; i < Path::kBurst; ++i) must((*writer)->write(Path::sample(kBurstSeq + static_cast<std::uint64_t>(i))));
+    r.burst_written = Path::kBurst;
+    r.burst_write_s = static_cast<double>(steady_ns() - burst_t0) / 1e9;
   }
   std::this_thread::sleep_for(100ms);
-  msg::Program end = bench_program(0, kEndId);
-  must((*writer)->write(end));
+  // Several times: a best-effort end marker may be lost.
+  for (int i = 0; i < 5; ++i) {
+    must((*writer)->write(Path::end()));
+    std::this_thread::sleep_for(20ms);
+  }
   const auto done_deadline = Clock::now() + 30s;
   while (done_count() < static_cast<std::size_t>(readers) && Clock::now() < done_deadline) {
     std::this_thread::sleep_for(10ms);
@@ -376,6 +522,10 @@ FanoutResult run_fanout(int readers, int samples, bool in_process, const sv::Com
   for (const auto& [name, got] : recv) {
     std::set<std::uint64_t> seen;
     for (const auto& [seq, t] : got) {
+      if (seq >= kBurstSeq && seen.insert(seq).second) {
+        ++r.burst_taken;
+        r.burst_take_s = std::max(r.burst_take_s, static_cast<double>(t - burst_t0) / 1e9);
+      }
       if (written.count(seq) == 0 || !seen.insert(seq).second) continue;
       auto& l = last[seq];
       ++l.first;
@@ -529,7 +679,8 @@ struct LatencyResult {
   int between = 0;          // programs of a trigger in a phase change: in neither row
   int unmatched = 0;        // programs that came when none was expected
   int wrong = 0;            // programs that were not DOWN 1
-  double discovery_s = 0;   // interpreter start → it knows our camera and vehicle [s]
+  std::vector<double> discovery_s;  // per round: interpreter start → it knows our camera and vehicle [s]
+  std::vector<double> create_ms;    // Node::create of our camera and vehicle participants [ms]
   // When the interpreter logged: it listens, our vocabulary, capabilities,
   // first status [s after its start]; -1 never.
   double listening_s = -1, camera_s = -1, capabilities_s = -1, alive_s = -1;
@@ -547,8 +698,8 @@ struct LatencyResult {
 
 class LatencyBench {
  public:
-  LatencyBench(const sv::CommonOptions& common, int programs, int browsers, fs::path state_dir)
-      : common_(common), programs_(programs), browsers_(browsers), state_dir_(std::move(state_dir)) {}
+  LatencyBench(const Setup& setup, int programs, int browsers, fs::path state_dir)
+      : setup_(setup), programs_(programs), browsers_(browsers), state_dir_(std::move(state_dir)) {}
 
   LatencyResult run() {
     if (auto st = open(); !st.ok()) {
@@ -560,7 +711,7 @@ class LatencyBench {
       return finish();
     }
     const bool up = pump_until([&] { return interpreter_ready() && programs_matched(); }, 60s);
-    result_.discovery_s = seconds_since(t0_);
+    result_.discovery_s.push_back(seconds_since(t0_));
     if (!up) {
       result_.error = "the interpreter did not hear our camera and vehicle within 60 s:\n" + output_tail();
       return finish();
@@ -628,12 +779,17 @@ class LatencyBench {
       if (it == vocabulary_.end()) return afeis::Error{"keymaps/vocabulary.txt has no gesture '" + g + "'"};
       classes_.push_back(static_cast<int>(it - vocabulary_.begin()));
     }
-    auto vnode = sv::Node::create(common_, "dds_bench vehicle");
-    if (!vnode.ok()) return afeis::Error{vnode.error().message};
-    vehicle_node_ = std::move(*vnode);
-    auto cnode = sv::Node::create(common_, "dds_bench camera");
-    if (!cnode.ok()) return afeis::Error{cnode.error().message};
-    camera_node_ = std::move(*cnode);
+    auto created = [&](const sv::CommonOptions& options, const char* name,
+                       std::unique_ptr<sv::Node>* out) -> afeis::Status {
+      const auto t = Clock::now();
+      auto node = sv::Node::create(options, name);
+      if (!node.ok()) return afeis::Error{node.error().message};
+      result_.create_ms.push_back(seconds_since(t) * 1000.0);
+      *out = std::move(*node);
+      return afeis::Status::Ok();
+    };
+    if (auto st = created(setup_.vehicle, "dds_bench vehicle", &vehicle_node_); !st.ok()) return st;
+    if (auto st = created(setup_.camera, "dds_bench camera", &camera_node_); !st.ok()) return st;
 
     auto programs = vehicle_node_->open_reader(sv::topic::kPrograms);
     auto caps = vehicle_node_->open_writer(sv::topic::kCapabilities);
@@ -686,9 +842,10 @@ class LatencyBench {
     if (!out) return afeis::Error{config.string() + ": cannot write"};
 
     sv::CommonFlags flags;
-    flags.domain = common_.domain;
-    flags.profiles = common_.profiles;
+    flags.domain = setup_.interpreter.domain;
+    flags.profiles = setup_.interpreter.profiles;
     flags.log_level = "info";
+    if (!setup_.security_dir.empty()) flags.security = setup_.security_dir;  // its identity: "interpreter"
     sv::LauncherOptions lo;
     lo.output = [this](const std::string& service, const std::string& line, bool) { on_output(service, line); };
     lo.events = [this](const std::string& message) { on_output("launch", "[launch] " + message); };
@@ -1011,7 +1168,7 @@ class LatencyBench {
     }
   }
 
-  sv::CommonOptions common_;
+  Setup setup_;
   int programs_;
   int browsers_;  // 0: no console phase
   fs::path state_dir_;
@@ -1111,12 +1268,168 @@ void print_row(const std::string& path, const Stats& s, const std::string& vs_p5
               fmt(s.max, 2).c_str(), vs_p50.c_str(), vs_p99.c_str());
 }
 
+// ---- plain against secure ---------------------------------------------------
+
+// Adds one round's frame -> program figures to a set-up's totals.
+void add_round(LatencyResult* to, const LatencyResult& r) {
+  PhaseResult& t = to->phase[0];
+  const PhaseResult& f = r.phase[0];
+  t.ms.insert(t.ms.end(), f.ms.begin(), f.ms.end());
+  t.blocks += f.blocks;
+  to->triggers += r.triggers, to->missing += r.missing, to->between += r.between;
+  to->unmatched += r.unmatched, to->wrong += r.wrong;
+  to->discovery_s.insert(to->discovery_s.end(), r.discovery_s.begin(), r.discovery_s.end());
+  to->create_ms.insert(to->create_ms.end(), r.create_ms.begin(), r.create_ms.end());
+  for (const auto& w : r.warnings) {
+    if (to->warnings.size() < 20) to->warnings.push_back(w);
+  }
+  if (to->error.empty()) to->error = r.error;
+}
+
+std::vector<double> times_ms(const std::vector<double>& s) {
+  std::vector<double> v;
+  for (double x : s) v.push_back(x * 1000.0);
+  return v;
+}
+
+// A plain row and its secure row, with the secure/plain ratios of p50, p90 and max.
+void print_pair(const std::string& path, const Stats& plain, const Stats& secure) {
+  auto row = [&](const char* setup, const Stats& st, const std::string& ratios) {
+    std::printf("%-44s %-6s %-5zu %-8s %-8s %-8s %s\n", path.c_str(), setup, st.n, fmt(st.p50, 2).c_str(),
+                fmt(st.p90, 2).c_str(), fmt(st.max, 2).c_str(), ratios.c_str());
+  };
+  row("plain", plain, "");
+  const bool ok = plain.n > 0 && secure.n > 0 && plain.p50 > 0 && plain.p90 > 0 && plain.max > 0;
+  row("secure", secure,
+      ok ? fmt(secure.p50 / plain.p50, 2) + " " + fmt(secure.p90 / plain.p90, 2) + " " + fmt(secure.max / plain.max, 2)
+         : "-");
+}
+
+// `--security compare`: each measurement in rounds that alternate plain and
+// secure (plain first), every round a fresh set of participants (and a
+// fresh interpreter process) of its set-up. The table compares them.
+int run_compare(const sv::CommonOptions& common, int programs, int samples, bool in_process,
+                const fs::path& state_dir, const std::string& self) {
+  auto secure = secure_setup(common, state_dir / "security");
+  if (!secure.ok()) {
+    std::fprintf(stderr, "dds_bench: %s\n", secure.error().message.c_str());
+    return afeis::kExitFailed;
+  }
+  const Setup setups[2] = {plain_setup(common), *secure};
+  std::fprintf(stderr, "dds_bench: domain %d; plain against secure: frame -> program (%d programs each, rounds of %d,"
+               " about %.0f s), then frames and fan-out...\n", common.domain, programs, kBlockPrograms,
+               2 * (3.6 * programs + 4.0 * programs / kBlockPrograms));
+  bool ok = true;
+  LatencyResult lat[2];
+  for (int round = 0; ok; ++round) {
+    const int k = round % 2;
+    const int need = programs - static_cast<int>(lat[k].phase[0].ms.size());
+    const int other = programs - static_cast<int>(lat[1 - k].phase[0].ms.size());
+    if (need <= 0 && other <= 0) break;
+    if (need <= 0) continue;
+    std::fprintf(stderr, "dds_bench: frame -> program, %s round %d...\n", setups[k].name.c_str(), round + 1);
+    LatencyBench bench(setups[k], std::min(kBlockPrograms, need), 0, state_dir);
+    const LatencyResult r = bench.run();
+    add_round(&lat[k], r);
+    if (!r.error.empty()) {
+      std::fprintf(stderr, "dds_bench: frame -> program, %s: %s\n", setups[k].name.c_str(), r.error.c_str());
+      ok = false;
+    }
+  }
+  // Two rounds of each set-up per row, half the samples each.
+  constexpr int kRounds = 2;
+  const int frame_samples = 5 * samples;  // 100 a second: as long as a fan-out row
+  auto rounds = [&](auto run_one) {
+    FanoutResult out[2];
+    for (int round = 0; round < 2 * kRounds; ++round) {
+      const int k = round % 2;
+      FanoutResult r = run_one(setups[k]);
+      if (!r.error.empty()) {
+        std::fprintf(stderr, "dds_bench: %s: %s\n", setups[k].name.c_str(), r.error.c_str());
+        ok = false;
+      }
+      out[k].readers = r.readers;
+      out[k].add(r);
+    }
+    return std::pair{out[0], out[1]};
+  };
+  std::fprintf(stderr, "dds_bench: gesture/frames camera -> interpreter...\n");
+  const auto frames = rounds([&](const Setup& s) {
+    return run_fanout<FramesPath>(1, std::max(1, frame_samples / kRounds), in_process, s, self);
+  });
+  std::vector<std::pair<FanoutResult, FanoutResult>> fan;
+  for (int n : {1, 4, 16}) {
+    std::fprintf(stderr, "dds_bench: fan-out to %d...\n", n);
+    fan.push_back(rounds([&](const Setup& s) {
+      return run_fanout<ProgramsPath>(n, std::max(1, samples / kRounds), in_process, s, self);
+    }));
+  }
+
+  std::printf("dds_bench --security compare (domain %d, Fast DDS %s, %s, this machine)\n", common.domain,
+              FASTRTPS_VERSION_STR, transports_of(common.profiles).c_str());
+  std::printf("%-44s %-6s %-5s %-8s %-8s %-8s %s\n", "path", "setup", "n", "p50 ms", "p90 ms", "max ms",
+              "secure/plain p50 p90 max");
+  print_pair("frame -> program at vehicle", stats_of(lat[0].phase[0].ms), stats_of(lat[1].phase[0].ms));
+  print_pair("gesture/frames camera -> interpreter", stats_of(frames.first.ms), stats_of(frames.second.ms));
+  for (const auto& [p, q] : fan) {
+    print_pair("fan-out vehicle/programs " + std::to_string(p.readers) + (p.readers == 1 ? " reader" : " readers"),
+               stats_of(p.ms), stats_of(q.ms));
+  }
+  print_pair("start: Node::create (camera, vehicle)", stats_of(lat[0].create_ms), stats_of(lat[1].create_ms));
+  print_pair("start: interpreter start -> matched", stats_of(times_ms(lat[0].discovery_s)),
+             stats_of(times_ms(lat[1].discovery_s)));
+  for (const auto& [p, q] : fan) {
+    print_pair("start: " + std::to_string(p.readers) + " subscriber process(es) -> matched",
+               stats_of(times_ms(p.discovery_s)), stats_of(times_ms(q.discovery_s)));
+  }
+  std::printf("\n");
+  const FanoutResult* fr[2] = {&frames.first, &frames.second};
+  for (int k = 0; k < 2; ++k) {
+    const FanoutResult& f = *fr[k];
+    const double per_write_us = f.burst_written > 0 ? f.burst_write_s * 1e6 / f.burst_written : 0;
+    const double taken_per_s = f.burst_take_s > 0 ? f.burst_taken / f.burst_take_s : 0;
+    std::printf("frames burst, %-6s: %d written back to back (%d bursts), %.1f us per write(); the interpreter's\n"
+                "  reader took %d (%.0f a second: best effort, keep last 8)\n", setups[k].name.c_str(),
+                f.burst_written, kRounds, per_write_us, f.burst_taken, taken_per_s);
+  }
+  for (int k = 0; k < 2; ++k) {
+    std::printf("frame -> program, %-6s: %d rounds; %zu of %d confirmations gave a program in the row; %d missing, "
+                "%d unexpected, %d wrong; %d frames and %d fan-out samples missed a subscriber\n",
+                setups[k].name.c_str(), lat[k].phase[0].blocks, lat[k].phase[0].ms.size(), lat[k].triggers,
+                lat[k].missing, lat[k].unmatched, lat[k].wrong, fr[k]->incomplete,
+                k == 0 ? fan[0].first.incomplete + fan[1].first.incomplete + fan[2].first.incomplete
+                       : fan[0].second.incomplete + fan[1].second.incomplete + fan[2].second.incomplete);
+  }
+  std::printf("Rounds alternate plain and secure, plain first, each with new participants: frame -> program\n"
+              "  %d programs a round (a real `afeis interpreter`, started each round; --security DIR secure);\n"
+              "  gesture/frames and fan-out %d rounds each (frames: %d a round, %d a second, then a burst of %d;\n"
+              "  fan-out: %d programs a round, 40-60 ms apart), subscribers %s. Secure: `afeis security init`\n"
+              "  in a temporary directory; camera-1 (recognizer) writes frames, interpreter writes programs and\n"
+              "  reads frames, sim-1 (vehicle) reads programs; governance: frames signed (metadata SIGN),\n"
+              "  programs encrypted (docs/security.md). start: Node::create of this process's two participants;\n"
+              "  interpreter start -> matched: its process start until it heard our camera and vehicle and our\n"
+              "  vehicle matched its programs writer (discovery and, secure, the handshakes).\n",
+              kBlockPrograms, kRounds, std::max(1, frame_samples / kRounds), 1000000 / FramesPath::kGapMinUs,
+              FramesPath::kBurst, std::max(1, samples / kRounds), in_process ? "threads of this process" : "child processes");
+  for (int k = 0; k < 2; ++k) {
+    if (lat[k].warnings.empty()) continue;
+    std::printf("interpreter warnings, %s:\n", setups[k].name.c_str());
+    for (const auto& w : lat[k].warnings) std::printf("  %s\n", w.c_str());
+  }
+  std::printf("p90 of fewer than 10 samples is the maximum. The machine is shared and loaded: compare ratios.\n");
+  for (const auto& l : lat) ok = ok && !l.phase[0].ms.empty();
+  ok = ok && !frames.first.ms.empty() && !frames.second.ms.empty();
+  for (const auto& [p, q] : fan) ok = ok && !p.ms.empty() && !q.ms.empty();
+  return ok ? afeis::kExitOk : afeis::kExitFailed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   afeis::Flags flags(
       "dds_bench",
-      "[--programs N] [--browsers N] [--samples N] [--domain N] [--in-process] [--profiles FILE] [--state-dir DIR]",
+      "[--programs N] [--browsers N] [--samples N] [--domain N] [--security off|compare] [--in-process] "
+      "[--profiles FILE] [--state-dir DIR]",
       "The DDS benchmark: the latency from a gesture frame's publication to the program's "
       "arrival at a vehicle through a real `afeis interpreter` process (confirmation window excluded), the same "
       "in alternating blocks with a real `afeis console --http` serving N browser-like clients beside it, and the "
@@ -1130,8 +1443,13 @@ int main(int argc, char** argv) {
       .value("profiles", "FILE", "Fast DDS QoS profile file", kRoot + "/deploy/afeis-profiles.xml")
       .value("state-dir", "DIR", "where the interpreter's journal goes, in a new subdirectory (e.g. /dev/shm to take "
              "the disk out)", fs::temp_directory_path().string())
+      .value("security", "MODE", "off: plain DDS; compare: plain against DDS Security in alternating rounds of the "
+             "same run (no console row; docs/security.md, \"What it costs\")", "off")
       .toggle("in-process", "fan-out subscribers as participants in this process (default: child processes)")
-      .value("fanout-child", "NAME", "internal: run as one fan-out subscriber");
+      .value("fanout-child", "NAME", "internal: run as one fan-out subscriber")
+      .value("path", "TOPIC", "internal: the fan-out subscriber's topic, programs or frames", "programs")
+      .value("security-dir", "DIR", "internal: the fan-out subscriber's security directory")
+      .value("identity", "NAME", "internal: the fan-out subscriber's identity in it");
   std::vector<std::string> args(argv + 1, argv + argc);
   switch (flags.parse(args)) {
     case afeis::Flags::Outcome::kHelp: return afeis::kExitOk;
@@ -1152,7 +1470,22 @@ int main(int argc, char** argv) {
   if (!fs::is_regular_file(common.profiles)) return flags.usage_error("--profiles " + common.profiles + ": no such file");
   sv::set_log("dds_bench", sv::LogLevel::kWarn);
 
-  if (flags.has("fanout-child")) return run_fanout_child(*flags.get("fanout-child"), common);
+  if (flags.has("fanout-child")) {
+    if (flags.has("security-dir")) {
+      common.security_dir = *flags.get("security-dir");
+      if (auto st = sv::use_identity(&common, flags.get("identity").value_or("")); !st.ok()) {
+        return flags.usage_error("--security-dir: " + st.message());
+      }
+    }
+    const std::string path = *flags.get("path");
+    if (path == "frames") return run_fanout_child<FramesPath>(*flags.get("fanout-child"), common);
+    if (path != "programs") return flags.usage_error("--path: '" + path + "' is neither programs nor frames");
+    return run_fanout_child<ProgramsPath>(*flags.get("fanout-child"), common);
+  }
+  const std::string security = *flags.get("security");
+  if (security != "off" && security != "compare") {
+    return flags.usage_error("--security: '" + security + "' is neither off nor compare");
+  }
 
   auto self = sv::current_executable();
   if (!self.ok()) {
@@ -1166,6 +1499,13 @@ int main(int argc, char** argv) {
   if (!fs::create_directories(state_dir, ec)) {
     return flags.usage_error("--state-dir: cannot create " + state_dir.string() + ": " + ec.message());
   }
+  if (security == "compare") {
+    const int rc = run_compare(common, static_cast<int>(*programs), static_cast<int>(*samples), in_process, state_dir,
+                               *self);
+    fs::remove_all(state_dir, ec);
+    return rc;
+  }
+  const Setup plain = plain_setup(common);
 
   const int phases = *browsers > 0 ? 2 : 1;
   std::fprintf(stderr, "dds_bench: domain %d; frame -> program (%lld programs%s, about %.0f s), then fan-out...\n",
@@ -1175,7 +1515,7 @@ int main(int argc, char** argv) {
                3.6 * static_cast<double>(*programs * phases) + (phases == 2 ? 4.0 * static_cast<double>(*programs) / 10.0 : 0.0));
   std::vector<double> syncs;
   time_fdatasync(state_dir, 20, &syncs);
-  LatencyBench latency(common, static_cast<int>(*programs), static_cast<int>(*browsers), state_dir);
+  LatencyBench latency(plain, static_cast<int>(*programs), static_cast<int>(*browsers), state_dir);
   const LatencyResult lr = latency.run();
   if (!lr.error.empty()) std::fprintf(stderr, "dds_bench: frame -> program: %s\n", lr.error.c_str());
   time_fdatasync(state_dir, 20, &syncs);
@@ -1184,7 +1524,7 @@ int main(int argc, char** argv) {
   std::vector<FanoutResult> fan;
   for (int n : {1, 4, 16}) {
     std::fprintf(stderr, "dds_bench: fan-out to %d...\n", n);
-    fan.push_back(run_fanout(n, static_cast<int>(*samples), in_process, common, *self));
+    fan.push_back(run_fanout<ProgramsPath>(n, static_cast<int>(*samples), in_process, plain, *self));
     if (!fan.back().error.empty()) std::fprintf(stderr, "dds_bench: fan-out %d: %s\n", n, fan.back().error.c_str());
   }
 
@@ -1272,9 +1612,11 @@ int main(int argc, char** argv) {
   std::printf("discovery: after its start the interpreter listened at %.2f s, had our vocabulary at %.2f s,\n"
               "  capabilities at %.2f s, status at %.2f s, and was matched with all of us at %.2f s;\n"
               "  subscribers matched",
-              lr.listening_s, lr.camera_s, lr.capabilities_s, lr.alive_s, lr.discovery_s);
+              lr.listening_s, lr.camera_s, lr.capabilities_s, lr.alive_s,
+              lr.discovery_s.empty() ? -1.0 : lr.discovery_s.front());
   for (std::size_t i = 0; i < fan.size(); ++i) {
-    std::printf("%s %d: %.2f s", i == 0 ? "" : ",", fan[i].readers, fan[i].discovery_s);
+    std::printf("%s %d: %.2f s", i == 0 ? "" : ",", fan[i].readers,
+                fan[i].discovery_s.empty() ? -1.0 : fan[i].discovery_s.front());
   }
   std::printf(" after their start%s.\n", in_process ? "" : " (process start included)");
   for (const auto& f : fan) {

@@ -32,9 +32,11 @@ class VehicleService : public Service {
     core_.start(now_ns());
     last_ = next_status_ = clock::now();
     // The start's acks (programs interrupted by the restart: ABORTED) are
-    // held until the readers of vehicle/acks have matched (their count has
-    // not changed for a second), 10 s at most: the writer is volatile, and
-    // written now they would reach nobody (found by tools/fault_soak).
+    // held until readers of vehicle/acks have matched (their count has not
+    // changed for a second), 10 s at most, and written again to each reader
+    // that matches later within those 10 s (the others see it twice): the
+    // writer is volatile, and written now they would reach nobody (found by
+    // tools/fault_soak).
     start_acks_ = core_.take_acks();
     start_acks_by_ = last_ + kStartAcksHold;
     return Status::Ok();
@@ -68,11 +70,13 @@ class VehicleService : public Service {
         start_matched_ = m;
         matched_changed_ = now;
       }
-      const bool matched = start_matched_ > 0 && now >= matched_changed_ + kStartAcksSettle;
-      if (matched || now >= start_acks_by_) {
+      const bool more = start_matched_ > 0 && start_matched_ > start_written_to_ &&
+                        now >= matched_changed_ + kStartAcksSettle;
+      if (more || (start_written_to_ < 0 && now >= start_acks_by_)) {
         write_acks(start_acks_);
-        start_acks_.clear();
+        start_written_to_ = start_matched_;
       }
+      if (now >= start_acks_by_) start_acks_.clear();
     }
     write_acks();
     if (now >= next_status_) {
@@ -88,7 +92,7 @@ class VehicleService : public Service {
   void close() override {
     core_.stop("the vehicle service stopped");
     write_snapshot_requests();
-    write_acks(start_acks_);
+    if (start_written_to_ < 0) write_acks(start_acks_);
     start_acks_.clear();
     write_acks();
     publish_status();
@@ -133,7 +137,7 @@ class VehicleService : public Service {
 
   void write_acks() {
     // After the start's: an interrupted program's ABORTED before anything newer.
-    if (start_acks_.empty()) write_acks(core_.take_acks());
+    if (start_acks_.empty() || start_written_to_ >= 0) write_acks(core_.take_acks());
   }
   void write_acks(const std::vector<AckOutput>& acks) {
     for (const auto& a : acks) {
@@ -189,6 +193,7 @@ class VehicleService : public Service {
   std::vector<AckOutput> start_acks_;
   clock::time_point start_acks_by_, matched_changed_;
   int start_matched_ = 0;
+  int start_written_to_ = -1;  // the readers matched when they were last written; -1 not yet
 };
 
 }  // namespace

@@ -169,8 +169,9 @@ class Trial {
     dir_ = fs::temp_directory_path() / ("afeis_fault_soak_" + std::to_string(getpid()) + "_" + std::to_string(number_));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
+    const std::size_t before = problems->size();
     Counts c = run_in_dir(problems);
-    if (c.bad() || o_.verbose) {
+    if (problems->size() > before || o_.verbose) {
       std::cerr << "---- trial " << number_ << " output ----\n" << log_ << "---- state kept in " << dir_.string() << "\n";
     } else {
       fs::remove_all(dir_);
@@ -521,7 +522,7 @@ void print_table(const char* key, const std::map<std::string, Counts>& rows) {
 
 int run(const std::vector<std::string>& args) {
   Flags flags("fault_soak",
-              "fault_soak [--trials N] [--seed S] [--aim any|running|signing|mixed] [--domain D] [--script FILE] "
+              "[--trials N] [--seed S] [--aim any|running|signing|mixed] [--domain D] [--script FILE] "
               "[--keymaps DIR]",
               "Kills a service (kill -9) of the real recognizer + interpreter + simulated vehicle while the "
               "synthetic diver signs a script, once per trial, at a uniform moment, while the vehicle runs a "

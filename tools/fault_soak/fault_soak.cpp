@@ -307,13 +307,15 @@ class Trial {
     }
     if (aim_ == Aim::kRunning) {
       // A fraction of the program: its command is the first whose index is
-      // at least that fraction of the program's length (status every 50 ms).
+      // at least that fraction of the program's length (status every 50 ms;
+      // one older than 100 ms, from a vehicle starved of CPU, may be about
+      // a command already done).
       const double fraction = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
       return poll_until([&] {
         auto v = obs.vehicles().find(kVehicle);
         if (v == obs.vehicles().end() || !v->second.status) return false;
         const auto& s = *v->second.status;
-        if (s.mode() != msg::MODE_EXECUTING) return false;
+        if (s.mode() != msg::MODE_EXECUTING || now_ns() - s.stamp_ns() > 100000000) return false;
         auto p = obs.programs().find(s.program_id().to_string());
         const std::size_t n = p == obs.programs().end() ? 1 : std::max<std::size_t>(1, p->second.program.commands().size());
         return s.command_index() >= static_cast<int>(fraction * static_cast<double>(n));

@@ -137,7 +137,8 @@ TEST(NetworkTest, BackwardMatchesFiniteDifferencesOnTheDefaultNetwork) {
 
 class ClassifierKernelsTest : public ::testing::TestWithParam<bool> {};
 
-// Both kernel sets: the portable one and, where the CPU has it, AVX2 + FMA.
+// Both kernel sets: the portable one and the fastest: AVX2 + FMA where the
+// CPU has it, NEON on AArch64 (always: the arm64 build under qemu tests it).
 TEST_P(ClassifierKernelsTest, BinaryShortcutMatchesTheForwardPass) {
   auto net = Network::create(default_architecture(50));
   net->init(11);
@@ -145,6 +146,10 @@ TEST_P(ClassifierKernelsTest, BinaryShortcutMatchesTheForwardPass) {
   Classifier c(net.value(), GetParam());
   if (GetParam()) {
     EXPECT_STREQ(c.kernels(), "portable");
+  } else {
+#if defined(__aarch64__)
+    EXPECT_STREQ(c.kernels(), "neon");
+#endif
   }
   Activations<float> a;
   a.reserve(*net, 1);

@@ -1,4 +1,5 @@
-// Batch-1 products: portable (Eigen) and AVX2 + FMA (x86-64, chosen at run time).
+// Batch-1 products: portable (Eigen), AVX2 + FMA (x86-64, chosen at run time)
+// and NEON (AArch64, where it is always there).
 #include "kernels.hpp"
 
 #include <algorithm>
@@ -9,6 +10,9 @@
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
 #include <immintrin.h>
+#endif
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
 #endif
 
 namespace afeis::cnn::detail {
@@ -46,6 +50,20 @@ void gemv_portable(const float* weight, const float* in, const float* bias, int 
   Eigen::Map<VecF> y(out, o);
   y.noalias() = w * x;
   for (int j = 0; j < o; ++j) out[j] = relu ? std::max(out[j] + bias[j], 0.0f) : out[j] + bias[j];
+}
+
+// For P < 16, too short for a register block: one output at a time, the
+// same sum in the same order as the blocks (fused multiply-adds over q).
+inline void conv_gemm_short(const float* weight, const float* base, const int* offsets,
+                            const float* bias, int k, int r, int p, bool relu, float* out) {
+  for (int g = 0; g < k; ++g) {
+    const float* w = weight + static_cast<size_t>(g) * r;
+    for (int j = 0; j < p; ++j) {
+      float acc = bias[g];
+      for (int q = 0; q < r; ++q) acc = std::fma(w[q], base[offsets[q] + j], acc);
+      out[static_cast<size_t>(g) * p + j] = relu && acc < 0.0f ? 0.0f : acc;
+    }
+  }
 }
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
@@ -112,17 +130,7 @@ __attribute__((target("avx2,fma"))) inline void block1x16(const float* weight, c
 __attribute__((target("avx2,fma"))) void conv_gemm_avx2(const float* weight, const float* base,
                                                         const int* offsets, const float* bias,
                                                         int k, int r, int p, bool relu, float* out) {
-  if (p < 16) {  // too short for a block: one output at a time
-    for (int g = 0; g < k; ++g) {
-      const float* w = weight + static_cast<size_t>(g) * r;
-      for (int j = 0; j < p; ++j) {
-        float acc = bias[g];
-        for (int q = 0; q < r; ++q) acc = std::fma(w[q], base[offsets[q] + j], acc);
-        out[static_cast<size_t>(g) * p + j] = relu && acc < 0.0f ? 0.0f : acc;
-      }
-    }
-    return;
-  }
+  if (p < 16) return conv_gemm_short(weight, base, offsets, bias, k, r, p, relu, out);
   const int k4 = k / 4 * 4;
   for (int j = 0;; j += 16) {
     if (j + 16 > p) j = p - 16;  // the last block overlaps the one before
@@ -156,12 +164,80 @@ __attribute__((target("avx2,fma"))) void gemv_avx2(const float* weight, const fl
 }
 #endif
 
+
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#define AFEIS_CNN_NEON 1
+
+// The AVX2 blocks' layout with 4-lane vectors: C output channels (4 or 1) ×
+// 16 positions, 4 C accumulators (16 of AArch64's 32 registers for C = 4);
+// every output sums over q in order 0, 1, 2, ... with fused multiply-adds.
+template <int C>
+inline void neon_block(const float* weight, const float* base, const int* offsets,
+                       const float* bias, int f, int r, int p, int j, bool relu, float* out) {
+  const float* w[C];
+  float32x4_t acc[C][4];
+  for (int c = 0; c < C; ++c) {
+    w[c] = weight + static_cast<size_t>(f + c) * r;
+    for (int l = 0; l < 4; ++l) acc[c][l] = vdupq_n_f32(bias[f + c]);
+  }
+  const float* src = base + j;
+  for (int q = 0; q < r; ++q) {
+    const float* x = src + offsets[q];
+    const float32x4_t x0 = vld1q_f32(x), x1 = vld1q_f32(x + 4);
+    const float32x4_t x2 = vld1q_f32(x + 8), x3 = vld1q_f32(x + 12);
+    for (int c = 0; c < C; ++c) {
+      const float32x4_t s = vdupq_n_f32(w[c][q]);
+      acc[c][0] = vfmaq_f32(acc[c][0], s, x0), acc[c][1] = vfmaq_f32(acc[c][1], s, x1);
+      acc[c][2] = vfmaq_f32(acc[c][2], s, x2), acc[c][3] = vfmaq_f32(acc[c][3], s, x3);
+    }
+  }
+  const float32x4_t zero = vdupq_n_f32(0.0f);
+  for (int c = 0; c < C; ++c) {
+    float* o = out + static_cast<size_t>(f + c) * p + j;
+    for (int l = 0; l < 4; ++l) vst1q_f32(o + 4 * l, relu ? vmaxq_f32(acc[c][l], zero) : acc[c][l]);
+  }
+}
+
+void conv_gemm_neon(const float* weight, const float* base, const int* offsets, const float* bias,
+                    int k, int r, int p, bool relu, float* out) {
+  if (p < 16) return conv_gemm_short(weight, base, offsets, bias, k, r, p, relu, out);
+  const int k4 = k / 4 * 4;
+  for (int j = 0;; j += 16) {
+    if (j + 16 > p) j = p - 16;  // the last block overlaps the one before
+    for (int f = 0; f < k4; f += 4) neon_block<4>(weight, base, offsets, bias, f, r, p, j, relu, out);
+    for (int f = k4; f < k; ++f) neon_block<1>(weight, base, offsets, bias, f, r, p, j, relu, out);
+    if (j + 16 >= p) break;
+  }
+}
+
+void gemv_neon(const float* weight, const float* in, const float* bias, int o, int i, bool relu,
+               float* out) {
+  const int i16 = i / 16 * 16;
+  for (int j = 0; j < o; ++j) {
+    const float* w = weight + static_cast<size_t>(j) * i;
+    float32x4_t a = vdupq_n_f32(0.0f), b = a, c = a, d = a;
+    for (int q = 0; q < i16; q += 16) {
+      a = vfmaq_f32(a, vld1q_f32(w + q), vld1q_f32(in + q));
+      b = vfmaq_f32(b, vld1q_f32(w + q + 4), vld1q_f32(in + q + 4));
+      c = vfmaq_f32(c, vld1q_f32(w + q + 8), vld1q_f32(in + q + 8));
+      d = vfmaq_f32(d, vld1q_f32(w + q + 12), vld1q_f32(in + q + 12));
+    }
+    float acc = vaddvq_f32(vaddq_f32(vaddq_f32(a, b), vaddq_f32(c, d)));
+    for (int q = i16; q < i; ++q) acc += w[q] * in[q];
+    acc += bias[j];
+    out[j] = relu && acc < 0.0f ? 0.0f : acc;
+  }
+}
+#endif
 }  // namespace
 
 Kernels select_kernels(bool portable_only) {
 #ifdef AFEIS_CNN_AVX2
   if (!portable_only && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
     return {conv_gemm_avx2, gemv_avx2, "avx2+fma", true};
+#endif
+#ifdef AFEIS_CNN_NEON
+  if (!portable_only) return {conv_gemm_neon, gemv_neon, "neon", true};
 #endif
   (void)portable_only;
   return {conv_gemm_portable, gemv_portable, "portable", false};

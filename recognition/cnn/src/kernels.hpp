@@ -1,7 +1,8 @@
 // The two products of batch-1 inference, with a portable version (Eigen) and,
 // on x86-64 with GCC or Clang, an AVX2 + FMA version chosen at run time when
-// the CPU has it: the build stays generic (no -march), the field computer
-// (ARM or an old x86) takes the portable path.
+// the CPU has it: the build stays generic (no -march), an old x86 takes the
+// portable path. On AArch64 NEON (with FMA) is part of the base ISA: the
+// field computer (a Raspberry Pi 4) always takes the NEON version.
 #pragma once
 
 namespace afeis::cnn::detail {
@@ -18,7 +19,7 @@ using GemvFn = void (*)(const float* weight, const float* in, const float* bias,
 struct Kernels {
   ConvGemmFn conv_gemm;
   GemvFn gemv;
-  const char* name;  // "avx2+fma" or "portable"
+  const char* name;  // "avx2+fma", "neon" or "portable"
   bool direct;       // conv_gemm takes any offsets (else only q P, contiguous)
 };
 

@@ -20,13 +20,14 @@ class Classifier {
   // is computed through tables (each kernel row's response to each pattern of
   // k pixels), an exact shortcut for 0/1 images. The products use AVX2 + FMA
   // when the CPU has them (chosen at run time; the build needs no -march),
-  // else portable Eigen code; `portable_kernels` forces the latter.
+  // NEON on AArch64, else portable Eigen code; `portable_kernels` forces the
+  // latter.
   explicit Classifier(const Network& net, bool portable_kernels = false);
 
   int classes() const { return net_.classes(); }
   Shape input_shape() const { return net_.input_shape(); }
   const Network& network() const { return net_; }
-  // "avx2+fma" or "portable": the kernels in use.
+  // "avx2+fma", "neon" or "portable": the kernels in use.
   const char* kernels() const { return kernel_name_; }
 
   // Class probabilities of one binary image of input_shape(): `pixels` has h

@@ -40,12 +40,16 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn highgui)
 find_package(benchmark REQUIRED)
 
+set(AFEIS_EMULATED_TIMEOUT_SCALE 4 CACHE STRING
+    "Factor on each test's time limit when the tests run under CMAKE_CROSSCOMPILING_EMULATOR (qemu)")
+
 # afeis_add_test(NAME SOURCES a.cpp ... LINKS lib ... [LABELS label ...] [TIMEOUT S] [SHARES_CPU]):
 # one GoogleTest binary, its tests discovered by ctest, run from the source
 # tree so golden files resolve. LABELS (default "unit") are what `ctest -L`
 # selects: the sanitizer build runs `-L unit`; integration tests pass LABELS
 # integration; MAVLink tests add mavlink (LABELS unit mavlink). TIMEOUT: each
-# test's limit in seconds (default 120).
+# test's limit in seconds (default 120; times AFEIS_EMULATED_TIMEOUT_SCALE
+# under an emulator).
 # `ctest -j2` (the README's test command) runs unit tests two at a time and an
 # integration test alone (RUN_SERIAL: its deadlines are for a quiet machine),
 # unless it is SHARES_CPU: it mostly waits on a real-time simulation and may run
@@ -64,6 +68,9 @@ function(afeis_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
+  if(CMAKE_CROSSCOMPILING_EMULATOR)  # the arm64 build under qemu: the same work, slower
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${AFEIS_EMULATED_TIMEOUT_SCALE}")
+  endif()
   set(_serial FALSE)
   if("integration" IN_LIST T_LABELS)
     if(NOT AFEIS_INTEGRATION_TESTS)
@@ -76,6 +83,10 @@ function(afeis_add_test name)
     endif()
   endif()
   add_executable(${name} ${T_SOURCES})
+  if(name IN_LIST AFEIS_VEHICLE_TESTS)
+    list(APPEND T_LABELS vehicle)
+    add_dependencies(vehicle_tests ${name})
+  endif()
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -92,6 +103,18 @@ function(afeis_add_test name)
 endfunction()
 include(GoogleTest)
 
+# The vehicle-side tests, which the arm64 build runs under qemu
+# (deploy/build-arm64.sh, docs/deploy.md "arm64"): afeis_add_test labels them
+# `vehicle`; the target vehicle_tests builds them and the program. The CNN's
+# kernels (NEON and portable) against the plain forward pass, segmentation,
+# the recognizer's pipeline on the synthetic camera, the interpreter, the
+# simulated vehicle and executor, the services' cores, and the real
+# recognizer, interpreter and vehicle processes over DDS (snapshot_test).
+set(AFEIS_VEHICLE_TESTS cnn_network_test segmentation_test pipeline_test recognizer_test interpreter_test
+    vehicle_sim_vehicle_test vehicle_executor_test interpreter_core_test vehicle_core_test
+    recognizer_core_test snapshot_test)
+add_custom_target(vehicle_tests)
+
 add_subdirectory(common)
 add_subdirectory(idl)
 add_subdirectory(interpreter)
@@ -100,6 +123,7 @@ add_subdirectory(vehicle_adapters)
 add_subdirectory(recording)
 add_subdirectory(services)
 add_subdirectory(app)
+add_dependencies(vehicle_tests afeis)
 add_subdirectory(tools)
 if(AFEIS_BENCH)
   add_subdirectory(bench)

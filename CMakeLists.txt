@@ -87,6 +87,10 @@ function(afeis_add_test name)
     list(APPEND T_LABELS vehicle)
     add_dependencies(vehicle_tests ${name})
   endif()
+  if(name IN_LIST AFEIS_VEHICLE_CI_TESTS)
+    list(APPEND T_LABELS vehicle_ci)
+    add_dependencies(vehicle_ci_tests ${name})
+  endif()
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -114,6 +118,11 @@ set(AFEIS_VEHICLE_TESTS cnn_network_test segmentation_test pipeline_test recogni
     vehicle_sim_vehicle_test vehicle_executor_test interpreter_core_test vehicle_core_test
     recognizer_core_test snapshot_test)
 add_custom_target(vehicle_tests)
+# What CI runs of them (label vehicle_ci, target vehicle_ci_tests): the CNN's
+# kernels, segmentation, the interpreter, and snapshot_test for the three
+# services over DDS; the recognizer's long synthetic runs are left out.
+set(AFEIS_VEHICLE_CI_TESTS cnn_network_test segmentation_test interpreter_test snapshot_test)
+add_custom_target(vehicle_ci_tests)
 
 add_subdirectory(common)
 add_subdirectory(idl)
@@ -124,6 +133,7 @@ add_subdirectory(recording)
 add_subdirectory(services)
 add_subdirectory(app)
 add_dependencies(vehicle_tests afeis)
+add_dependencies(vehicle_ci_tests afeis)
 add_subdirectory(tools)
 if(AFEIS_BENCH)
   add_subdirectory(bench)

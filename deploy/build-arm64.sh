@@ -4,14 +4,17 @@
 # Leaves the program at build-arm64/app/afeis.
 #
 # Usage (as root: it installs packages and registers qemu with binfmt_misc):
-#   bash deploy/build-arm64.sh [--targets all|vehicle] [--test all|vehicle|none] [-j N]
+#   bash deploy/build-arm64.sh [--targets all|vehicle|ci] [--test none|ci|vehicle|all] [-j N]
 #     --targets all      every target of the project (default)
-#     --targets vehicle  the program and the tests of --test vehicle (CI)
-#     --test vehicle     the vehicle-side tests under qemu (ctest -L vehicle: the
-#                        list AFEIS_VEHICLE_TESTS in CMakeLists.txt)
-#     --test all         every unit test and the vehicle-side tests
+#     --targets vehicle  the program and the vehicle-side tests (target vehicle_tests)
+#     --targets ci       the program and CI's part of them (target vehicle_ci_tests)
 #     --test none        build only (default)
+#     --test ci          CI's vehicle-side tests under qemu (ctest -L vehicle_ci)
+#     --test vehicle     every vehicle-side test under qemu (ctest -L vehicle)
+#     --test all         every unit test and the vehicle-side tests
 #     -j N               build jobs (default 2)
+# The test lists are AFEIS_VEHICLE_TESTS and AFEIS_VEHICLE_CI_TESTS in
+# CMakeLists.txt.
 #
 # The arm64 libraries come in a sysroot (build-arm64/sysroot) that mmdebstrap
 # extracts from Debian's arm64 packages: no maintainer scripts run and the
@@ -32,18 +35,18 @@ while [[ $# -gt 0 ]]; do
     --test) tests=${2:-}; shift 2 ;;
     -j) jobs=${2:-}; shift 2 ;;
     -j*) jobs=${1#-j}; shift ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "build-arm64: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-case $targets in all|vehicle) ;; *) echo "build-arm64: --targets '$targets': want all or vehicle" >&2; exit 2 ;; esac
-case $tests in all|vehicle|none) ;; *) echo "build-arm64: --test '$tests': want all, vehicle or none" >&2; exit 2 ;; esac
+case $targets in all|vehicle|ci) ;; *) echo "build-arm64: --targets '$targets': want all, vehicle or ci" >&2; exit 2 ;; esac
+case $tests in none|ci|vehicle|all) ;; *) echo "build-arm64: --test '$tests': want none, ci, vehicle or all" >&2; exit 2 ;; esac
 if ! [[ $jobs =~ ^[1-9][0-9]*$ ]]; then
   echo "build-arm64: -j '$jobs': want a positive number" >&2
   exit 2
 fi
-if [[ $targets == vehicle && $tests == all ]]; then
-  echo "build-arm64: --test all needs --targets all" >&2
+if [[ ($targets == vehicle && $tests == all) || ($targets == ci && $tests != none && $tests != ci) ]]; then
+  echo "build-arm64: --test $tests needs more than --targets $targets" >&2
   exit 2
 fi
 
@@ -138,9 +141,10 @@ fi
 
 # The build tree is build-arm64 itself, so the program is build-arm64/app/afeis.
 build_args=()
-if [[ $targets == vehicle ]]; then
-  build_args=(--target vehicle_tests)
-fi
+case $targets in
+  vehicle) build_args=(--target vehicle_tests) ;;
+  ci) build_args=(--target vehicle_ci_tests) ;;
+esac
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
@@ -152,6 +156,7 @@ cmake --build "$out" -j "$jobs" "${build_args[@]}"
 echo "build-arm64: built $out/app/afeis"
 
 case $tests in
+  ci) ctest --test-dir "$out" --output-on-failure -j2 -L vehicle_ci ;;
   vehicle) ctest --test-dir "$out" --output-on-failure -j2 -L vehicle ;;
   all) ctest --test-dir "$out" --output-on-failure -j2 -L 'unit|vehicle' ;;
   none) ;;

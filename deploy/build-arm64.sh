@@ -35,7 +35,7 @@ while [[ $# -gt 0 ]]; do
     --test) tests=${2:-}; shift 2 ;;
     -j) jobs=${2:-}; shift 2 ;;
     -j*) jobs=${1#-j}; shift ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "build-arm64: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -17,7 +17,8 @@ add_dependencies(collect_cli_test afeis)
 afeis_add_test(model_check_cli_test SOURCES model_check_cli_test.cpp LINKS opencv_imgcodecs LABELS unit training TIMEOUT 300)
 # GCC 12 at -O1 (the sanitizer build) warns inside <regex>'s own code that a
 # std::function "may be used uninitialized": a known false positive (GCC PR 105562).
-set_source_files_properties(model_check_cli_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(model_check_cli_test.cpp trials_cli_test.cpp PROPERTIES COMPILE_OPTIONS
+                            -Wno-maybe-uninitialized)
 target_compile_definitions(model_check_cli_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(model_check_cli_test afeis)
 # Fine-tuning the shipped model (afeis train --init): about 30 s in Release.

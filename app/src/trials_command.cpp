@@ -49,22 +49,15 @@ tr::EmptySlots paper_empty(int task, tr::Variant v) {
   return {kPaperMinimalEmpty[task - 1][0], kPaperMinimalEmpty[task - 1][1]};
 }
 
-// The confirmation filters `--mode` can name: a variant plugs in here.
-struct FilterKind {
-  const char* name;
-  ki::ConfirmationConfig::Mode mode;
-};
-constexpr FilterKind kFilters[] = {{"window", ki::ConfirmationConfig::Mode::kWindow},
-                                   {"edge", ki::ConfirmationConfig::Mode::kEdge}};
-
+// The confirmation filter `--mode` names, with the shipped defaults
+// (deploy/config/interpreter.yaml's are ConfirmationConfig's): a variant
+// plugs in here.
 Result<tr::FilterFactory> filter_factory(const std::string& name) {
-  for (const FilterKind& f : kFilters) {
-    if (name != f.name) continue;
-    ki::ConfirmationConfig c;
-    c.mode = f.mode;
-    return tr::FilterFactory([c] { return ki::make_confirmation_filter(c); });
-  }
-  return Error{"--mode must be 'window' or 'edge', got '" + name + "'"};
+  const auto mode = ki::confirmation_mode_from_string(name);
+  if (!mode) return Error{"--mode must be 'window' or 'edge', got '" + name + "'"};
+  ki::ConfirmationConfig c;
+  c.mode = *mode;
+  return tr::FilterFactory([c] { return ki::make_confirmation_filter(c); });
 }
 
 // A comma-separated list for --`flag`, each item read by `one` (nullopt: not

@@ -131,10 +131,14 @@ int run_video(const std::vector<std::string>& args) {
               "Renders a gesture script (docs/synthetic-diver.md: 'GESTURE [HOLD [TRANSITION]]'\n"
               "per line) as the diver signing it underwater: holds, transient hands between\n"
               "gestures, sway, now and then the hand out of sight. --out ending in .avi writes\n"
-              "an MJPG video; any other --out is a directory of PNG frames. Beside it,\n"
-              "OUT.truth.csv has each frame's ground truth (frame,t_ms,label,step).");
+              "an MJPG video; any other --out is a directory of PNG (or BMP) frames. Beside\n"
+              "it, OUT.truth.csv has each frame's ground truth (frame,t_ms,label,step).");
   flags.value("script", "FILE", "the gesture script (required)")
-      .value("out", "FILE.avi", "the video, or a directory for PNG frames (required)")
+      .value("out", "FILE.avi", "the video, or a directory for the frames (required)")
+      .value("frames", "FORMAT",
+             "a directory's image format: png, or bmp (uncompressed: a folder: camera reads it at almost no "
+             "cost, as a raw camera's frames)",
+             "png")
       .value("fps", "F", "frames per second", "30")
       .value("size", "WxH", "frame size [px]", "640x480")
       .value("seed", "S", "random seed: scene, sway, hidden moments", "1")
@@ -164,6 +168,10 @@ int run_video(const std::vector<std::string>& args) {
   so.seed = static_cast<std::uint64_t>(*seed);
   so.hidden_probability = *hidden;
   const std::string out = *flags.get("out");
+  const std::string frames_format = *flags.get("frames");
+  if (frames_format != "png" && frames_format != "bmp") {
+    return flags.usage_error("--frames '" + frames_format + "': want png or bmp");
+  }
   // Before the first frame is drawn: the video (or frame folder) and its
   // ground truth beside it; the writer makes missing folders.
   const bool avi = out.size() >= 4 && out.compare(out.size() - 4, 4, ".avi") == 0;
@@ -173,7 +181,9 @@ int run_video(const std::vector<std::string>& args) {
   if (Status s = check_output_file(out + ".truth.csv", Folders::kCreated); !s.ok()) {
     return flags.usage_error("--out " + s.message());
   }
-  auto frames = sy::write_script_frames(*script, so, *config, out);
+  if (avi && flags.has("frames")) return flags.usage_error("--frames is for a directory --out, not a .avi video");
+  auto frames = sy::write_script_frames(*script, so, *config, out, "",
+                                        frames_format == "bmp" ? sy::FrameFormat::kBmp : sy::FrameFormat::kPng);
   if (!frames.ok()) {
     std::cerr << "afeis synth video: " << frames.error().message << "\n";
     return kExitFailed;

@@ -90,6 +90,14 @@ TEST(SynthCliTest, VideoWritesTheScriptWithItsGroundTruth) {
   Outcome bad = afeis("synth video --script '" + script.string() + "' --out '" + avi.string() + "'");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find(script.string() + ":2: unknown gesture 'bogus'"), std::string::npos) << bad.out;
+  // --frames is a directory's image format, png or bmp.
+  dir.write("s.script", "A 0.3\n");
+  Outcome format = afeis("synth video --script '" + script.string() + "' --out '" + dir.file("f") + "' --frames gif");
+  EXPECT_EQ(format.code, 2);
+  EXPECT_NE(format.out.find("--frames 'gif': want png or bmp"), std::string::npos) << format.out;
+  Outcome video = afeis("synth video --script '" + script.string() + "' --out '" + avi.string() + "' --frames bmp");
+  EXPECT_EQ(video.code, 2);
+  EXPECT_NE(video.out.find("--frames is for a directory --out"), std::string::npos) << video.out;
 }
 
 TEST(SynthCliTest, ShippedScriptRendersAsFrames) {

@@ -176,5 +176,25 @@ TEST(DatasetTest, ScriptBecomesAFolderOfFrames) {
   EXPECT_TRUE(fs::exists(dir.string() + ".csv"));
 }
 
+TEST(DatasetTest, ScriptBecomesAFolderOfBitmaps) {
+  const TempDir tmp("dataset");
+  const fs::path dir = tmp.file("frames");
+  auto script = parse_script("palm 0.2 0\n", "one.script");
+  ASSERT_TRUE(script.ok());
+  auto frames = write_script_frames(*script, ScriptOptions{}, tiny(), dir.string(), "", FrameFormat::kBmp);
+  ASSERT_TRUE(frames.ok()) << frames.error().message;
+  ASSERT_EQ(*frames, 6);
+  // The same pixels as the PNG folder's, uncompressed.
+  auto png = write_script_frames(*script, ScriptOptions{}, tiny(), tmp.file("png"));
+  ASSERT_TRUE(png.ok()) << png.error().message;
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat bmp = cv::imread((dir / ("00000" + std::to_string(i) + ".bmp")).string());
+    ASSERT_FALSE(bmp.empty()) << i;
+    const cv::Mat ref = cv::imread((fs::path(tmp.file("png")) / ("00000" + std::to_string(i) + ".png")).string());
+    EXPECT_EQ(cv::norm(bmp, ref, cv::NORM_INF), 0.0) << i;
+  }
+  EXPECT_FALSE(fs::exists(dir / "000000.png"));
+}
+
 }  // namespace
 }  // namespace afeis::synth

@@ -129,7 +129,7 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o) {
 
 Result<int> write_script_frames(const Script& script, const ScriptOptions& options,
                                 const SynthConfig& config, const std::string& path,
-                                std::string truth_path) {
+                                std::string truth_path, FrameFormat format) {
   if (path.empty()) return Error{"video: no output file"};
   if (truth_path.empty()) truth_path = path + ".truth.csv";
   const SceneRenderer renderer(config);
@@ -168,7 +168,8 @@ Result<int> write_script_frames(const Script& script, const ScriptOptions& optio
         return Error{path + ": cannot write frame " + std::to_string(i) + " (" + e.what() + ")"};
       }
     } else {
-      s = write_image((fs::path(path) / (number6(i) + ".png")).string(), image);
+      s = write_image((fs::path(path) / (number6(i) + (format == FrameFormat::kBmp ? ".bmp" : ".png"))).string(),
+                      image);
       if (!s.ok()) return Error{s.message()};
     }
     const FrameTruth t = timeline.truth(i);

@@ -42,13 +42,17 @@ struct DatasetSummary {
 // file that cannot be written, or an unknown format.
 Result<DatasetSummary> write_dataset(const DatasetOptions& options);
 
+// The image files of a frame directory: PNG (small) or BMP (uncompressed:
+// read back at almost no cost, as a raw camera's frames arrive).
+enum class FrameFormat { kPng, kBmp };
+
 // Renders `script` frame by frame. `path` ending in ".avi" writes an MJPG
-// video; anything else is a directory that gets one PNG per frame
-// (000000.png ...). Either way `truth_path` (default: path + ".truth.csv")
-// gets `frame,t_ms,label,step` per frame. Returns the frame count; fails
-// naming the file that cannot be written.
+// video; anything else is a directory that gets one image per frame
+// (000000.png ... or .bmp, `format`). Either way `truth_path` (default:
+// path + ".truth.csv") gets `frame,t_ms,label,step` per frame. Returns the
+// frame count; fails naming the file that cannot be written.
 Result<int> write_script_frames(const Script& script, const ScriptOptions& options,
                                 const SynthConfig& config, const std::string& path,
-                                std::string truth_path = "");
+                                std::string truth_path = "", FrameFormat format = FrameFormat::kPng);
 
 }  // namespace afeis::synth

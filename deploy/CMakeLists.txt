@@ -70,11 +70,13 @@ set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 # The libraries' packages from dpkg-shlibdeps; besides: the openssl command
 # (afeis security), adduser (postinst), fastdds (the discovery server of the
 # launch sets and afeis-discovery.service). The camera's GStreamer plugins
-# (BlueROV2's RTP/H.264) are loaded at run time: recommended, as apt installs.
+# (BlueROV2's RTP/H.264) and OpenCV's highgui (the window of `afeis collect`,
+# which without it guides on the console) are loaded at run time:
+# recommended, as apt installs.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "openssl, adduser, fastdds-tools")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
-    "gstreamer1.0-plugins-good, gstreamer1.0-plugins-bad, gstreamer1.0-libav")
+    "gstreamer1.0-plugins-good, gstreamer1.0-plugins-bad, gstreamer1.0-libav, libopencv-highgui406")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/conffiles ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

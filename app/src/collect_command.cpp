@@ -29,7 +29,6 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "afeis/camera/camera.hpp"
@@ -39,6 +38,7 @@
 #include "afeis/synth/hand.hpp"
 #include "afeis/synth/hand_render.hpp"
 #include "commands.hpp"
+#include "highgui_window.hpp"
 #include "image_files.hpp"
 
 namespace afeis::app {
@@ -461,10 +461,11 @@ class Collector {
     if (!labels_) return fail(s_.out + "/labels.csv: cannot write", kExitFailed);
 
     if (s_.window) {
-      try {
-        cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
-      } catch (const cv::Exception& e) {
-        std::cout << "no window (" << e.err << "): the console guides\n";
+      auto window = HighGuiWindow::open(kWindow);
+      if (window.ok()) {
+        window_ = std::move(*window);
+      } else {
+        std::cout << "no window (" << window.error().message << "): the console guides\n";
         s_.window = false;
       }
     }
@@ -497,7 +498,7 @@ class Collector {
       if (*outcome == Outcome::kSkipped) ++skipped;
     }
     labels_.close();
-    if (s_.window) cv::destroyAllWindows();
+    window_.reset();
     std::cout << "\n" << complete << "/" << total << " gestures complete";
     if (skipped > 0) std::cout << ", " << skipped << " skipped";
     std::cout << "; " << rows_.size() << " images in " << s_.out << " (labels.csv)\n";
@@ -582,7 +583,7 @@ class Collector {
   std::optional<char> key() {
     std::optional<char> k;
     if (s_.window) {
-      const int c = cv::waitKey(1);
+      const int c = window_->wait_key(1);
       if (c >= 0 && (c & 0xff) != 0xff) k = static_cast<char>(std::tolower(c & 0xff));
     }
     const std::optional<char> line = stdin_.next();
@@ -598,16 +599,14 @@ class Collector {
       thumb = thumbnails_.emplace(v.gesture, synth::gesture_thumbnail(*synth::gesture_index(v.gesture), 256)).first;
     }
     const cv::Mat3b canvas = draw_view(v, thumb->second);
-    cv::imshow(kWindow, canvas);
+    window_->show(canvas);
     if (!s_.snapshot.empty() && !snapshot_written_ && v.done > 0) {
       snapshot_written_ = true;
       Status st = write_image(s_.snapshot, canvas);
       std::cout << " [" << (st.ok() ? "window snapshot: " + s_.snapshot : st.message());
-      try {
-        const cv::Rect r = cv::getWindowImageRect(kWindow);
+      if (const cv::Rect r = window_->image_rect(); !r.empty()) {
         const char* display = std::getenv("DISPLAY");
         std::cout << "; window " << r.width << "x" << r.height << " on DISPLAY=" << (display ? display : "");
-      } catch (const cv::Exception&) {
       }
       std::cout << "]" << std::flush;
     }
@@ -744,6 +743,7 @@ class Collector {
   std::ofstream labels_;
   StdinKeys stdin_;
   std::map<std::string, cv::Mat3b> thumbnails_;
+  std::unique_ptr<HighGuiWindow> window_;  // while s_.window
   int session_ = 1;
   std::int64_t seq_ = 0;  // camera frames read this session
   bool quit_ = false;

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <thread>
 
+#include <opencv2/core/utility.hpp>
+
 #include "recognizer_core.hpp"
 #include "recognizer_settings.hpp"
 #include "service.hpp"
@@ -188,6 +190,10 @@ class RecognizerService : public Service {
 }  // namespace
 
 int run_recognizer(const std::vector<std::string>& args) {
+  // OpenCV's calls on one 640x480 frame are too small to share: its worker
+  // pool spent 13 % of this process's CPU waking up and spinning for them,
+  // for no gain (perf at 30 fps; docs/deploy.md, "What it costs").
+  cv::setNumThreads(1);
   ServiceDef<RecognizerSettings> def{
       recognizer_flags(), read_recognizer_settings,
       [](const RecognizerSettings& s) { return "recognizer " + s.id; },

@@ -376,7 +376,7 @@ class FolderSource : public FrameSource {
       if (img.empty()) warnings_.skipped("folder:" + dir_ + ": skipped " + file.filename().string() + ": " + why);
     }
     ++shown_;
-    to_bgr(img, frame);
+    *frame = img;  // IMREAD_COLOR: 8-bit BGR already, and a buffer of its own: no copy
     size_ = frame->size();
     *t_ms = static_cast<std::int64_t>(std::lround(1000.0 * static_cast<double>(shown_ - 1) / options_.fps));
     return ReadStatus::kFrame;

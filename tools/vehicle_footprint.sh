@@ -1,18 +1,33 @@
 #!/usr/bin/env bash
-# tools/vehicle_footprint.sh [AFEIS] [SECONDS] [DOMAIN] — what the vehicle-side
-# services cost (docs/deploy.md, "arm64"): the simulated vehicle, the
-# interpreter and the recognizer on the synthetic camera at 640×480, 30 fps,
-# paced in wall-clock time (the synthetic diver's worked example, looped), on
-# a private DDS domain. After a 5 s warm-up it prints, for each service, its
-# CPU time over SECONDS of wall time (its share of one core), its peak
-# resident memory (VmHWM), its own memory (RssAnon) and its Pss. AFEIS
-# defaults to build/app/afeis; an arm64 build runs under qemu through
-# binfmt_misc (QEMU_LD_PREFIX naming its sysroot): then the CPU share is the
-# emulator's and the memory qemu's, not the program's. SECONDS defaults to
-# 30, DOMAIN to 87. Run from anywhere.
+# tools/vehicle_footprint.sh [--camera frames|synthetic] [AFEIS] [SECONDS] [DOMAIN]
+# What the vehicle-side services cost (docs/deploy.md, "What it costs"): the
+# simulated vehicle, the interpreter and the recognizer at 640x480, 30 fps,
+# paced in wall-clock time, on the synthetic diver's worked example, looped,
+# on a private DDS domain. The recognizer's camera:
+#   frames     (default) the worked example rendered once beforehand as
+#              uncompressed BMP files and read back (folder:DIR): a camera
+#              that costs about what a raw camera's frames cost (0.2 ms per
+#              frame), so the figures are the recognizer's own;
+#   synthetic  the synthetic camera (synthetic:SCRIPT), which renders every
+#              frame in the recognizer's own process (3-5 ms each).
+# After a 5 s warm-up it prints, for each service, its CPU time over SECONDS
+# of wall time (its share of one core), its peak resident memory (VmHWM), its
+# own memory (RssAnon) and its Pss. AFEIS defaults to build/app/afeis; an
+# arm64 build runs under qemu through binfmt_misc (QEMU_LD_PREFIX naming its
+# sysroot): then the CPU share is the emulator's and the memory qemu's, not
+# the program's. SECONDS defaults to 30, DOMAIN to 87. Run from anywhere.
 set -euo pipefail
 cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.."
 
+camera=frames
+if [[ ${1:-} == --camera ]]; then
+  camera=${2:-}
+  shift 2 || shift $#
+fi
+case $camera in
+  frames|synthetic) ;;
+  *) echo "vehicle_footprint: --camera '$camera': want frames or synthetic" >&2; exit 2 ;;
+esac
 afeis=${1:-build/app/afeis}
 seconds=${2:-30}
 domain=${3:-87}
@@ -33,8 +48,17 @@ cleanup() {
 }
 trap cleanup EXIT
 
+script=recognition/synth/scripts/paper_worked_example.script
+camera_flags=""
+if [[ $camera == frames ]]; then
+  # The frames as deploy/config/recognizer.yaml's synthetic camera draws them
+  # (its size, scene seed and frame rate: the defaults).
+  "$afeis" synth video --script "$script" --out "$work/frames" --frames bmp >/dev/null
+  camera_flags=", --camera, folder:$work/frames"
+fi
+
 # The vehicle set of deploy/vehicle.yaml with the simulated vehicle and the
-# synthetic camera, without the discovery server (one host: multicast).
+# camera above, without the discovery server (one host: multicast).
 cat >"$work/footprint.yaml" <<EOF
 domain: $domain
 services:
@@ -44,7 +68,7 @@ services:
     run: [interpreter, --config, deploy/config/interpreter.yaml, --state-dir, $work/interpreter]
     after: [vehicle]
   - name: recognizer
-    run: [recognizer, --config, deploy/config/recognizer.yaml, --loop]
+    run: [recognizer, --config, deploy/config/recognizer.yaml, --loop$camera_flags]
     after: [interpreter]
 EOF
 
@@ -100,4 +124,4 @@ for s in "${services[@]}"; do
      END {printf "%-12s %8.2f %10.1f %10.1f %10.1f\n", s, 100 * d / hz / wall, hwm / 1024, anon / 1024, pss / 1024}' \
     "/proc/$p/status" "/proc/$p/smaps_rollup"
 done
-echo "(${seconds} s of wall time after a 5 s warm-up; the recognizer at 30 fps)"
+echo "(${seconds} s of wall time after a 5 s warm-up; the recognizer at 30 fps, camera: $camera)"

@@ -68,8 +68,10 @@ function(afeis_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
+  set(_time_scale 1)
   if(CMAKE_CROSSCOMPILING_EMULATOR)  # the arm64 build under qemu: the same work, slower
-    math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${AFEIS_EMULATED_TIMEOUT_SCALE}")
+    set(_time_scale ${AFEIS_EMULATED_TIMEOUT_SCALE})
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${_time_scale}")
   endif()
   set(_serial FALSE)
   if("integration" IN_LIST T_LABELS)
@@ -92,7 +94,9 @@ function(afeis_add_test name)
     add_dependencies(vehicle_ci_tests ${name})
   endif()
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest GTest::gtest_main Threads::Threads)
-  target_compile_definitions(${name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # AFEIS_TEST_TIME_SCALE: 1, or the emulated factor, for a test's own waits.
+  target_compile_definitions(${name} PRIVATE AFEIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             AFEIS_TEST_TIME_SCALE=${_time_scale})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                        TEST_LIST ${name}_TESTS)

@@ -30,6 +30,13 @@ using afeis::testing::TempDir;
 // and the Cyclone peers 100-199: this test's own id is below those.
 constexpr int kDomain = 91;
 
+// Under qemu (the arm64 tests: AFEIS_TEST_TIME_SCALE > 1) the recognizer
+// renders and reads a frame 15-20 times slower than natively, and a camera
+// in real time would skip most of them (at load, all but 2 a second: no sign
+// is held long enough to be seen). There the camera gives every frame as fast
+// as it can (realtime: false): the diver is seen as natively, only slower.
+constexpr int kTimeScale = AFEIS_TEST_TIME_SCALE;
+
 // BEGIN 1 DO SET 1 ; SNAPSHOT ; SNAPSHOT ; SET 0 END in the paper's keymaps
 // (keymap 1: 2 is SNAPSHOT), then the hand down long enough for the camera
 // to go on giving frames while the vehicle takes the photos.
@@ -59,8 +66,9 @@ TEST(SnapshotTest, TwoSnapshotsOfASignedProgramBecomeTwoPhotosOfTheRecognizersCa
   const TempDir dir("snapshot_it");
   const std::string script = dir.write("two_snapshots.script", kScript);
   const std::string photos = dir.file("photos");  // made by the recognizer at start
-  const std::string config = dir.write("recognizer.yaml",
-                                       "width: 640\nheight: 480\nfps: 30\nwait_for_readers: 1\nlead_in_s: 1.0\n");
+  const std::string config =
+      dir.write("recognizer.yaml", std::string("width: 640\nheight: 480\nfps: 30\nwait_for_readers: 1\nlead_in_s: 1.0\n") +
+                                       (kTimeScale > 1 ? "realtime: false\n" : ""));
 
   afeis::testing::CapturedLaunch launch(AFEIS_BINARY, kDomain);
   launch.add("vehicle", {"vehicle", "--adapter", "sim", "--id", "sim-1", "--time-scale", "10", "--state-dir", dir.path()});
@@ -70,10 +78,10 @@ TEST(SnapshotTest, TwoSnapshotsOfASignedProgramBecomeTwoPhotosOfTheRecognizersCa
   ASSERT_TRUE(launch.start().ok());
 
   // The diver signs for about 16 s; the photos follow within a second.
-  const bool two = afeis::testing::eventually([&] { return photos_in(photos).size() >= 2; }, 75s, 100ms);
+  const bool two = afeis::testing::eventually([&] { return photos_in(photos).size() >= 2; }, 75s * kTimeScale, 100ms);
   // The program has completed, and the vehicle took no further photo.
   const bool completed = afeis::testing::eventually(
-      [&] { return launch.log().find("completed interpreter/1") != std::string::npos; }, 10s, 100ms);
+      [&] { return launch.log().find("completed interpreter/1") != std::string::npos; }, 10s * kTimeScale, 100ms);
   launch.stop();
   const std::string out = launch.log();
   ASSERT_TRUE(two) << "photos: " << photos_in(photos).size() << "\n" << out;

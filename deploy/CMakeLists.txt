@@ -73,8 +73,25 @@ set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 # (BlueROV2's RTP/H.264) and OpenCV's highgui (the window of `afeis collect`,
 # which without it guides on the console) are loaded at run time:
 # recommended, as apt installs.
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "openssl, adduser, fastdds-tools")
+set(_afeis_depends "openssl, adduser, fastdds-tools")
+if(NOT CMAKE_CROSSCOMPILING)
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "${_afeis_depends}")
+else()
+  # dpkg-shlibdeps finds a library's package through the host's dpkg, which
+  # knows no arm64 library (they are in the sysroot, extracted without a dpkg
+  # database). Instead, at package time (cpack), the program's NEEDED
+  # libraries are looked up in the shlibs entries of the sysroot's packages,
+  # which deploy/build-arm64.sh keeps in AFEIS_CROSS_SHLIBS: the entries
+  # dpkg-shlibdeps itself would use where a package has no symbols file.
+  set(AFEIS_CROSS_SHLIBS "${CMAKE_SYSROOT}/.afeis-shlibs" CACHE FILEPATH
+      "the shlibs entries of the target's library packages (cross-built packages' Depends)")
+  find_program(AFEIS_READELF NAMES ${CMAKE_READELF} readelf REQUIRED)
+  configure_file(cross-depends.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cross-depends.cmake.gen @ONLY)
+  file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/cross-depends.cmake
+       INPUT ${CMAKE_CURRENT_BINARY_DIR}/cross-depends.cmake.gen)
+  set(CPACK_PROJECT_CONFIG_FILE ${CMAKE_CURRENT_BINARY_DIR}/cross-depends.cmake)
+endif()
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
     "gstreamer1.0-plugins-good, gstreamer1.0-plugins-bad, gstreamer1.0-libav, libopencv-highgui406")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/conffiles ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst

@@ -4,7 +4,7 @@
 # Leaves the program at build-arm64/app/afeis.
 #
 # Usage (as root: it installs packages and registers qemu with binfmt_misc):
-#   bash deploy/build-arm64.sh [--targets all|vehicle|ci] [--test none|ci|vehicle|all] [-j N]
+#   bash deploy/build-arm64.sh [--targets all|vehicle|ci] [--test none|ci|vehicle|all] [--package] [-j N]
 #     --targets all      every target of the project (default)
 #     --targets vehicle  the program and the vehicle-side tests (target vehicle_tests)
 #     --targets ci       the program and CI's part of them (target vehicle_ci_tests)
@@ -12,6 +12,7 @@
 #     --test ci          CI's vehicle-side tests under qemu (ctest -L vehicle_ci)
 #     --test vehicle     every vehicle-side test under qemu (ctest -L vehicle)
 #     --test all         every unit test and the vehicle-side tests
+#     --package          then the Debian package: build-arm64/afeis_<version>_arm64.deb
 #     -j N               build jobs (default 2)
 # The test lists are AFEIS_VEHICLE_TESTS and AFEIS_VEHICLE_CI_TESTS in
 # CMakeLists.txt.
@@ -28,6 +29,7 @@ sysroot="$out/sysroot"
 
 targets=all
 tests=none
+package=0
 jobs=2
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -35,7 +37,8 @@ while [[ $# -gt 0 ]]; do
     --test) tests=${2:-}; shift 2 ;;
     -j) jobs=${2:-}; shift 2 ;;
     -j*) jobs=${1#-j}; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --package) package=1; shift ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "build-arm64: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -78,9 +81,9 @@ if [[ ${#missing[@]} -gt 0 ]]; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-# The sysroot: remade when the package list changes.
+# The sysroot: remade when the package list (or what is kept of it) changes.
 stamp="$sysroot/.afeis-packages"
-want="${SYSROOT_PACKAGES[*]}"
+want="${SYSROOT_PACKAGES[*]} (and their shlibs)"
 if [[ ! -f $stamp || "$(cat "$stamp")" != "$want" ]]; then
   echo "build-arm64: making the arm64 sysroot in $sysroot"
   rm -rf "$sysroot" "$sysroot.tmp"
@@ -92,7 +95,19 @@ if [[ ! -f $stamp || "$(cat "$stamp")" != "$want" ]]; then
     sources=(/etc/apt/sources.list.d/debian.sources)
   fi
   include=$(IFS=,; echo "${SYSROOT_PACKAGES[*]}")
-  mmdebstrap --variant=extract --architectures=arm64 --include="$include" bookworm "$sysroot.tmp" "${sources[@]}"
+  mmdebstrap --variant=extract --architectures=arm64 --include="$include" --skip=cleanup/apt/cache \
+    bookworm "$sysroot.tmp" "${sources[@]}"
+  # The packages' shlibs entries ("libopencv_core 406 libopencv-core406 (>=
+  # ...)"), for the arm64 package's Depends (deploy/cross-depends.cmake.in):
+  # without a dpkg database in the sysroot, dpkg-shlibdeps cannot find them.
+  for deb in "$sysroot.tmp"/var/cache/apt/archives/*.deb; do
+    dpkg-deb --info "$deb" shlibs 2>/dev/null || true
+  done | grep -v '^udeb:' | sort -u >"$sysroot.tmp/.afeis-shlibs"
+  rm -f "$sysroot.tmp"/var/cache/apt/archives/*.deb
+  if [[ ! -s $sysroot.tmp/.afeis-shlibs ]]; then
+    echo "build-arm64: no shlibs entry in the sysroot's packages" >&2
+    exit 1
+  fi
   # Two fix-ups. Some packages' CMake files name their libraries by absolute
   # paths (/usr/lib/aarch64-linux-gnu/libfastcdr.so...): point those into the
   # sysroot.
@@ -151,7 +166,8 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 cmake -S "$root" -B "$out" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_TOOLCHAIN_FILE="$root/deploy/toolchain-arm64.cmake" -DAFEIS_ARM64_SYSROOT="$sysroot" \
-  -DAFEIS_BENCH="$([[ $targets == all ]] && echo ON || echo OFF)" "${launcher[@]}"
+  -DAFEIS_BENCH="$([[ $targets == all ]] && echo ON || echo OFF)" -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON \
+  "${launcher[@]}"
 cmake --build "$out" -j "$jobs" "${build_args[@]}"
 echo "build-arm64: built $out/app/afeis"
 
@@ -161,3 +177,11 @@ case $tests in
   all) ctest --test-dir "$out" --output-on-failure -j2 -L 'unit|vehicle' ;;
   none) ;;
 esac
+
+# The package of the program built above and the files (the package target
+# does not build every target first here: CMAKE_SKIP_INSTALL_ALL_DEPENDENCY).
+if [[ $package == 1 ]]; then
+  cmake --build "$out" --target package
+  deb=$(ls -t "$out"/afeis_*_arm64.deb | head -n 1)
+  echo "build-arm64: $deb; Depends: $(dpkg-deb --field "$deb" Depends)"
+fi

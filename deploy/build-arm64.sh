@@ -166,7 +166,7 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 cmake -S "$root" -B "$out" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_TOOLCHAIN_FILE="$root/deploy/toolchain-arm64.cmake" -DAFEIS_ARM64_SYSROOT="$sysroot" \
-  -DAFEIS_BENCH="$([[ $targets == all ]] && echo ON || echo OFF)" -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON \
+  -DAFEIS_BENCH="$([[ $targets == all ]] && echo ON || echo OFF)" -DCMAKE_SKIP_PACKAGE_ALL_DEPENDENCY=ON \
   "${launcher[@]}"
 cmake --build "$out" -j "$jobs" "${build_args[@]}"
 echo "build-arm64: built $out/app/afeis"
@@ -179,7 +179,7 @@ case $tests in
 esac
 
 # The package of the program built above and the files (the package target
-# does not build every target first here: CMAKE_SKIP_INSTALL_ALL_DEPENDENCY).
+# does not build every target first here: CMAKE_SKIP_PACKAGE_ALL_DEPENDENCY).
 if [[ $package == 1 ]]; then
   cmake --build "$out" --target package
   deb=$(ls -t "$out"/afeis_*_arm64.deb | head -n 1)

@@ -249,7 +249,9 @@ TEST(ExecutorTest, ACommandTheVehicleNoLongerAcceptsWhenItsTurnComesFailsTheProg
 }
 
 TEST(ExecutorTest, FollowWithoutATimeGivesWayToTheNextProgram) {
-  SimVehicle sim;
+  SimConfig c;
+  c.follow.lost_after_s = 1000.0;  // no diver here: FOLLOW would end as "lost" after 3 s
+  SimVehicle sim(c);
   Executor exec(sim);
   exec.submit("a", {cmd("FOLLOW"), cmd("SNAPSHOT")});
   EXPECT_EQ(lines(run_ticks(exec, 2000)), std::vector<std::string>{"started a #0"}) << "follows for 100 s and on";

@@ -253,21 +253,65 @@ TEST(SimVehicleTest, ReturnBeforeAnyProgramGoesToTheStart) {
   EXPECT_NEAR(sim.state().x, 0.0, 1e-9);
 }
 
-TEST(SimVehicleTest, FollowWithoutATimeRunsUntilStopped) {
+// The diver's glove as a 640 x 480 camera sees it: centre (cx, cy), height h [px].
+HandSighting hand(int cx, int cy, int h) { return HandSighting{cx - h / 3, cy - h / 2, 2 * h / 3, h, 640, 480, 0.0}; }
+
+TEST(SimVehicleTest, FollowWithoutATimeRunsUntilStoppedWhileTheDiverStaysInView) {
   SimVehicle sim;
   ASSERT_TRUE(sim.start(cmd("FOLLOW")).ok());
   for (int i = 0; i < 2000; ++i) {
+    sim.on_hand(hand(320, 240, 120));  // centred, at the target size: nothing to correct
     Progress p = sim.step(0.5);
     ASSERT_EQ(p.kind, Kind::kRunning);
     ASSERT_TRUE(p.until_stopped);
   }
+  EXPECT_EQ(sim.state().x, 0.0);
+  EXPECT_EQ(sim.state().heading, 0.0);
   sim.stop();
   Progress p = sim.step(0.05);
   EXPECT_EQ(p.kind, Kind::kFailed);
   EXPECT_EQ(p.reason, "stopped");
-  Outcome timed = run(sim, cmd("FOLLOW", 5.0));
+  ASSERT_TRUE(sim.start(cmd("FOLLOW", 5.0)).ok());
+  Outcome timed;
+  for (double t = 0.0; t < 10.0; t += 0.05) {
+    sim.on_hand(hand(320, 240, 120));
+    timed.progress = sim.step(0.05);
+    timed.seconds = t + 0.05;
+    if (timed.progress.kind != Kind::kRunning) break;
+  }
   EXPECT_EQ(timed.progress.kind, Kind::kDone);
   EXPECT_NEAR(timed.seconds, 5.0, 0.051);
+}
+
+TEST(SimVehicleTest, FollowTurnsTowardsTheHandAndClosesOnASmallOne) {
+  SimVehicle sim;
+  ASSERT_TRUE(sim.start(cmd("FOLLOW", 2.0)).ok());
+  for (int i = 0; i < 20; ++i) {  // 1 s: a small hand on the right, high
+    sim.on_hand(hand(480, 120, 60));
+    sim.step(0.05);
+  }
+  // ex = 0.5, ey = -0.5, es = 0.5 (60 px of the 120 wanted): after the dead
+  // band of 0.05, 27 deg/s right, 0.18 m/s up (at the surface: stays 0), 0.36 m/s ahead.
+  EXPECT_NEAR(sim.state().heading, 27.0, 0.01);
+  EXPECT_EQ(sim.state().depth, 0.0);
+  EXPECT_NEAR(std::hypot(sim.state().x, sim.state().y), 0.36, 0.01);
+  EXPECT_GT(sim.state().y, 0.0) << "went ahead along a heading turned right, towards the east";
+}
+
+TEST(SimVehicleTest, FollowWithoutAHandHoldsThenFailsAsTheDiverLost) {
+  SimVehicle sim;
+  ASSERT_TRUE(sim.start(cmd("FOLLOW")).ok());
+  Outcome o;
+  for (double t = 0.0; t < 10.0; t += 0.05) {
+    o.progress = sim.step(0.05);
+    o.seconds = t + 0.05;
+    if (o.progress.kind != Kind::kRunning) break;
+  }
+  EXPECT_EQ(o.progress.kind, Kind::kFailed);
+  EXPECT_EQ(o.progress.reason, "lost the diver: no hand seen for 3 s");
+  EXPECT_NEAR(o.seconds, 3.05, 0.051);
+  EXPECT_EQ(sim.state().x, 0.0);
+  EXPECT_EQ(sim.state().heading, 0.0);
 }
 
 TEST(SimVehicleTest, StopHaltsAtOnceAndReportsStoppedUntilTheNextStart) {

@@ -76,6 +76,7 @@ SimConfig sanitized(SimConfig c) {
   if (!(std::isfinite(c.battery_drain) && c.battery_drain >= 0.0)) c.battery_drain = d.battery_drain;
   if (!positive(c.photo_s)) c.photo_s = d.photo_s;
   if (!positive(c.time_scale)) c.time_scale = d.time_scale;
+  if (!check_follow_config(c.follow).ok()) c.follow = d.follow;
   for (auto it = c.locations.begin(); it != c.locations.end();) {
     Location& l = it->second;
     if (it->first.empty() || !std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.depth)) {
@@ -115,7 +116,7 @@ Capabilities sim_capabilities(const SimConfig& c) {
     caps.commands.push_back({"GOTO", 1, 1, {{"", 0.0, 0.0, names}}, "go to a pre-defined location"});
   }
   caps.commands.push_back({"FOLLOW", 0, 1, {{"s", 0.0, 600.0, {}}},
-                           "follow the diver for t seconds; no argument: until the next program or ABORT"});
+                           "follow the diver's glove (keep it centred, at a set size) for t seconds; no argument: until the next program or ABORT; fails when the diver is lost"});
   caps.commands.push_back({"RETURN", 0, 0, {}, "go back to where the program started"});
   return caps;
 }
@@ -139,6 +140,7 @@ Status check_sim_config(const SimConfig& c) {
   if (!(std::isfinite(c.battery_drain) && c.battery_drain >= 0.0)) {
     return Error{"sim: battery_drain must be >= 0 per s, got " + std::to_string(c.battery_drain)};
   }
+  if (auto st = check_follow_config(c.follow); !st.ok()) return Error{"sim: " + st.message()};
   for (const auto& [name, l] : c.locations) {
     if (name.empty()) return Error{"sim: a location has no name"};
     if (!std::isfinite(l.x) || !std::isfinite(l.y) || !(l.depth >= 0.0 && l.depth <= c.max_depth)) {
@@ -150,7 +152,13 @@ Status check_sim_config(const SimConfig& c) {
 }
 
 SimVehicle::SimVehicle(SimConfig config)
-    : config_(sanitized(std::move(config))), capabilities_(sim_capabilities(config_)) {}
+    : config_(sanitized(std::move(config))), capabilities_(sim_capabilities(config_)), servo_(config_.follow) {}
+
+void SimVehicle::on_hand(const HandSighting& sighting) {
+  HandSighting s = sighting;
+  s.age_s *= config_.time_scale;  // real seconds ago, in simulated ones
+  servo_.on_hand(s, time_s_);
+}
 
 void SimVehicle::begin_program() { home_ = Location{state_.x, state_.y, state_.depth}; }
 
@@ -218,8 +226,10 @@ Status SimVehicle::start(const interpreter::Command& command) {
   } else if (name == "HOVER") {
     hold(arg);
   } else if (name == "FOLLOW") {
-    hold(arg);
+    t.op = Op::kFollow;
+    t.remaining = arg;
     t.forever = !has_arg;
+    servo_.start(time_s_);
   } else if (name == "SNAPSHOT") {
     if (has_arg && arg <= 0.0) {
       interval_s_ = 0.0;  // SNAPSHOT 0: interval photos off, nothing else
@@ -248,7 +258,7 @@ Status SimVehicle::start(const interpreter::Command& command) {
     return Error{"the simulator does not model " + name};
   }
   task_ = t;
-  last_ = running(t.op == Op::kHold && t.forever);
+  last_ = running(t.op == Op::kFollow && t.forever);
   return Status::Ok();
 }
 
@@ -314,7 +324,6 @@ Progress SimVehicle::advance(Task& t, double dt) {
     }
 
     case Op::kHold:
-      if (t.forever) return running(true);
       t.remaining -= dt;
       return t.remaining <= kEps ? done() : running();
 
@@ -365,6 +374,25 @@ Progress SimVehicle::advance(Task& t, double dt) {
         if (left > 0.0) there = move_towards(s.x, s.y, t.target.x, t.target.y, config_.speed * left);
       }
       return there && level ? done() : running();
+    }
+
+    case Op::kFollow: {
+      const FollowServo::Output o = servo_.update(time_s_);
+      if (o.lost) {
+        char why[96];
+        std::snprintf(why, sizeof why, "lost the diver: no hand seen for %g s", config_.follow.lost_after_s);
+        return failed(why);
+      }
+      const FollowSetpoint& sp = o.setpoint;
+      s.heading = wrap_deg(s.heading + std::clamp(sp.yaw_rate, -config_.yaw_rate, config_.yaw_rate) * dt);
+      const double surge = std::clamp(sp.surge, -config_.speed, config_.speed) * dt;
+      s.x += surge * std::cos(to_rad(s.heading));
+      s.y += surge * std::sin(to_rad(s.heading));
+      const double heave = std::clamp(sp.heave, -config_.vertical_speed, config_.vertical_speed) * dt;
+      s.depth = std::clamp(s.depth + heave, 0.0, config_.max_depth);
+      if (t.forever) return running(true);
+      t.remaining -= dt;
+      return t.remaining <= kEps ? done() : running();
     }
   }
   return failed("unknown task");

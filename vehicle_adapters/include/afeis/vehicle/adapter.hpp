@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "afeis/common/result.hpp"
+#include "afeis/vehicle/follow.hpp"
 #include "afeis/interpreter/program.hpp"
 
 namespace afeis::vehicle {
@@ -168,6 +169,13 @@ class Adapter {
   virtual void feedback(Feedback kind) = 0;
 
   virtual VehicleState state() const = 0;
+
+  // The diver's hand in a frame of the followed camera (the vehicle service
+  // passes every frame of that camera in which the glove was found, newest
+  // last): FOLLOW's input (follow.hpp, docs/follow.md). Frames without a
+  // hand are not passed; their absence is what FOLLOW times out on.
+  // Default: ignored (an adapter without FOLLOW).
+  virtual void on_hand(const HandSighting& sighting) { (void)sighting; }
 
   // The lines logged since the last call, oldest first; the vehicle service
   // writes them to its log after each step(). Default: none.

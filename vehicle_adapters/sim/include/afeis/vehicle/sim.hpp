@@ -25,6 +25,7 @@ struct SimConfig {
   std::map<std::string, Location> locations = {{"LOC1", {10.0, 0.0, 2.0}},
                                                {"LOC2", {0.0, 10.0, 5.0}}};
   double time_scale = 1.0;        // simulated seconds per second of step(dt) [-]
+  FollowConfig follow;            // FOLLOW's servo (docs/follow.md)
 };
 
 // Rates and limits > 0, location depths within [0, max_depth], location names
@@ -40,9 +41,14 @@ Status check_sim_config(const SimConfig& config);
 //   vehicle did not do what the diver asked, so the program must not go on
 //   as if it had. SURFACE always ends at depth 0.
 // - TURN_LEFT/TURN_RIGHT a: at `yaw_rate`; a / yaw_rate.
-// - HOVER t: holds t. FOLLOW t: holds t (there is no diver to follow in the
-//   simulation: the vehicle keeps station); FOLLOW alone holds until stop(),
-//   reported as Progress::until_stopped.
+// - HOVER t: holds t.
+// - FOLLOW t: the visual servo (follow.hpp) on the hands given to on_hand():
+//   its setpoint is integrated into the pose every step (yaw rate at most
+//   `yaw_rate`, surge at most `speed` along the heading, heave at most
+//   `vertical_speed`, depth kept in [0, max_depth]); done after t. FOLLOW
+//   alone runs until stop(), reported as Progress::until_stopped. No hand
+//   for follow.lost_after_s: the vehicle holds and FOLLOW FAILS ("lost the
+//   diver: no hand seen for 3 s").
 // - SNAPSHOT: one photo, photo_s; `snapshots` counts it when it ends.
 //   SNAPSHOT i (i > 0): the same photo, then one every max(i, photo_s)
 //   seconds while the vehicle does other things, until SNAPSHOT 0,
@@ -66,6 +72,7 @@ class SimVehicle : public Adapter {
   explicit SimVehicle(SimConfig config = {});
 
   Capabilities capabilities() const override { return capabilities_; }
+  void on_hand(const HandSighting& sighting) override;
   void begin_program() override;
   void end_program() override;
   // Errors: a command the capabilities refuse ("argument 1 is 120 m, above
@@ -84,12 +91,12 @@ class SimVehicle : public Adapter {
   const SimConfig& config() const { return config_; }
 
  private:
-  enum class Op { kTranslate, kVertical, kTurn, kHold, kPhoto, kCircle, kGoto };
+  enum class Op { kTranslate, kVertical, kTurn, kHold, kPhoto, kCircle, kGoto, kFollow };
   struct Task {
     Op op = Op::kHold;
-    double remaining = 0.0;   // kTurn [deg]; kHold, kPhoto [s]; kCircle [rad]
+    double remaining = 0.0;   // kTurn [deg]; kHold, kPhoto, kFollow [s]; kCircle [rad]
     double sign = 1.0;        // kTurn: +1 right, -1 left
-    bool forever = false;     // kHold: FOLLOW without a time
+    bool forever = false;     // kFollow: without a time
     double interval = 0.0;    // kPhoto: > 0 starts interval photos when it ends [s]
     Location target;          // kTranslate (x, y), kVertical (depth), kGoto (all)
     std::string limit_reason; // kVertical: the asked depth lies past a limit; fails with this on arrival
@@ -108,6 +115,7 @@ class SimVehicle : public Adapter {
   VehicleState state_;
   std::optional<Task> task_;
   Progress last_{Progress::Kind::kDone, {}, false};
+  FollowServo servo_;
   Location home_;                 // RETURN's target
   double interval_s_ = 0.0;       // interval photos: 0 off [s]
   double interval_timer_s_ = 0.0; // since the last interval photo [s]

@@ -9,6 +9,21 @@ adapter: mavlink
                              # else ~/.local/state/afeis)
 status_period_s: 0.2         # vehicle/status rate [s]
 max_program_age_s: 30        # a program delivered later than this is refused [s]
+# FOLLOW (docs/follow.md): the glove's box on gesture/frames kept centred and
+# at a set height. follow_camera: the recognizer's source_id to follow
+# (default: the first camera heard).
+# follow_camera: camera-1
+follow:
+  target_height: 0.25        # box height to keep, share of the image height (about 0.9 m away)
+  yaw_gain: 60               # [deg/s] per unit of horizontal error (-1 left edge, +1 right edge)
+  heave_gain: 0.4            # [m/s] per unit of vertical error (-1 top, +1 bottom)
+  surge_gain: 0.8            # [m/s] per unit of size error (target - height) / target
+  dead_band: 0.05            # errors within this command nothing on their axis
+  max_yaw_rate: 30           # [deg/s]
+  max_heave: 0.3             # [m/s]
+  max_surge: 0.4             # [m/s], ahead and back
+  coast_s: 0.5               # the last setpoint kept this long after the hand is gone, then hold [s]
+  lost_after_s: 3            # no hand this long: hold, and FOLLOW fails "lost the diver" [s]
 mavlink:
   # udp-listen:HOST:PORT (BlueOS sends MAVLink to the companion's UDP 14550),
   # udp-connect:HOST:PORT, tcp:HOST:PORT (ArduPilot SITL: tcp:127.0.0.1:5760),

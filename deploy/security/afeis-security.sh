@@ -82,7 +82,7 @@ role_subscribe() {
   case "$1" in
     recognizer) echo "vehicle/snapshots" ;;
     interpreter) echo "gesture/frames gesture/vocabulary vehicle/capabilities vehicle/status vehicle/acks" ;;
-    vehicle) echo "vehicle/programs vehicle/abort afeis/signals" ;;
+    vehicle) echo "vehicle/programs vehicle/abort afeis/signals gesture/frames" ;;
     console|recorder) echo "*" ;;
   esac
 }

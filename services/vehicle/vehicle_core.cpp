@@ -1,5 +1,7 @@
 #include "vehicle_core.hpp"
 
+#include <algorithm>
+
 #include "afeis/vehicle/mavlink.hpp"
 #include "afeis/vehicle/sim.hpp"
 #include "convert.hpp"
@@ -40,7 +42,24 @@ Result<std::unique_ptr<vehicle::Adapter>> make_adapter(const VehicleSettings& s)
 VehicleCore::VehicleCore(VehicleSettings settings, std::unique_ptr<vehicle::Adapter> adapter,
                          vehicle::ProgramJournal journal)
     : s_(std::move(settings)), adapter_(std::move(adapter)), executor_(*adapter_), journal_(std::move(journal)),
-      snapshots_(adapter_->state().snapshots) {}
+      snapshots_(adapter_->state().snapshots), followed_(s_.follow_camera) {}
+
+void VehicleCore::on_frame(const FrameInput& f, std::int64_t now_ns) {
+  if (followed_.empty()) {
+    followed_ = f.source_id;
+    log_info("FOLLOW follows camera " + followed_ + " (the first heard; follow_camera chooses one)");
+  }
+  if (f.source_id != followed_) {
+    if (ignored_cameras_.insert(f.source_id).second) {
+      log_info("camera " + f.source_id + " is not followed (FOLLOW follows " + followed_ + ")");
+    }
+    return;
+  }
+  if (f.width <= 0 || f.height <= 0) return;  // no hand: FOLLOW times out on the silence
+  // Clocks of one vehicle computer; a frame stamped ahead of ours counts as new.
+  const double age_s = static_cast<double>(std::max<std::int64_t>(0, now_ns - f.stamp_ns)) / 1e9;
+  adapter_->on_hand(vehicle::HandSighting{f.x, f.y, f.width, f.height, f.image_width, f.image_height, age_s});
+}
 
 void VehicleCore::start(std::int64_t now_ns) {
   for (const auto& line : journal_.skipped()) log_warn(line + "; skipped, the other lines are kept");

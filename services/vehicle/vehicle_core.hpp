@@ -33,6 +33,14 @@ struct ProgramInput {
   interpreter::Program program;
 };
 
+// A frame on gesture/frames, as FOLLOW needs it.
+struct FrameInput {
+  std::string source_id;      // the camera / recognizer
+  std::int64_t stamp_ns = 0;  // capture time [ns since the epoch]
+  int x = 0, y = 0, width = 0, height = 0;  // the hand's box [px]; all 0: no hand
+  int image_width = 0, image_height = 0;    // the frame [px]
+};
+
 // An ack to publish on vehicle/acks.
 struct AckOutput {
   std::string program_id;  // "" for signal feedback
@@ -79,6 +87,11 @@ class VehicleCore {
   // A signal of the interpreter: the adapter signs accepted or rejected ones
   // to the diver, and a FEEDBACK ack says so.
   void on_signal(interpreter::Disposition disposition, std::int64_t index, const std::string& gesture);
+  // A frame of a camera arrived at `now_ns` [ns since the epoch]. Those of
+  // the followed camera (settings follow_camera; "": the first camera heard)
+  // with a hand go to the adapter, FOLLOW's input (docs/follow.md); the
+  // others are ignored, another camera logged once.
+  void on_frame(const FrameInput& f, std::int64_t now_ns);
   // Steps the vehicle by `dt_s` [s].
   void tick(double dt_s);
   // The service is stopping: everything running or queued is aborted.
@@ -118,6 +131,8 @@ class VehicleCore {
   std::optional<vehicle::Capabilities> published_;  // returned last by take_capabilities
   int snapshots_ = 0;                                // the adapter's count at the last tick
   std::vector<SnapshotOutput> snapshot_requests_;
+  std::string followed_;                 // the camera FOLLOW follows ("" until one is chosen)
+  std::set<std::string> ignored_cameras_;  // logged once each
 };
 
 // The adapters this build hosts (add a robot here): checks that

@@ -1,7 +1,8 @@
 // afeis vehicle: hosts one adapter for one vehicle; publishes its
 // capabilities (again when they change) and status, runs the programs
 // addressed to it, acknowledges each, and asks the camera's recognizer for a
-// photo for each one the vehicle takes (docs/dds.md, docs/vehicle-contract.md).
+// photo for each one the vehicle takes (docs/dds.md, docs/vehicle-contract.md);
+// FOLLOW follows the hand boxes on gesture/frames (docs/follow.md).
 // The shell: samples in and out; the decisions are the core's.
 #include <chrono>
 #include <set>
@@ -24,6 +25,7 @@ class VehicleService : public Service {
     AFEIS_CHECK(node.open(topic::kPrograms, &programs_in_));
     AFEIS_CHECK(node.open(topic::kAbort, &abort_in_));
     AFEIS_CHECK(node.open(topic::kSignals, &signals_in_));
+    AFEIS_CHECK(node.open(topic::kFrames, &frames_in_));
     AFEIS_CHECK(node.open(topic::kStatus, &status_out_));
     AFEIS_CHECK(node.open(topic::kAcks, &acks_out_));
     AFEIS_CHECK(node.open(topic::kSnapshots, &snapshots_out_));
@@ -57,6 +59,13 @@ class VehicleService : public Service {
     }));
     AFEIS_TRY(s, signals_in_->take([&](const msg::Signal& m, const auto&) {
       core_.on_signal(from_msg(m.disposition()), m.index(), m.gesture().to_string());
+    }));
+    // Every frame, with a hand or not: the core picks the followed camera's.
+    AFEIS_TRY(f, frames_in_->take([&](const msg::GestureFrame& m, const auto&) {
+      const msg::Box& b = m.hand();
+      core_.on_frame(FrameInput{m.source_id().to_string(), m.stamp_ns(), b.x(), b.y(), b.width(), b.height(),
+                                m.width(), m.height()},
+                     now_ns());
     }));
     const auto now = clock::now();
     const double dt = std::chrono::duration<double>(now - last_).count();
@@ -183,6 +192,7 @@ class VehicleService : public Service {
   Reader<msg::Program>* abort_in_ = nullptr;
   std::set<std::string> warned_abort_topic_;
   Reader<msg::Signal>* signals_in_ = nullptr;
+  Reader<msg::GestureFrame>* frames_in_ = nullptr;
   Writer<msg::VehicleStatus>* status_out_ = nullptr;
   Writer<msg::ProgramAck>* acks_out_ = nullptr;
   Writer<msg::SnapshotRequest>* snapshots_out_ = nullptr;

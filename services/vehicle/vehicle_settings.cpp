@@ -120,6 +120,35 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
   return Status::Ok();
 }
 
+// The `follow:` section (FOLLOW's servo, docs/follow.md), over `f`'s defaults.
+Status read_follow(const Config& c, vehicle::FollowConfig& f) {
+  AFEIS_CHECK(c.only({"target_height", "yaw_gain", "heave_gain", "surge_gain", "dead_band", "max_yaw_rate",
+                      "max_heave", "max_surge", "coast_s", "lost_after_s"}));
+  struct Num {
+    const char* key;
+    double* value;
+    double lo, hi;
+  };
+  for (const Num& n : std::vector<Num>{{"target_height", &f.target_height, 0.01, 0.99},
+                                       {"yaw_gain", &f.yaw_gain, 0, 1000},
+                                       {"heave_gain", &f.heave_gain, 0, 100},
+                                       {"surge_gain", &f.surge_gain, 0, 100},
+                                       {"dead_band", &f.dead_band, 0, 0.49},
+                                       {"max_yaw_rate", &f.max_yaw_rate, 0.1, 360},
+                                       {"max_heave", &f.max_heave, 0.01, 5},
+                                       {"max_surge", &f.max_surge, 0.01, 5},
+                                       {"coast_s", &f.coast_s, 0, 60},
+                                       {"lost_after_s", &f.lost_after_s, 0.1, 600}}) {
+    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
+    *n.value = *v;
+  }
+  // Between keys: "v.yaml:2: follow: coast_s must be ..." (where() ends with the section, the message starts with it).
+  if (auto st = vehicle::check_follow_config(f); !st.ok()) {
+    return Error{c.where() + st.message().substr(std::string("follow").size())};
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Flags vehicle_flags() {
@@ -155,6 +184,9 @@ Flags vehicle_flags() {
       .value("adapter", "KIND", "the robot adapter: sim or mavlink (default: config 'adapter', else sim)")
       .value("state-dir", "DIR", "where the program journal lives (default: config 'state_dir', else " +
                                      default_state_dir() + ")")
+      .value("follow-camera", "ID",
+             "FOLLOW follows this camera's gesture/frames (its source_id; default: config 'follow_camera', else the "
+             "first camera heard)")
       .value("time-scale", "X", "sim: simulated seconds per second (default: config sim.time_scale, else 1)")
       .value("link", "SPEC",
              "mavlink: the autopilot's link, udp-listen:HOST:PORT, udp-connect:HOST:PORT, tcp:HOST:PORT or "
@@ -166,13 +198,19 @@ Flags vehicle_flags() {
 Result<VehicleSettings> read_vehicle_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
-  AFEIS_CHECK(c.only({"id", "adapter", "state_dir", "status_period_s", "max_program_age_s", "sim", "mavlink"}));
+  AFEIS_CHECK(c.only({"id", "adapter", "state_dir", "status_period_s", "max_program_age_s", "follow_camera", "follow",
+                      "sim", "mavlink"}));
   VehicleSettings s;
   AFEIS_TRY(id, c.text("id", ""));
   AFEIS_TRY(adapter, c.text("adapter", "sim"));
   AFEIS_TRY(state_dir, c.text("state_dir", default_state_dir()));
   AFEIS_TRY(period, c.number("status_period_s", 0.01, 0.9, 0.2));
   AFEIS_TRY(age, c.number("max_program_age_s", 0.1, 86400, 30));
+  AFEIS_TRY(follow_camera, c.text("follow_camera", ""));
+  AFEIS_TRY(follow, c.section("follow"));
+  AFEIS_CHECK(read_follow(*follow, s.sim.follow));
+  s.mavlink.follow = s.sim.follow;
+  s.follow_camera = flags.get("follow-camera").value_or(*follow_camera);
   AFEIS_TRY(sim, c.section("sim"));
   AFEIS_CHECK(sim->only({"speed", "vertical_speed", "yaw_rate", "max_depth", "max_distance", "time_scale"}));
   AFEIS_TRY(speed, sim->number("speed", 0.01, 20, s.sim.speed));
@@ -202,6 +240,10 @@ Result<VehicleSettings> read_vehicle_settings(const Flags& flags) {
   if (flags.has("link")) {
     AFEIS_TRY(link, mavlink::parse_link_spec(*flags.get("link"), "--link"));
     s.mavlink.link = *link;
+  }
+  if (!s.follow_camera.empty()) {
+    AFEIS_CHECK(check_id(s.follow_camera, flags.has("follow-camera") ? std::string("--follow-camera")
+                                                                      : c.where("follow_camera")));
   }
   const std::string id_from = flags.has("id") ? std::string("--id") : c.where("id");
   if (s.id == kAllVehicles) return Error{id_from + ": '*' addresses every vehicle; a vehicle's own id is a name"};

@@ -18,8 +18,10 @@ struct VehicleSettings {
   bool fresh = false;                // forget the program journal
   double status_period_s = 0.2;      // [s]
   double max_program_age_s = 30.0;   // older programs are refused as stale [s]
+  std::string follow_camera;         // FOLLOW's camera (gesture/frames source_id); "": the first heard
   vehicle::SimConfig sim;            // adapter "sim"
   vehicle::MavlinkConfig mavlink;    // adapter "mavlink" (docs/mavlink.md)
+  // sim.follow and mavlink.follow are the config's `follow:` section (docs/follow.md).
 
   // The program journal: <state_dir>/<id>.programs.
   std::string journal_path() const { return state_dir + "/" + id + ".programs"; }

@@ -39,9 +39,11 @@ interpreter::Program program(const std::string& name, double arg) {
 
 class VehicleCoreTest : public ::testing::Test {
  protected:
-  std::unique_ptr<VehicleCore> make() {
-    // Fast simulated time, so a 1 m dive takes a few ticks.
-    auto s = settings({"--id", "sim-1", "--state-dir", dir_.path(), "--time-scale", "100"});
+  // Fast simulated time by default, so a 1 m dive takes a few ticks.
+  std::unique_ptr<VehicleCore> make(std::vector<std::string> more = {"--time-scale", "100"}) {
+    std::vector<std::string> args = {"--id", "sim-1", "--state-dir", dir_.path()};
+    args.insert(args.end(), more.begin(), more.end());
+    auto s = settings(args);
     EXPECT_TRUE(s.ok()) << s.error().message;
     auto adapter = make_adapter(*s);
     EXPECT_TRUE(adapter.ok());
@@ -350,6 +352,68 @@ TEST(VehicleSettingsTest, BadAdapterIdAndTimeScaleAreNamed) {
   auto d = settings({"--config", config});
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.error().message.find("v.yaml:2: sim.speed: 99 is outside"), std::string::npos) << d.error().message;
+}
+
+// A frame of camera `camera` captured 50 ms before kNow + t_s: a 640 x 480
+// frame with a 120 px hand centred at (cx, 240), or none (cx < 0).
+FrameInput frame(const std::string& camera, double t_s, int cx) {
+  const std::int64_t stamp = kNow + static_cast<std::int64_t>((t_s - 0.05) * 1e9);
+  if (cx < 0) return FrameInput{camera, stamp, 0, 0, 0, 0, 640, 480};
+  return FrameInput{camera, stamp, cx - 40, 180, 80, 120, 640, 480};
+}
+
+TEST_F(VehicleCoreTest, FollowTurnsTowardsTheFollowedCamerasHandAndAbortStopsItAtOnce) {
+  auto core = make({"--follow-camera", "cam-2"});
+  core->on_program({"sim-1", "i/1", false, kNow, program("FOLLOW", 60)}, kNow);
+  ASSERT_EQ(core->take_acks().at(0).kind, AckKind::kAccepted);
+  double t = 0.0;
+  auto tick = [&](int cx1, int cx2) {
+    t += 0.05;
+    const std::int64_t now = kNow + static_cast<std::int64_t>(t * 1e9);
+    core->on_frame(frame("cam-1", t, cx1), now);
+    core->on_frame(frame("cam-2", t, cx2), now);
+    core->tick(0.05);
+  };
+  for (int i = 0; i < 20; ++i) tick(600, 160);  // cam-1 says right, cam-2 (followed) left
+  // About 1 s at -27 deg/s (follow_test's numbers; the frames captured
+  // before FOLLOW started do not count): 20 to 30 deg to the left.
+  EXPECT_GT(core->status().state.heading, 330.0);
+  EXPECT_LT(core->status().state.heading, 340.0);
+  EXPECT_EQ(core->status().command_name, "FOLLOW");
+  core->on_program({kAllVehicles, "i/2", true, kNow, {}}, kNow);
+  const double heading = core->status().state.heading;
+  for (int i = 0; i < 20; ++i) tick(600, 160);
+  EXPECT_EQ(core->status().state.heading, heading) << "ABORT stopped FOLLOW at once";
+  EXPECT_EQ(core->status().mode, VehicleMode::kHolding);
+  const auto acks = core->take_acks();
+  ASSERT_FALSE(acks.empty());
+  EXPECT_EQ(acks.front().kind, AckKind::kAborted);
+  EXPECT_EQ(acks.front().program_id, "i/1");
+}
+
+TEST_F(VehicleCoreTest, FollowFollowsTheFirstCameraHeardAndEndsWhenItsHandIsGone) {
+  auto core = make({});
+  core->on_program({"sim-1", "i/1", false, kNow, program("FOLLOW", 60)}, kNow);
+  core->take_acks();
+  double t = 0.0;
+  std::vector<AckOutput> acks;
+  for (int i = 0; i < 200 && acks.empty(); ++i) {
+    t += 0.05;
+    const std::int64_t now = kNow + static_cast<std::int64_t>(t * 1e9);
+    // The first camera heard shows the hand for 1 s, then none; the second always.
+    core->on_frame(frame("cam-1", t, t < 1.0 ? 480 : -1), now);
+    core->on_frame(frame("cam-2", t, 160), now);
+    core->tick(0.05);
+    acks = core->take_acks();
+  }
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].kind, AckKind::kAborted);
+  EXPECT_EQ(acks[0].reason, "failed: command 1 (FOLLOW 60): lost the diver: no hand seen for 3 s");
+  EXPECT_NEAR(t, 1.0 + 3.0, 0.15);
+  // It turned right (cam-1) at 27 deg/s while the hand was there (about
+  // 0.9 s after FOLLOW began) and for coast_s (0.5 s) after; never left (cam-2).
+  EXPECT_GT(core->status().state.heading, 27.0 * 1.0);
+  EXPECT_LT(core->status().state.heading, 27.0 * 1.6);
 }
 
 }  // namespace

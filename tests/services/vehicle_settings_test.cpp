@@ -37,6 +37,9 @@ TEST(VehicleSettingsTest, TheShippedMavlinkConfigurationHoldsTheDefaults) {
   EXPECT_EQ(m.abort_action, d.abort_action);
   EXPECT_EQ(m.lights.channel, d.lights.channel);
   EXPECT_TRUE(m.locations.empty());
+  EXPECT_EQ(m.follow.target_height, d.follow.target_height);
+  EXPECT_EQ(m.follow.yaw_gain, d.follow.yaw_gain);
+  EXPECT_EQ(m.follow.lost_after_s, d.follow.lost_after_s);
 }
 
 TEST(VehicleSettingsTest, TheTestPeersConfigurationsLoad) {
@@ -113,6 +116,31 @@ TEST(VehicleSettingsTest, BadMavlinkSettingsAreNamedWithFileLineAndKey) {
   ASSERT_FALSE(flag.ok());
   EXPECT_NE(flag.error().message.find("--link: link 'udp:1.2.3.4:5': unknown kind 'udp'"), std::string::npos)
       << flag.error().message;
+}
+
+TEST(VehicleSettingsTest, FollowsSectionReachesBothAdaptersAndItsErrorsNameFileLineAndKey) {
+  const TempDir dir("vehicle_settings");
+  auto s = settings({"--config", dir.write("v.yaml", "follow_camera: cam-2\nfollow:\n  target_height: 0.3\n  "
+                                                     "lost_after_s: 5\n"),
+                     "--follow-camera", "cam-3"});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->follow_camera, "cam-3");  // the flag wins
+  EXPECT_EQ(s->sim.follow.target_height, 0.3);
+  EXPECT_EQ(s->mavlink.follow.lost_after_s, 5.0);
+  struct Case {
+    std::string yaml;
+    std::string says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"follow:\n  target_height: 2\n", "v.yaml:2: follow.target_height"},
+           {"follow:\n  gain: 1\n", "unknown key 'follow.gain'"},
+           {"follow:\n  coast_s: 4\n", "v.yaml:2: follow: coast_s must be in [0, lost_after_s] s, got 4"},
+           {"follow_camera: ../x\n", "v.yaml:1: follow_camera"},
+       }) {
+    auto bad = settings({"--config", dir.write("v.yaml", c.yaml)});
+    ASSERT_FALSE(bad.ok()) << c.yaml;
+    EXPECT_NE(bad.error().message.find(c.says), std::string::npos) << c.yaml << " -> " << bad.error().message;
+  }
 }
 
 }  // namespace

@@ -23,3 +23,9 @@ afeis_add_test(vehicle_mavlink_vehicle_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_vehicle_test.cpp
   LINKS afeis_vehicle_mavlink
   LABELS integration mavlink)
+
+# FOLLOW's closed loop in simulation: task 7 on the simulated vehicle, the
+# synthetic diver swimming, the segmentation finding the glove (tools/follow).
+afeis_add_test(vehicle_follow_loop_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/follow_loop_test.cpp
+  LINKS afeis_follow_loop afeis_trials)

@@ -55,6 +55,8 @@ mavlink:
   max_distance: 50           # FORWARD ... RIGHT, CIRCLE radius [m]
   photo_s: 0.5               # one SNAPSHOT [s]
   position_timeout_s: 2      # LOCAL_POSITION_NED older than this: no position estimate [s]
+  stick_yaw_rate: 90         # FOLLOW flies by stick: a full r stick's yaw rate [deg/s] (measure yours)
+  stick_climb_rate: 0.5      # and a full z stick's climb rate, ArduSub's PILOT_SPEED [m/s]
   position: auto             # auto: use a DVL/USBL estimate when there is one; off: never
   turn_with: attitude_target # attitude_target (SET_ATTITUDE_TARGET) | stick (MANUAL_CONTROL yaw)
   abort_action: hold         # ABORT: hold (neutral, ALT_HOLD at the current depth) | disarm

@@ -34,7 +34,8 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
                       "ack_timeout_s", "depth_tolerance", "heading_tolerance", "position_tolerance", "settle_s",
                       "max_thrust", "timed_thrust", "calibrated_speed", "vertical_speed", "horizontal_speed",
                       "yaw_rate", "command_timeout_factor", "max_depth", "max_distance", "photo_s",
-                      "position_timeout_s", "position", "turn_with", "abort_action", "stop_action",
+                      "position_timeout_s", "stick_yaw_rate", "stick_climb_rate", "position", "turn_with",
+                      "abort_action", "stop_action",
                       "request_streams", "lights", "locations"}));
   if (c.has("link")) {
     AFEIS_TRY(spec, c.text("link", ""));
@@ -85,7 +86,9 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
                                        {"max_depth", &m.max_depth, 0.1, 11000},
                                        {"max_distance", &m.max_distance, 0.1, 10000},
                                        {"photo_s", &m.photo_s, 0.01, 60},
-                                       {"position_timeout_s", &m.position_timeout_s, 0.1, 60}}) {
+                                       {"position_timeout_s", &m.position_timeout_s, 0.1, 60},
+                                       {"stick_yaw_rate", &m.stick_yaw_rate, 1, 1000},
+                                       {"stick_climb_rate", &m.stick_climb_rate, 0.01, 5}}) {
     AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
     *n.value = *v;
   }
@@ -173,6 +176,7 @@ Flags vehicle_flags() {
               "  vertical_speed, horizontal_speed, yaw_rate, command_timeout_factor   command timeouts\n"
               "  max_depth, max_distance, photo_s   limits in the capabilities; one SNAPSHOT\n"
               "  position, position_timeout_s   auto | off: use a DVL/USBL estimate (GOTO, RETURN, CIRCLE)\n"
+              "  stick_yaw_rate, stick_climb_rate   FOLLOW: a full r stick's yaw rate, a full z stick's climb rate\n"
               "  turn_with              attitude_target | stick\n"
               "  abort_action, stop_action   hold | disarm\n"
               "  request_streams        ask for the telemetry rates needed\n"

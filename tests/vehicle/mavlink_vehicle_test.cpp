@@ -101,7 +101,7 @@ TEST(MavlinkVehicleTest, ItWaitsForTheSubmarinesHeartbeatAndReadsItsModeAndArmed
   EXPECT_NE(v.log.find("MANUAL, disarmed"), std::string::npos) << v.log;
   EXPECT_EQ(v.adapter->capabilities().kind, "mavlink");
   EXPECT_FALSE(v.has("GOTO"));  // no position estimate
-  EXPECT_FALSE(v.has("FOLLOW"));
+  EXPECT_TRUE(v.has("FOLLOW"));  // the camera's recognizer sees the diver, not the autopilot
   EXPECT_EQ(fake.state("armed"), 0);  // connecting arms nothing
 }
 
@@ -339,6 +339,51 @@ TEST(MavlinkVehicleTest, AMissingAutopilotRefusesCommandsAndSaysWhereItListens) 
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("no heartbeat from the autopilot yet on udp-listen:127.0.0.1:0"), std::string::npos)
       << st.message();
+}
+
+// The signed angle a - b in (-180, 180] [deg].
+double turned(double a, double b) { return std::remainder(a - b, 360.0); }
+
+// FOLLOW flies by stick in depth hold, from the hand boxes given to on_hand()
+// (the vehicle service's gesture/frames): a small centred box drives it
+// ahead, a box left of centre turns it left, and without a hand for
+// lost_after_s it stops (neutral sticks; ArduSub holds depth and heading) and
+// FOLLOW fails as "lost the diver".
+TEST(MavlinkVehicleTest, FollowDrivesTheSticksFromTheHandBoxAndStopsWhenTheDiverIsLost) {
+  FakeArduSub fake;
+  MavlinkConfig c = config_for(fake);
+  c.follow.lost_after_s = 1.5;
+  Driven v(c);
+  ASSERT_TRUE(v.connected());
+  ASSERT_TRUE(v.adapter->start(cmd("FOLLOW")).ok());
+  auto box = [](int cx, int h) { return HandSighting{cx - h / 3, 240 - h / 2, 2 * h / 3, h, 640, 480, 0.05}; };
+  // Armed and in ALT_HOLD first: the servo starts then.
+  ASSERT_TRUE(v.until([&] { return fake.state("armed") == 1 && fake.state("mode") == 2; }, 10s)) << fake.state();
+  const double x0 = fake.state("x"), y0 = fake.state("y"), h0 = fake.state("heading");
+  v.until([&] {
+    v.adapter->on_hand(box(320, 60));  // centred, half the target height: ahead
+    return false;
+  }, 2s);
+  EXPECT_EQ(v.last.kind, Progress::Kind::kRunning) << v.last.reason;
+  EXPECT_TRUE(v.last.until_stopped);
+  EXPECT_GT(std::hypot(fake.state("x") - x0, fake.state("y") - y0), 0.3) << fake.state();  // 1 m when measured
+  EXPECT_LT(std::abs(turned(fake.state("heading"), h0)), 5.0) << fake.state();
+  const double h1 = fake.state("heading");
+  v.until([&] {
+    v.adapter->on_hand(box(120, 120));  // left of centre, at the target height: turn left
+    return false;
+  }, 2s);
+  EXPECT_LT(turned(fake.state("heading"), h1), -20.0) << fake.state();  // -61 deg when measured
+  // No more hands: lost after 1.5 s, then the vehicle holds its heading.
+  EXPECT_TRUE(v.until([&] { return v.last.kind != Progress::Kind::kRunning; }, 4s));
+  EXPECT_EQ(v.last.kind, Progress::Kind::kFailed);
+  EXPECT_EQ(v.last.reason, "lost the diver: no hand seen for 1.5 s");
+  v.run_for(1s);  // the turn's rate dies away
+  const double h2 = fake.state("heading");
+  v.run_for(1500ms);
+  EXPECT_LT(std::abs(turned(fake.state("heading"), h2)), 3.0) << fake.state();
+  EXPECT_EQ(fake.state("armed"), 1);
+  EXPECT_EQ(fake.state("mode"), 2);
 }
 
 // A minimal autopilot of our own on the link (armed, in ALT_HOLD, never

@@ -72,7 +72,8 @@ std::string mode_name(std::uint32_t m) {
   }
 }
 
-Progress running() { return Progress{Progress::Kind::kRunning, {}, false}; }
+// until_stopped: FOLLOW without a time.
+Progress running(bool until_stopped) { return Progress{Progress::Kind::kRunning, {}, until_stopped}; }
 Progress done() { return Progress{Progress::Kind::kDone, {}, false}; }
 Progress failed(std::string why) { return Progress{Progress::Kind::kFailed, std::move(why), false}; }
 
@@ -124,6 +125,9 @@ class MavlinkVehicle : public Adapter {
         {"SNAPSHOT", 0, 1, {{"s", 0.0, 60.0, {}}},
          "no argument: one photo by the camera's recognizer; interval > 0: a photo every interval seconds for "
          "the rest of the program; 0 stops"},
+        {"FOLLOW", 0, 1, {{"s", 0.0, 600.0, {}}},
+         "follow the diver's glove in the camera (keep it centred, at a set size; sticks in depth hold) for t "
+         "seconds; no argument: until the next program or ABORT; fails when the diver is lost"},
     };
     if (pos) {
       caps.commands.push_back({"CIRCLE", 0, 1, {{"m", 0.1, c_.max_distance, {}}},
@@ -186,6 +190,10 @@ class MavlinkVehicle : public Adapter {
     } else if (n == "HOVER") {
       t.kind = Task::Kind::kHold;
       t.duration = a;
+    } else if (n == "FOLLOW") {
+      t.kind = Task::Kind::kFollow;
+      t.duration = a;
+      t.forever = command.args.empty();
     } else if (n == "SNAPSHOT") {
       t.kind = Task::Kind::kPhoto;
       t.duration = c_.photo_s;
@@ -236,9 +244,10 @@ class MavlinkVehicle : public Adapter {
     t.name = n;
     t.mode = t.kind == Task::Kind::kPosition ? mv::sub_mode::kGuided : mv::sub_mode::kAltHold;
     if (t.kind == Task::Kind::kPhoto) t.phase = Task::Phase::kRun;
-    t.deadline = now_ + c_.command_timeout_factor * (t.timeout + t.duration) + 10.0;
+    t.deadline = t.forever ? std::numeric_limits<double>::infinity()
+                           : now_ + c_.command_timeout_factor * (t.timeout + t.duration) + 10.0;
     task_ = std::move(t);
-    last_ = running();
+    last_ = running(task_->forever);
     return Status::Ok();
   }
 
@@ -327,9 +336,11 @@ class MavlinkVehicle : public Adapter {
 
   std::vector<AdapterLog> take_log() override { return std::exchange(log_, {}); }
 
+  void on_hand(const HandSighting& sighting) override { servo_.on_hand(sighting, now_); }
+
  private:
   struct Task {
-    enum class Kind { kDepth, kHeading, kPosition, kTimed, kHold, kPhoto };
+    enum class Kind { kDepth, kHeading, kPosition, kTimed, kHold, kPhoto, kFollow };
     enum class Phase { kArm, kMode, kRun };
     Kind kind = Kind::kHold;
     Phase phase = Phase::kArm;
@@ -341,7 +352,8 @@ class MavlinkVehicle : public Adapter {
     bool set_depth = false;                               // kPosition: also a depth (GOTO)
     std::vector<std::pair<double, double>> waypoints;     // kPosition (x north, y east)
     std::size_t waypoint = 0;
-    double duration = 0, elapsed = 0;                     // kTimed, kHold, kPhoto
+    double duration = 0, elapsed = 0;                     // kTimed, kHold, kPhoto, kFollow
+    bool forever = false;                                 // kFollow without a time
     std::int16_t stick_x = 0, stick_y = 0;                // kTimed
     double dir_x = 0, dir_y = 0;                          // kTimed: unit direction, north/east
     double settled_since = kNever;
@@ -487,7 +499,7 @@ class MavlinkVehicle : public Adapter {
     // ArduSub's ALT_HOLD keeps an attitude target only for a moment, then
     // turns back to the heading it held before (seen in SITL): the heading a
     // turn reached is sent again for as long as no other command turns.
-    const bool turning = task_ && task_->kind == Task::Kind::kHeading;
+    const bool turning = task_ && (task_->kind == Task::Kind::kHeading || task_->kind == Task::Kind::kFollow);
     if (c_.turn_with == MavlinkConfig::TurnWith::kAttitudeTarget && heading_setpoint_ && !turning && heard_ &&
         !lost_ && armed_ && mode_ == mv::sub_mode::kAltHold && now_ - last_heading_hold_ >= kSetpointPeriod) {
       send_heading_target(*heading_setpoint_);
@@ -696,6 +708,14 @@ class MavlinkVehicle : public Adapter {
       } else {
         return;
       }
+      if (t.kind == Task::Kind::kFollow) {
+        // The diver has lost_after_s from here (arming and the mode change
+        // do not count); the sticks move depth and heading, so the targets
+        // reached before are no longer where the vehicle is.
+        servo_.start(now_);
+        depth_setpoint_.reset();
+        heading_setpoint_.reset();
+      }
     }
     if (t.needs_arm && !armed_) {
       const std::string why = recent_reason();
@@ -760,6 +780,26 @@ class MavlinkVehicle : public Adapter {
         t.elapsed += dt;
         if (t.elapsed >= t.duration) return finish(done());
         return;
+      case Task::Kind::kFollow: {
+        const FollowServo::Output o = servo_.update(now_);
+        if (o.lost) return finish(failed("lost the diver: no hand seen for " + number(c_.follow.lost_after_s) + " s"));
+        // Rates as stick fractions (send_manual keeps them within max_thrust);
+        // ArduSub's z is 500 at rest, above 500 up.
+        const FollowSetpoint& sp = o.setpoint;
+        const double surge = std::clamp(sp.surge / c_.calibrated_speed * c_.timed_thrust, -c_.max_thrust, c_.max_thrust);
+        sticks_.x = static_cast<std::int16_t>(std::lround(surge * 1000.0));
+        sticks_.z = static_cast<std::int16_t>(
+            500 - std::lround(std::clamp(sp.heave / c_.stick_climb_rate, -1.0, 1.0) * 500.0));
+        sticks_.r = static_cast<std::int16_t>(std::lround(std::clamp(sp.yaw_rate / c_.stick_yaw_rate, -1.0, 1.0) * 1000.0));
+        if (!has_position()) {  // dead reckoning, as the timed moves: that stick, that speed
+          const double h = heading_ * kPi / 180.0, v = surge / c_.timed_thrust * c_.calibrated_speed;
+          x_ += v * std::cos(h) * dt;
+          y_ += v * std::sin(h) * dt;
+        }
+        t.elapsed += dt;
+        if (!t.forever && t.elapsed >= t.duration) return finish(done());
+        return;
+      }
     }
   }
 
@@ -818,6 +858,7 @@ class MavlinkVehicle : public Adapter {
   double interval_s_ = 0, interval_timer_s_ = 0;
   std::deque<std::pair<int, double>> lights_;  // (pwm, seconds)
   double light_until_ = kNever;
+  FollowServo servo_{c_.follow};
 };
 
 }  // namespace
@@ -841,6 +882,9 @@ Status check_mavlink_config(const MavlinkConfig& c) {
   AFEIS_CHECK(positive(c.max_distance, "max_distance", " m"));
   AFEIS_CHECK(positive(c.photo_s, "photo_s", " s"));
   AFEIS_CHECK(positive(c.position_timeout_s, "position_timeout_s", " s"));
+  AFEIS_CHECK(positive(c.stick_yaw_rate, "stick_yaw_rate", " deg/s"));
+  AFEIS_CHECK(positive(c.stick_climb_rate, "stick_climb_rate", " m/s"));
+  if (auto st = check_follow_config(c.follow); !st.ok()) return Error{"mavlink: " + st.message()};
   if (!(c.settle_s >= 0)) return Error{"mavlink: settle_s must be >= 0 s, got " + number(c.settle_s)};
   if (!(c.max_thrust > 0 && c.max_thrust <= 1)) return Error{"mavlink: max_thrust must be in (0, 1], got " + number(c.max_thrust)};
   if (!(c.timed_thrust > 0 && c.timed_thrust <= c.max_thrust)) {

@@ -56,6 +56,11 @@ struct MavlinkConfig {
     int off_pwm = 1100;
   } lights;
   std::map<std::string, Location> locations;  // GOTO targets, in the autopilot's local frame (x north, y east)
+  FollowConfig follow;               // FOLLOW's servo (docs/follow.md)
+  // FOLLOW flies by stick in ALT_HOLD: the servo's rates become stick
+  // fractions through these (surge through timed_thrust / calibrated_speed).
+  double stick_yaw_rate = 90.0;      // the yaw rate of a full r stick [deg/s] (the fake ArduSub's; measure yours)
+  double stick_climb_rate = 0.5;     // the climb rate of a full z stick: ArduSub's PILOT_SPEED [m/s]
 };
 
 // Ranges and relations (timed_thrust <= max_thrust, ...). The error names the

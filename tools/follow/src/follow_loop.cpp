@@ -109,24 +109,62 @@ std::vector<DiverPath> standard_paths() {
   return paths;
 }
 
-Result<LoopResult> run_follow_loop(const LoopConfig& config, const DiverPath& path) {
+struct DiverCamera::Impl {
+  explicit Impl(const sy::SynthConfig& sc) : renderer(sc) {}
+  sy::SceneRenderer renderer;
+  sy::FrameScratch scratch;
+  sy::FrameParams params;
+  std::optional<Placement> placement;
+  std::optional<segment::Segmenter> segmenter;
+  cv::Mat3b frame;
+  std::uint64_t frames = 0;
+};
+
+Result<std::unique_ptr<DiverCamera>> DiverCamera::create(const LoopConfig& config) {
   const auto gesture = sy::gesture_index(config.gesture);
   if (!gesture) return Error{"follow loop: unknown gesture '" + config.gesture + "'"};
-  if (!(config.fps > 0 && config.step_s > 0 && config.duration_s > 0 && config.latency_s >= 0)) {
-    return Error{"follow loop: fps, step_s and duration_s must be > 0, latency_s >= 0"};
-  }
-
   sy::SynthConfig sc;
   sc.width = config.width;
   sc.height = config.height;
-  const sy::SceneRenderer renderer(sc);
-  sy::FrameScratch scratch;
-  // One scene for the whole swim: the water, background, light and glove of
-  // one dive; the hand's place, time and sensor noise change per frame.
-  sy::FrameParams p = sy::draw_frame_params(sc, *gesture, config.seed, 0);
-  p.curtain = 0.0;
-  const Placement placement(renderer, p, &scratch);
-  segment::Segmenter segmenter{segment::SegmentConfig{}};
+  std::unique_ptr<DiverCamera> cam(new DiverCamera());
+  cam->impl_ = std::make_unique<Impl>(sc);
+  Impl& m = *cam->impl_;
+  // The hand's place, time and sensor noise change per frame; the rest stays.
+  m.params = sy::draw_frame_params(sc, *gesture, config.seed, 0);
+  m.params.curtain = 0.0;
+  m.placement.emplace(m.renderer, m.params, &m.scratch);
+  m.segmenter.emplace(segment::SegmentConfig{});
+  return cam;
+}
+
+DiverCamera::~DiverCamera() = default;
+int DiverCamera::width() const { return impl_->renderer.config().width; }
+int DiverCamera::height() const { return impl_->renderer.config().height; }
+
+Result<DiverCamera::Shot> DiverCamera::shoot(const vehicle::VehicleState& pose, const Waypoint& hand, double t_s) {
+  Impl& m = *impl_;
+  const InCamera c = to_camera(pose, hand);
+  m.placement->place(c, &m.params);
+  m.params.time_s = t_s;
+  m.params.noise_seed = m.params.scene_seed + 7919 * ++m.frames;
+  AFEIS_CHECK(m.renderer.render(m.params, &m.scratch, &m.frame));
+  Shot shot;
+  shot.distance = std::sqrt(c.X * c.X + c.Y * c.Y + c.Z * c.Z);
+  if (const auto found = m.segmenter->run(m.frame)) {
+    shot.found = true;
+    shot.x = found->box.x;
+    shot.y = found->box.y;
+    shot.width = found->box.width;
+    shot.height = found->box.height;
+  }
+  return shot;
+}
+
+Result<LoopResult> run_follow_loop(const LoopConfig& config, const DiverPath& path) {
+  if (!(config.fps > 0 && config.step_s > 0 && config.duration_s > 0 && config.latency_s >= 0)) {
+    return Error{"follow loop: fps, step_s and duration_s must be > 0, latency_s >= 0"};
+  }
+  AFEIS_TRY(camera, DiverCamera::create(config));
 
   vehicle::SimVehicle sim(config.sim);
   // The vehicle at its depth before the swim starts.
@@ -150,33 +188,24 @@ Result<LoopResult> run_follow_loop(const LoopConfig& config, const DiverPath& pa
   LoopResult r;
   double sum_distance = 0.0, next_frame = 0.0;  // [m], [s]
   r.min_distance = 1e9;
-  cv::Mat3b frame;
   vehicle::VehicleState before = sim.state();
-  std::uint64_t n = 0;
   const long steps = std::lround(config.duration_s / config.step_s);
   long frame_index = 0;
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * config.step_s;  // counted, not summed: no drift
     if (t + 1e-9 >= next_frame) {
       next_frame = static_cast<double>(++frame_index) / config.fps;
-      const vehicle::VehicleState v = sim.state();
-      const Waypoint hand = path.at(t);
-      const InCamera c = to_camera(v, hand);
-      placement.place(c, &p);
-      p.time_s = t;
-      p.noise_seed = p.scene_seed + 7919 * ++n;
-      AFEIS_CHECK(renderer.render(p, &scratch, &frame));
-      const auto found = segmenter.run(frame);
+      AFEIS_TRY(shot, (*camera)->shoot(sim.state(), path.at(t), t));
       ++r.frames;
-      const double d = std::sqrt(c.X * c.X + c.Y * c.Y + c.Z * c.Z);
+      const double d = shot->distance;
       sum_distance += d;
       r.min_distance = std::min(r.min_distance, d);
       r.max_distance = std::max(r.max_distance, d);
       if (d >= r.band_lo && d <= r.band_hi) ++r.frames_in_band;
-      if (found) {
+      if (shot->found) {
         ++r.frames_with_hand;
-        const cv::Rect& b = found->box;
-        pending.push_back({t, vehicle::HandSighting{b.x, b.y, b.width, b.height, frame.cols, frame.rows, 0.0}});
+        pending.push_back({t, vehicle::HandSighting{shot->x, shot->y, shot->width, shot->height, (*camera)->width(),
+                                                    (*camera)->height(), 0.0}});
       }
     }
     while (!pending.empty() && pending.front().capture_s + config.latency_s <= t + 1e-9) {

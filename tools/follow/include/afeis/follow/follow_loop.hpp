@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,33 @@ struct LoopResult {
   // "failed follow #1: command 2 (FOLLOW): lost the diver: no hand seen for 3 s".
   std::string ended;
   double vehicle_travel = 0.0;    // horizontal path length of the vehicle [m]
+};
+
+// The synthetic camera on the vehicle with the recognizer's segmentation
+// behind it: renders the diver's hand as seen from a vehicle pose and finds
+// the glove's box, as `afeis recognizer` would on a real camera. One scene
+// (water, background, light, glove: from `config.seed`) for all its frames.
+class DiverCamera {
+ public:
+  // Errors: an unknown gesture.
+  static Result<std::unique_ptr<DiverCamera>> create(const LoopConfig& config);
+  ~DiverCamera();
+
+  struct Shot {
+    bool found = false;       // the segmentation found the glove
+    int x = 0, y = 0, width = 0, height = 0;  // its box [px]
+    double distance = 0.0;    // camera to hand [m]
+  };
+  // The frame at time `t_s` of a camera on a vehicle at `pose` (looking
+  // along its heading, level) with the hand at `hand`. Errors: the renderer's.
+  Result<Shot> shoot(const vehicle::VehicleState& pose, const Waypoint& hand, double t_s);
+  int width() const;
+  int height() const;
+
+ private:
+  DiverCamera() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Runs the loop for `path`. Errors: an unknown gesture, a program the

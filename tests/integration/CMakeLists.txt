@@ -85,3 +85,13 @@ afeis_add_test(recording_test SOURCES recording_test.cpp LINKS afeis_console afe
                LABELS integration mcap TIMEOUT 180)
 target_compile_definitions(recording_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
 add_dependencies(recording_test afeis)
+
+# FOLLOW over DDS: task 7 signed, then the test is the camera (the synthetic
+# diver rendered from the vehicle's vehicle/status pose, segmented) and the
+# real vehicle service follows her boxes on gesture/frames. DDS domain 56.
+afeis_add_test(follow_test
+  SOURCES follow_test.cpp
+  LINKS afeis_console afeis_launch afeis_interpreter afeis_follow_loop afeis_trials
+  LABELS integration)
+target_compile_definitions(follow_test PRIVATE AFEIS_BINARY="$<TARGET_FILE:afeis>")
+add_dependencies(follow_test afeis)

@@ -169,6 +169,15 @@ class System {
         << " signals of '" << text << "'";
   }
 
+  // One frame of the test's camera ("test-camera"), numbered and stamped now:
+  // `f` says what it saw (a hand's box for FOLLOW, a gesture, or nothing).
+  void publish_frame(msg::GestureFrame f) {
+    f.source_id("test-camera");
+    f.seq(++seq_);
+    f.stamp_ns(now_ns());
+    ASSERT_TRUE(frames_->write(f).ok());
+  }
+
   Launcher& launcher() { return *launcher_; }
   Observer& observer() { return *observer_; }
   const afeis::testing::TempDir& state_dir() const { return state_dir_; }
@@ -192,12 +201,9 @@ class System {
     const auto end = next + hold;
     while (next < end) {
       msg::GestureFrame f;
-      f.source_id("test-camera");
-      f.seq(++seq_);
-      f.stamp_ns(now_ns());
       f.class_index(static_cast<int16_t>(class_index));
       f.confidence(class_index >= 0 ? 0.99f : 0.0f);
-      ASSERT_TRUE(frames_->write(f).ok());
+      publish_frame(f);
       next += 15ms;
       for (auto now = Clock::now(); now < next; now = Clock::now()) {
         node_->wait(std::chrono::ceil<std::chrono::milliseconds>(next - now));

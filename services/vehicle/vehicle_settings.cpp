@@ -28,6 +28,20 @@ Result<E> choice(const Config& c, const std::string& key, const std::vector<std:
   return Error{c.where(key) + ": '" + *t + "' is not one of " + known};
 }
 
+// Numeric keys of one section, each in [lo, hi], over the defaults in *value.
+struct Num {
+  const char* key;
+  double* value;
+  double lo, hi;
+};
+Status read_numbers(const Config& c, const std::vector<Num>& keys) {
+  for (const Num& n : keys) {
+    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
+    *n.value = *v;
+  }
+  return Status::Ok();
+}
+
 // The `mavlink:` section, over `m`'s defaults.
 Status read_mavlink(const Config& c, MavlinkConfig& m) {
   AFEIS_CHECK(c.only({"link", "sysid", "compid", "target_sysid", "target_compid", "signing", "heartbeat_timeout_s",
@@ -65,33 +79,25 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
   m.signing_link_id = static_cast<std::uint8_t>(*link_id);
   AFEIS_TRY(require, signing->flag("require", m.signing_require));
   m.signing_require = *require;
-  struct Num {
-    const char* key;
-    double* value;
-    double lo, hi;
-  };
-  for (const Num& n : std::vector<Num>{{"heartbeat_timeout_s", &m.heartbeat_timeout_s, 0.5, 60},
-                                       {"ack_timeout_s", &m.ack_timeout_s, 0.1, 60},
-                                       {"depth_tolerance", &m.depth_tolerance, 0.01, 5},
-                                       {"heading_tolerance", &m.heading_tolerance, 0.1, 45},
-                                       {"position_tolerance", &m.position_tolerance, 0.01, 10},
-                                       {"settle_s", &m.settle_s, 0, 10},
-                                       {"max_thrust", &m.max_thrust, 0.01, 1},
-                                       {"timed_thrust", &m.timed_thrust, 0.01, 1},
-                                       {"calibrated_speed", &m.calibrated_speed, 0.01, 5},
-                                       {"vertical_speed", &m.vertical_speed, 0.01, 5},
-                                       {"horizontal_speed", &m.horizontal_speed, 0.01, 5},
-                                       {"yaw_rate", &m.yaw_rate, 0.1, 360},
-                                       {"command_timeout_factor", &m.command_timeout_factor, 1, 100},
-                                       {"max_depth", &m.max_depth, 0.1, 11000},
-                                       {"max_distance", &m.max_distance, 0.1, 10000},
-                                       {"photo_s", &m.photo_s, 0.01, 60},
-                                       {"position_timeout_s", &m.position_timeout_s, 0.1, 60},
-                                       {"stick_yaw_rate", &m.stick_yaw_rate, 1, 1000},
-                                       {"stick_climb_rate", &m.stick_climb_rate, 0.01, 5}}) {
-    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
-    *n.value = *v;
-  }
+  AFEIS_CHECK(read_numbers(c, {{"heartbeat_timeout_s", &m.heartbeat_timeout_s, 0.5, 60},
+                               {"ack_timeout_s", &m.ack_timeout_s, 0.1, 60},
+                               {"depth_tolerance", &m.depth_tolerance, 0.01, 5},
+                               {"heading_tolerance", &m.heading_tolerance, 0.1, 45},
+                               {"position_tolerance", &m.position_tolerance, 0.01, 10},
+                               {"settle_s", &m.settle_s, 0, 10},
+                               {"max_thrust", &m.max_thrust, 0.01, 1},
+                               {"timed_thrust", &m.timed_thrust, 0.01, 1},
+                               {"calibrated_speed", &m.calibrated_speed, 0.01, 5},
+                               {"vertical_speed", &m.vertical_speed, 0.01, 5},
+                               {"horizontal_speed", &m.horizontal_speed, 0.01, 5},
+                               {"yaw_rate", &m.yaw_rate, 0.1, 360},
+                               {"command_timeout_factor", &m.command_timeout_factor, 1, 100},
+                               {"max_depth", &m.max_depth, 0.1, 11000},
+                               {"max_distance", &m.max_distance, 0.1, 10000},
+                               {"photo_s", &m.photo_s, 0.01, 60},
+                               {"position_timeout_s", &m.position_timeout_s, 0.1, 60},
+                               {"stick_yaw_rate", &m.stick_yaw_rate, 1, 1000},
+                               {"stick_climb_rate", &m.stick_climb_rate, 0.01, 5}}));
   AFEIS_TRY(position, choice<bool>(c, "position", {{"auto", true}, {"off", false}}, m.use_position));
   m.use_position = *position;
   using TW = MavlinkConfig::TurnWith;
@@ -127,24 +133,16 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
 Status read_follow(const Config& c, vehicle::FollowConfig& f) {
   AFEIS_CHECK(c.only({"target_height", "yaw_gain", "heave_gain", "surge_gain", "dead_band", "max_yaw_rate",
                       "max_heave", "max_surge", "coast_s", "lost_after_s"}));
-  struct Num {
-    const char* key;
-    double* value;
-    double lo, hi;
-  };
-  for (const Num& n : std::vector<Num>{{"target_height", &f.target_height, 0.01, 0.99},
-                                       {"yaw_gain", &f.yaw_gain, 0, 1000},
-                                       {"heave_gain", &f.heave_gain, 0, 100},
-                                       {"surge_gain", &f.surge_gain, 0, 100},
-                                       {"dead_band", &f.dead_band, 0, 0.49},
-                                       {"max_yaw_rate", &f.max_yaw_rate, 0.1, 360},
-                                       {"max_heave", &f.max_heave, 0.01, 5},
-                                       {"max_surge", &f.max_surge, 0.01, 5},
-                                       {"coast_s", &f.coast_s, 0, 60},
-                                       {"lost_after_s", &f.lost_after_s, 0.1, 600}}) {
-    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
-    *n.value = *v;
-  }
+  AFEIS_CHECK(read_numbers(c, {{"target_height", &f.target_height, 0.01, 0.99},
+                               {"yaw_gain", &f.yaw_gain, 0, 1000},
+                               {"heave_gain", &f.heave_gain, 0, 100},
+                               {"surge_gain", &f.surge_gain, 0, 100},
+                               {"dead_band", &f.dead_band, 0, 0.49},
+                               {"max_yaw_rate", &f.max_yaw_rate, 0.1, 360},
+                               {"max_heave", &f.max_heave, 0.01, 5},
+                               {"max_surge", &f.max_surge, 0.01, 5},
+                               {"coast_s", &f.coast_s, 0, 60},
+                               {"lost_after_s", &f.lost_after_s, 0.1, 600}}));
   // Between keys: "v.yaml:2: follow: coast_s must be ..." (where() ends with the section, the message starts with it).
   if (auto st = vehicle::check_follow_config(f); !st.ok()) {
     return Error{c.where() + st.message().substr(std::string("follow").size())};

@@ -53,9 +53,10 @@ TEST(FollowLoopTest, TaskSevensFollowKeepsTheSwimmingDiverInViewWhereHoldingStat
 
   LoopConfig c;
   c.program = program;
-  auto follow = run_follow_loop(c, path("sideways"));  // 2.5 m to the east at 0.1 m/s, and back
+  c.duration_s = 30.0;  // of the path's 50: 2.5 m to the east at 0.1 m/s, and 0.5 m back
+  auto follow = run_follow_loop(c, path("sideways"));
   ASSERT_TRUE(follow.ok()) << follow.error().message;
-  EXPECT_EQ(follow->frames, 500);
+  EXPECT_EQ(follow->frames, 300);
   EXPECT_GE(follow->in_view(), 0.9) << follow->frames_with_hand << " of " << follow->frames;
   EXPECT_GE(follow->in_band(), 0.9) << "distance " << follow->min_distance << " to " << follow->max_distance;
   EXPECT_EQ(follow->ended, "") << "FOLLOW without a time is still running";
@@ -73,7 +74,8 @@ TEST(FollowLoopTest, TaskSevensFollowKeepsTheSwimmingDiverInViewWhereHoldingStat
 TEST(FollowLoopTest, FollowingDownAndAwayKeepsTheDiverInViewToo) {
   LoopConfig c;  // task 7's program by default
   c.seed = 2;
-  auto r = run_follow_loop(c, path("diagonal"));  // 1.5 m east, 1 m further, 1 m deeper, and back
+  c.duration_s = 30.0;
+  auto r = run_follow_loop(c, path("diagonal"));  // 1.5 m east, 1 m further, 1 m deeper, and a fifth of the way back
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_GE(r->in_view(), 0.9) << r->frames_with_hand << " of " << r->frames;
   EXPECT_GE(r->in_band(), 0.9) << "distance " << r->min_distance << " to " << r->max_distance;

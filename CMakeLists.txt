@@ -112,10 +112,10 @@ include(GoogleTest)
 # `vehicle`; the target vehicle_tests builds them and the program. The CNN's
 # kernels (NEON and portable) against the plain forward pass, segmentation,
 # the recognizer's pipeline on the synthetic camera, the interpreter, the
-# simulated vehicle and executor, the services' cores, and the real
+# simulated vehicle, executor and FOLLOW's servo, the services' cores, and the real
 # recognizer, interpreter and vehicle processes over DDS (snapshot_test).
 set(AFEIS_VEHICLE_TESTS cnn_network_test segmentation_test pipeline_test recognizer_test interpreter_test
-    vehicle_sim_vehicle_test vehicle_executor_test interpreter_core_test vehicle_core_test
+    vehicle_sim_vehicle_test vehicle_executor_test vehicle_follow_test interpreter_core_test vehicle_core_test
     recognizer_core_test snapshot_test)
 add_custom_target(vehicle_tests)
 # What CI runs of them (label vehicle_ci, target vehicle_ci_tests): the CNN's

@@ -25,7 +25,9 @@ constexpr int kDomain = 56;  // docs/dds.md, "Test domains"
 
 TEST(FollowTest, TaskSevensFollowKeepsTheDiverInViewOverDdsAndEndsWhenSheIsLost) {
   System sys("", kDomain);
-  const std::string config = sys.state_dir().write("vehicle.yaml", "status_period_s: 0.05\n");
+  // The pose 20 times a second for the camera; the diver lost after 1.5 s (not 3: a shorter test).
+  const std::string config =
+      sys.state_dir().write("vehicle.yaml", "status_period_s: 0.05\nfollow:\n  lost_after_s: 1.5\n");
   sys.start({System::interpreter(),
              System::service("vehicle-sim-1", {"vehicle", "--adapter", "sim", "--id", "sim-1", "--config", config})});
   sys.wait_ready({"sim-1"});
@@ -101,7 +103,7 @@ TEST(FollowTest, TaskSevensFollowKeepsTheDiverInViewOverDdsAndEndsWhenSheIsLost)
   EXPECT_GT(turn, 20.0) << "the vehicle turned after her (she was 42 deg to the right)";
   EXPECT_EQ(status()->command_name(), "FOLLOW");
 
-  // The hand gone (frames without a box): FOLLOW fails after lost_after_s (3 s).
+  // The hand gone (frames without a box): FOLLOW fails after lost_after_s.
   const auto gone = std::chrono::steady_clock::now();
   std::string reason;
   ASSERT_TRUE(sys.wait_until([&](const Observer& o) {
@@ -114,9 +116,9 @@ TEST(FollowTest, TaskSevensFollowKeepsTheDiverInViewOverDdsAndEndsWhenSheIsLost)
     return !reason.empty();
   }, 10s)) << "FOLLOW never ended";
   const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - gone).count();
-  EXPECT_EQ(reason, "failed: command 2 (FOLLOW): lost the diver: no hand seen for 3 s");
-  EXPECT_GT(after, 2.5);
-  EXPECT_LT(after, 6.0);
+  EXPECT_EQ(reason, "failed: command 2 (FOLLOW): lost the diver: no hand seen for 1.5 s");
+  EXPECT_GT(after, 1.0);
+  EXPECT_LT(after, 4.5);
 }
 
 }  // namespace

@@ -49,7 +49,9 @@ struct LoopConfig {
   double latency_s = 0.1;    // capture to on_hand(): segmentation and DDS [s]
   int width = 320, height = 240;  // the camera [px]
   std::uint64_t seed = 1;    // the scene (water, background, light, glove) and sensor noise
-  std::string gesture = "5"; // the hand shape the diver holds up
+  // The hand shape the diver holds up: spread, which keymaps/field leaves
+  // empty, so the interpreter ignores it while FOLLOW runs.
+  std::string gesture = "spread";
   double start_depth = 2.0;  // the vehicle's, at (0, 0), heading north [m]
   vehicle::SimConfig sim;
   // Run this instead of FOLLOW; the control run is {SNAPSHOT 1, HOVER t}:

@@ -28,13 +28,28 @@ Result<E> choice(const Config& c, const std::string& key, const std::vector<std:
   return Error{c.where(key) + ": '" + *t + "' is not one of " + known};
 }
 
+// Numeric keys of one section, each in [lo, hi], over the defaults in *value.
+struct Num {
+  const char* key;
+  double* value;
+  double lo, hi;
+};
+Status read_numbers(const Config& c, const std::vector<Num>& keys) {
+  for (const Num& n : keys) {
+    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
+    *n.value = *v;
+  }
+  return Status::Ok();
+}
+
 // The `mavlink:` section, over `m`'s defaults.
 Status read_mavlink(const Config& c, MavlinkConfig& m) {
   AFEIS_CHECK(c.only({"link", "sysid", "compid", "target_sysid", "target_compid", "signing", "heartbeat_timeout_s",
                       "ack_timeout_s", "depth_tolerance", "heading_tolerance", "position_tolerance", "settle_s",
                       "max_thrust", "timed_thrust", "calibrated_speed", "vertical_speed", "horizontal_speed",
                       "yaw_rate", "command_timeout_factor", "max_depth", "max_distance", "photo_s",
-                      "position_timeout_s", "position", "turn_with", "abort_action", "stop_action",
+                      "position_timeout_s", "stick_yaw_rate", "stick_climb_rate", "position", "turn_with",
+                      "abort_action", "stop_action",
                       "request_streams", "lights", "locations"}));
   if (c.has("link")) {
     AFEIS_TRY(spec, c.text("link", ""));
@@ -64,31 +79,25 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
   m.signing_link_id = static_cast<std::uint8_t>(*link_id);
   AFEIS_TRY(require, signing->flag("require", m.signing_require));
   m.signing_require = *require;
-  struct Num {
-    const char* key;
-    double* value;
-    double lo, hi;
-  };
-  for (const Num& n : std::vector<Num>{{"heartbeat_timeout_s", &m.heartbeat_timeout_s, 0.5, 60},
-                                       {"ack_timeout_s", &m.ack_timeout_s, 0.1, 60},
-                                       {"depth_tolerance", &m.depth_tolerance, 0.01, 5},
-                                       {"heading_tolerance", &m.heading_tolerance, 0.1, 45},
-                                       {"position_tolerance", &m.position_tolerance, 0.01, 10},
-                                       {"settle_s", &m.settle_s, 0, 10},
-                                       {"max_thrust", &m.max_thrust, 0.01, 1},
-                                       {"timed_thrust", &m.timed_thrust, 0.01, 1},
-                                       {"calibrated_speed", &m.calibrated_speed, 0.01, 5},
-                                       {"vertical_speed", &m.vertical_speed, 0.01, 5},
-                                       {"horizontal_speed", &m.horizontal_speed, 0.01, 5},
-                                       {"yaw_rate", &m.yaw_rate, 0.1, 360},
-                                       {"command_timeout_factor", &m.command_timeout_factor, 1, 100},
-                                       {"max_depth", &m.max_depth, 0.1, 11000},
-                                       {"max_distance", &m.max_distance, 0.1, 10000},
-                                       {"photo_s", &m.photo_s, 0.01, 60},
-                                       {"position_timeout_s", &m.position_timeout_s, 0.1, 60}}) {
-    AFEIS_TRY(v, c.number(n.key, n.lo, n.hi, *n.value));
-    *n.value = *v;
-  }
+  AFEIS_CHECK(read_numbers(c, {{"heartbeat_timeout_s", &m.heartbeat_timeout_s, 0.5, 60},
+                               {"ack_timeout_s", &m.ack_timeout_s, 0.1, 60},
+                               {"depth_tolerance", &m.depth_tolerance, 0.01, 5},
+                               {"heading_tolerance", &m.heading_tolerance, 0.1, 45},
+                               {"position_tolerance", &m.position_tolerance, 0.01, 10},
+                               {"settle_s", &m.settle_s, 0, 10},
+                               {"max_thrust", &m.max_thrust, 0.01, 1},
+                               {"timed_thrust", &m.timed_thrust, 0.01, 1},
+                               {"calibrated_speed", &m.calibrated_speed, 0.01, 5},
+                               {"vertical_speed", &m.vertical_speed, 0.01, 5},
+                               {"horizontal_speed", &m.horizontal_speed, 0.01, 5},
+                               {"yaw_rate", &m.yaw_rate, 0.1, 360},
+                               {"command_timeout_factor", &m.command_timeout_factor, 1, 100},
+                               {"max_depth", &m.max_depth, 0.1, 11000},
+                               {"max_distance", &m.max_distance, 0.1, 10000},
+                               {"photo_s", &m.photo_s, 0.01, 60},
+                               {"position_timeout_s", &m.position_timeout_s, 0.1, 60},
+                               {"stick_yaw_rate", &m.stick_yaw_rate, 1, 1000},
+                               {"stick_climb_rate", &m.stick_climb_rate, 0.01, 5}}));
   AFEIS_TRY(position, choice<bool>(c, "position", {{"auto", true}, {"off", false}}, m.use_position));
   m.use_position = *position;
   using TW = MavlinkConfig::TurnWith;
@@ -120,6 +129,27 @@ Status read_mavlink(const Config& c, MavlinkConfig& m) {
   return Status::Ok();
 }
 
+// The `follow:` section (FOLLOW's servo, docs/follow.md), over `f`'s defaults.
+Status read_follow(const Config& c, vehicle::FollowConfig& f) {
+  AFEIS_CHECK(c.only({"target_height", "yaw_gain", "heave_gain", "surge_gain", "dead_band", "max_yaw_rate",
+                      "max_heave", "max_surge", "coast_s", "lost_after_s"}));
+  AFEIS_CHECK(read_numbers(c, {{"target_height", &f.target_height, 0.01, 0.99},
+                               {"yaw_gain", &f.yaw_gain, 0, 1000},
+                               {"heave_gain", &f.heave_gain, 0, 100},
+                               {"surge_gain", &f.surge_gain, 0, 100},
+                               {"dead_band", &f.dead_band, 0, 0.49},
+                               {"max_yaw_rate", &f.max_yaw_rate, 0.1, 360},
+                               {"max_heave", &f.max_heave, 0.01, 5},
+                               {"max_surge", &f.max_surge, 0.01, 5},
+                               {"coast_s", &f.coast_s, 0, 60},
+                               {"lost_after_s", &f.lost_after_s, 0.1, 600}}));
+  // Between keys: "v.yaml:2: follow: coast_s must be ..." (where() ends with the section, the message starts with it).
+  if (auto st = vehicle::check_follow_config(f); !st.ok()) {
+    return Error{c.where() + st.message().substr(std::string("follow").size())};
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Flags vehicle_flags() {
@@ -130,7 +160,9 @@ Flags vehicle_flags() {
               "stops it at once. Program ids are journalled in the state directory: a restarted service never "
               "runs a program again. Adapters: sim (the simulated vehicle; deploy/config/vehicle-sim.yaml) and "
               "mavlink (an ArduSub autopilot, e.g. a BlueROV2, over MAVLink v2; deploy/config/vehicle-mavlink.yaml "
-              "and docs/mavlink.md). A robot on another DDS speaks the topics itself: docs/vehicle-contract.md.\n\n"
+              "and docs/mavlink.md). A robot on another DDS speaks the topics itself: docs/vehicle-contract.md. FOLLOW follows the glove's box "
+              "on gesture/frames (the camera --follow-camera names, else the first heard); the config's 'follow:' "
+              "section tunes it (docs/follow.md).\n\n"
               "mavlink: keys of the config's 'mavlink:' section (defaults in deploy/config/vehicle-mavlink.yaml):\n"
               "  link                   udp-listen:HOST:PORT | udp-connect:HOST:PORT | tcp:HOST:PORT | serial:DEV[:BAUD]\n"
               "  sysid, compid          ours (255, 190: ArduSub's MAV_GCS_SYSID)\n"
@@ -144,6 +176,7 @@ Flags vehicle_flags() {
               "  vertical_speed, horizontal_speed, yaw_rate, command_timeout_factor   command timeouts\n"
               "  max_depth, max_distance, photo_s   limits in the capabilities; one SNAPSHOT\n"
               "  position, position_timeout_s   auto | off: use a DVL/USBL estimate (GOTO, RETURN, CIRCLE)\n"
+              "  stick_yaw_rate, stick_climb_rate   FOLLOW: a full r stick's yaw rate, a full z stick's climb rate\n"
               "  turn_with              attitude_target | stick\n"
               "  abort_action, stop_action   hold | disarm\n"
               "  request_streams        ask for the telemetry rates needed\n"
@@ -155,6 +188,9 @@ Flags vehicle_flags() {
       .value("adapter", "KIND", "the robot adapter: sim or mavlink (default: config 'adapter', else sim)")
       .value("state-dir", "DIR", "where the program journal lives (default: config 'state_dir', else " +
                                      default_state_dir() + ")")
+      .value("follow-camera", "ID",
+             "FOLLOW follows this camera's gesture/frames (its source_id; default: config 'follow_camera', else the "
+             "first camera heard)")
       .value("time-scale", "X", "sim: simulated seconds per second (default: config sim.time_scale, else 1)")
       .value("link", "SPEC",
              "mavlink: the autopilot's link, udp-listen:HOST:PORT, udp-connect:HOST:PORT, tcp:HOST:PORT or "
@@ -166,13 +202,19 @@ Flags vehicle_flags() {
 Result<VehicleSettings> read_vehicle_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
-  AFEIS_CHECK(c.only({"id", "adapter", "state_dir", "status_period_s", "max_program_age_s", "sim", "mavlink"}));
+  AFEIS_CHECK(c.only({"id", "adapter", "state_dir", "status_period_s", "max_program_age_s", "follow_camera", "follow",
+                      "sim", "mavlink"}));
   VehicleSettings s;
   AFEIS_TRY(id, c.text("id", ""));
   AFEIS_TRY(adapter, c.text("adapter", "sim"));
   AFEIS_TRY(state_dir, c.text("state_dir", default_state_dir()));
   AFEIS_TRY(period, c.number("status_period_s", 0.01, 0.9, 0.2));
   AFEIS_TRY(age, c.number("max_program_age_s", 0.1, 86400, 30));
+  AFEIS_TRY(follow_camera, c.text("follow_camera", ""));
+  AFEIS_TRY(follow, c.section("follow"));
+  AFEIS_CHECK(read_follow(*follow, s.sim.follow));
+  s.mavlink.follow = s.sim.follow;
+  s.follow_camera = flags.get("follow-camera").value_or(*follow_camera);
   AFEIS_TRY(sim, c.section("sim"));
   AFEIS_CHECK(sim->only({"speed", "vertical_speed", "yaw_rate", "max_depth", "max_distance", "time_scale"}));
   AFEIS_TRY(speed, sim->number("speed", 0.01, 20, s.sim.speed));
@@ -202,6 +244,10 @@ Result<VehicleSettings> read_vehicle_settings(const Flags& flags) {
   if (flags.has("link")) {
     AFEIS_TRY(link, mavlink::parse_link_spec(*flags.get("link"), "--link"));
     s.mavlink.link = *link;
+  }
+  if (!s.follow_camera.empty()) {
+    AFEIS_CHECK(check_id(s.follow_camera, flags.has("follow-camera") ? std::string("--follow-camera")
+                                                                      : c.where("follow_camera")));
   }
   const std::string id_from = flags.has("id") ? std::string("--id") : c.where("id");
   if (s.id == kAllVehicles) return Error{id_from + ": '*' addresses every vehicle; a vehicle's own id is a name"};

@@ -1,5 +1,7 @@
 #include "node.hpp"
+#include "trace.hpp"
 
+#include <cstdlib>
 #include <set>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -115,7 +117,15 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   if (options.security) add_security(*options.security, &qos);
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;
-  node->participant_ = factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos);
+  // AFEIS_DDS_TRACE: the match statuses reach the participant's listener (no
+  // writer has a listener, and the readers' masks leave them out).
+  dds::StatusMask mask = dds::StatusMask::none();
+  if (trace_enabled()) {
+    node->trace_ = std::make_unique<TraceListener>(name);
+    mask = dds::StatusMask::publication_matched() << dds::StatusMask::subscription_matched();
+  }
+  node->participant_ =
+      factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos, node->trace_.get(), mask);
   if (node->participant_ == nullptr) {
     if (options.security) {
       // Fast DDS logs its reason (a certificate not of the Identity CA, a

@@ -210,6 +210,7 @@ class Node {
   Status attach_reader(eprosima::fastdds::dds::Topic* t, const std::string& profile, ReaderBase* r);
 
   std::string name_;
+  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> trace_;  // AFEIS_DDS_TRACE (trace.hpp)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

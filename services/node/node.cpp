@@ -1,4 +1,5 @@
 #include "node.hpp"
+#include "serial_receive.hpp"
 #include "trace.hpp"
 
 #include <cstdlib>
@@ -115,6 +116,9 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   }
   qos.name(name);
   if (options.security) add_security(*options.security, &qos);
+  // A workaround of a Fast DDS 2.9.1 fault (docs/tether.md, "Secure
+  // discovery"); the variable puts the fault back, to see it again.
+  if (std::getenv("AFEIS_NO_SERIAL_RECEIVE") == nullptr) serialize_receive(&qos);
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;
   // AFEIS_DDS_TRACE: the match statuses reach the participant's listener (no

@@ -30,6 +30,8 @@
       <transport_descriptor>
         <transport_id>afeis.udp</transport_id>
         <type>UDPv4</type>
+        <!-- initial peers (if any) on the 32 participant ids the services use -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 

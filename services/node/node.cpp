@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <set>
 
+#include <unistd.h>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
@@ -97,6 +99,24 @@ void add_security(const SecurityFiles& f, dds::DomainParticipantQos* qos) {
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
+namespace {
+
+// Participant ids (and so UDP ports and shared-memory ports) per process:
+// (pid + n) mod kParticipantIds for the process's n-th participant. Left to
+// Fast DDS, every process's first participant asks for id 0, and a service
+// restarted after a kill -9 takes the ports of the participant it replaces,
+// which the others keep sending that participant's traffic to until its
+// lease ends (docs/tether.md, "Secure discovery"). The profile's UDP
+// transport sends to initial peers on as many ids (maxInitialPeersRange).
+constexpr int kParticipantIds = 32;
+
+std::int32_t next_participant_id() {
+  static std::atomic<int> created{0};
+  return static_cast<std::int32_t>((static_cast<int>(::getpid()) + created++) % kParticipantIds);
+}
+
+}  // namespace
+
 Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const std::string& name) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   static std::mutex load_mutex;
@@ -116,9 +136,12 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   }
   qos.name(name);
   if (options.security) add_security(*options.security, &qos);
-  // A workaround of a Fast DDS 2.9.1 fault (docs/tether.md, "Secure
-  // discovery"); the variable puts the fault back, to see it again.
+  // Two workarounds of Fast DDS 2.9.1 faults (docs/tether.md, "Secure
+  // discovery"); the variables put the faults back, to see them again.
   if (std::getenv("AFEIS_NO_SERIAL_RECEIVE") == nullptr) serialize_receive(&qos);
+  if (qos.wire_protocol().participant_id < 0 && std::getenv("AFEIS_AUTO_PARTICIPANT_ID") == nullptr) {
+    qos.wire_protocol().participant_id = next_participant_id();
+  }
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;
   // AFEIS_DDS_TRACE: the match statuses reach the participant's listener (no

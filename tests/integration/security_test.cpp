@@ -479,6 +479,14 @@ std::string udp_only_profiles(const TempDir& dir) {
   const auto at = xml.find(shm);
   EXPECT_NE(at, std::string::npos) << kProfiles << ": afeis.shm is no longer the first of userTransports";
   if (at != std::string::npos) xml.replace(at, shm.size(), "<userTransports>\n");
+  // And a fixed participant id: the vehicle restarted after a kill -9 then
+  // listens on the ports of the one it replaced, as before the services took
+  // a new id per process (docs/dds.md), so that a replay to those ports
+  // reaches it (as one to its new ports would).
+  const std::string rtps = "<participant profile_name=\"afeis.participant\" is_default_profile=\"true\">\n      <rtps>\n";
+  const auto p = xml.find(rtps);
+  EXPECT_NE(p, std::string::npos) << kProfiles << ": the participant profile's <rtps> moved";
+  if (p != std::string::npos) xml.insert(p + rtps.size(), "        <participantID>0</participantID>\n");
   return dir.write("udp-profiles.xml", xml);
 }
 

@@ -157,11 +157,6 @@ double between(Clock::time_point from, Clock::time_point to) {
 TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndTheConsoleCatchesUp) {
   TwoHostsOptions o;
   o.domain = 71;
-  // Plain until the secure sets' stalled match is understood: run secure
-  // (AFEIS_TETHER_SECURE_CUT=1) it failed 5 of 11 runs here, the diver's
-  // camera or the restarted interpreter never matching some reader
-  // (docs/tether.md, "Known problem").
-  if (std::getenv("AFEIS_TETHER_SECURE_CUT") == nullptr) o.files = HostFiles::plain();
   o.script = std::string(kLeft1) + kRight1 + "- 30\n";
   TwoHosts h(o);
   ASSERT_TRUE(h.start().ok());
@@ -169,7 +164,7 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   // The cut comes as the diver signs the second program's RIGHT (the first
   // 2 of the script): its count and END are signed during the cut. Early
   // enough that the interpreter, killed once the program is accepted, has
-  // 8 s of the cut to find the others again (secure: 2.5-4.4 s,
+  // 8 s of the cut to find the others again (secure: 1.8-5.7 s,
   // docs/tether.md).
   ASSERT_TRUE(h.wait_line("vehicle", ": 2 accepted", 15s));
   h.link().cut();

@@ -30,6 +30,18 @@ void Interpreter::update_expected() {
 
 void Interpreter::drop_statement() {
   parser_ = StatementParser(statement_keymap_, context());
+  held_.reset();
+  update_expected();
+}
+
+// A complete parser cannot pop its last signal (it keeps no state after the
+// one that completed it), so the statement is read again without it: each
+// of those signals needed more before, and reading them is O(signals).
+void Interpreter::reopen() {
+  const std::vector<Signal> keep(pending().begin(), pending().end() - 1);
+  parser_ = StatementParser(statement_keymap_, context());
+  held_.reset();
+  for (const Signal& s : keep) parser_.push(s, context());
   update_expected();
 }
 
@@ -104,11 +116,33 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
     return with_before(r);
   }
   if (m->has(SystemSymbol::kUndo)) {
-    if (in_statement()) {
+    if (held_) {
+      reopen();
+    } else if (in_statement()) {
       parser_.pop();
       update_expected();
     }
     r.disposition = Disposition::kUndone;
+    return with_before(r);
+  }
+  if (held_) {
+    // Read-back: only CONFIRM (or UNDO, ABORT above) acts on a statement
+    // waiting to be confirmed; a stray shape must not change it.
+    if (!m->has(SystemSymbol::kConfirm)) {
+      r.disposition = Disposition::kIgnored;
+      return with_before(r);
+    }
+    Complete done = std::move(*held_);
+    held_.reset();
+    r.events = complete(std::move(done));
+    if (!r.events.empty() && r.events.back().kind == Event::Kind::kError) {
+      r.disposition = Disposition::kRejected;
+    }
+    return with_before(r);
+  }
+  if (m->system == (1u << static_cast<int>(SystemSymbol::kConfirm))) {
+    // CONFIRM with nothing read back: nothing to confirm.
+    r.disposition = Disposition::kIgnored;
     return with_before(r);
   }
   if (recovering_ && !in_statement()) {
@@ -125,11 +159,28 @@ FeedResult Interpreter::feed(const std::string& gesture, std::int64_t t_ms) {
              " signals (the limit)"})));
   }
 
+  // With read-back the diver sees the statement: a signal that breaks a
+  // rule is refused alone and the statement stays as it was.
+  std::optional<StatementParser> saved;
+  if (options_.read_back) saved = parser_;
   ParseOutcome outcome = parser_.push(Signal{gesture, index}, context());
   if (auto* error = std::get_if<SignalError>(&outcome)) {
+    if (saved) {
+      parser_ = std::move(*saved);
+      Event e = error_event(std::move(*error));
+      last_error_ = e;
+      r.disposition = Disposition::kRejected;
+      r.events.push_back(std::move(e));
+      return with_before(r);
+    }
     return with_before(reject(error_event(std::move(*error))));
   }
   if (auto* done = std::get_if<Complete>(&outcome)) {
+    if (options_.read_back) {
+      held_ = std::move(*done);
+      expected_.clear();
+      return with_before(r);
+    }
     r.events = complete(std::move(*done));
     if (!r.events.empty() && r.events.back().kind == Event::Kind::kError) {
       r.disposition = Disposition::kRejected;

@@ -20,6 +20,7 @@ namespace {
 constexpr std::array<const char*, kSystemSymbolCount> kSystemNames = {
     "BEGIN", "END", "CALL", "CMD_SEP", "PARAM_SEP", "DO",  "DEF",   "SET",
     "NEG",   "DOT", "ADD",  "SUB",     "MUL",       "DIV", "ABORT", "UNDO",
+    "CONFIRM",
 };
 
 constexpr std::array<SystemSymbol, 5> kRequired = {

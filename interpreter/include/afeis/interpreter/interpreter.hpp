@@ -59,6 +59,14 @@ struct InterpreterOptions {
   // A half-finished statement is dropped after this long without a signal;
   // 0 disables. [ms]
   std::int64_t timeout_ms = 30000;
+  // Read-back (docs/confirmation.md): a completed statement does not take
+  // effect at once but waits, shown in pending(), for the keymap's CONFIRM
+  // gesture; UNDO takes its last signal back (the statement goes on), ABORT
+  // drops it, every other signal is ignored, and the timeout drops it too.
+  // Without a CONFIRM gesture in the keymap nothing ever takes effect.
+  // The diver sees the statement, so a signal that breaks a rule is refused
+  // alone (a kError event, kRejected) and the statement stays as it was.
+  bool read_back = false;
 };
 
 class Interpreter {
@@ -78,6 +86,8 @@ class Interpreter {
   // What the diver has entered so far in the statement in progress.
   const std::vector<Signal>& pending() const { return parser_.signals(); }
   bool in_statement() const { return !parser_.signals().empty(); }
+  // Read-back: pending() is a complete statement waiting for CONFIRM.
+  bool awaiting_confirmation() const { return held_.has_value(); }
   // Kinds the next signal may be read as (ABORT and UNDO, where the keymap
   // has them, may always come and are not listed).
   const std::set<SymbolKind>& expected() const { return expected_; }
@@ -102,6 +112,8 @@ class Interpreter {
   // Takes what may come next from the parser.
   void update_expected();
   std::vector<Event> complete(Complete done);
+  // Read-back: UNDO of the statement's last signal; the statement goes on.
+  void reopen();
   // A signal skipped after a rejected statement: reported once.
   FeedResult skip(std::int64_t index, const std::string& gesture);
   // A definition that makes a function that calls it nest deeper than the
@@ -114,6 +126,7 @@ class Interpreter {
   FunctionFacts facts_;  // about functions_, cleared when it changes
   Variables variables_;
   StatementParser parser_;    // the statement in progress
+  std::optional<Complete> held_;  // read-back: parser_'s statement, complete, awaiting CONFIRM
   int statement_keymap_ = 0;  // slot active when the statement began
   int keymap_ = 0;            // slot the next signal is read in
   std::set<SymbolKind> expected_;

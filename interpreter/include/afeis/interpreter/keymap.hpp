@@ -36,8 +36,9 @@ enum class SystemSymbol : std::uint8_t {
   kDiv,
   kAbort,  // ours: discard the statement in progress, stop the vehicle
   kUndo,   // ours: remove the last accepted signal of the statement
+  kConfirm,  // ours: run the statement read back (InterpreterOptions::read_back)
 };
-inline constexpr int kSystemSymbolCount = 16;
+inline constexpr int kSystemSymbolCount = 17;
 
 // "BEGIN", "CMD_SEP", ... as written in a keymap file.
 const char* to_string(SystemSymbol s);

@@ -222,8 +222,12 @@ class EdgeFilter final : public ConfirmationFilter {
     if (best == kNone || tied) return out;
     const double s = support(best);
     if (!(s >= config_.accept_support)) return out;
+    // A held gesture that drifted out and back is not a second signal.
+    if (best == accepted_ && !repeat_gap_seen_) return out;
     armed_ = false;
     accepted_ = best;
+    repeat_gap_seen_ = config_.repeat_gap_ms <= 0;
+    last_accepted_vote_ms_ = t;
     out.push_back(ConfirmedSignal{t, gestures_.name(best), s});
     return out;
   }
@@ -244,6 +248,8 @@ class EdgeFilter final : public ConfirmationFilter {
     total_ = 0;
     armed_ = true;
     accepted_ = kNone;
+    repeat_gap_seen_ = true;
+    last_accepted_vote_ms_ = 0;
   }
 
  private:
@@ -281,6 +287,12 @@ class EdgeFilter final : public ConfirmationFilter {
       if (weights_.size() < gestures_.size()) weights_.resize(gestures_.size(), 0);
       weights_[static_cast<std::size_t>(id)] += weight;
     }
+    if (id != kNone && id == accepted_) {
+      if (elapsed(last_accepted_vote_ms_, t) >= static_cast<std::uint64_t>(config_.repeat_gap_ms)) {
+        repeat_gap_seen_ = true;
+      }
+      last_accepted_vote_ms_ = t;
+    }
     total_ += weight;
     votes_.push_back(Vote{t, id, weight});
   }
@@ -300,7 +312,11 @@ class EdgeFilter final : public ConfirmationFilter {
   std::vector<std::int64_t> weights_;  // per gesture id, sum over votes_
   std::int64_t total_ = 0;             // sum of all weights in votes_, none included
   bool armed_ = true;
-  int accepted_ = kNone;  // the gesture accepted last, while disarmed
+  int accepted_ = kNone;  // the gesture accepted last
+  // Since accepted_ was accepted: whether two of its votes were
+  // repeat_gap_ms apart (or it has none since), and its latest vote [ms].
+  bool repeat_gap_seen_ = true;
+  std::int64_t last_accepted_vote_ms_ = 0;
 };
 
 }  // namespace
@@ -339,6 +355,9 @@ Status validate(const ConfirmationConfig& c) {
   }
   if (!(c.min_frames >= 1)) {
     return range_error("min_frames", ">= 1", std::to_string(c.min_frames));
+  }
+  if (!(c.repeat_gap_ms >= 0)) {
+    return range_error("repeat_gap_ms", ">= 0 [ms]", std::to_string(c.repeat_gap_ms));
   }
   return Status::Ok();
 }

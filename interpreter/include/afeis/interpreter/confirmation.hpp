@@ -51,6 +51,11 @@ struct ConfirmationConfig {
   double release_support = 0.4;       // [0, accept_support)
   int min_frames = 3;
   bool weight_by_confidence = false;  // votes weighted by confidence
+  // The gesture accepted last is accepted again only after a gap of at
+  // least this long between two frames that voted for it (the hand left or
+  // changed shape that long); 0: a release is enough. Another gesture is
+  // not held back. [ms]
+  std::int64_t repeat_gap_ms = 0;
 };
 
 // "window" / "edge"; nullopt for anything else.

@@ -26,6 +26,7 @@
 #include "afeis/trials/variants.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "confirmation_flags.hpp"
 
 namespace afeis::app {
 namespace {
@@ -35,6 +36,16 @@ namespace tr = afeis::trials;
 namespace fs = std::filesystem;
 
 constexpr int kTasks = 8;
+
+// The edge filter as the trials run it by default (docs/confirmation.md,
+// "Tuned on the field trials"): a longer window against passing shapes, and
+// a gap before the same gesture again against a held sign taken twice.
+ki::ConfirmationConfig trial_filter() {
+  ki::ConfirmationConfig c;
+  c.edge_window_ms = 600;
+  c.repeat_gap_ms = 400;
+  return c;
+}
 
 // The paper's table: successes of 10 per task (rows 1-8) and variant
 // (minimal, ten, none), and its empty FN / PARAM counts of the minimal row.
@@ -47,17 +58,6 @@ tr::EmptySlots paper_empty(int task, tr::Variant v) {
   if (v == tr::Variant::kTen) return {10, 10};
   if (v == tr::Variant::kNone) return {0, 0};
   return {kPaperMinimalEmpty[task - 1][0], kPaperMinimalEmpty[task - 1][1]};
-}
-
-// The confirmation filter `--mode` names, with the shipped defaults
-// (deploy/config/interpreter.yaml's are ConfirmationConfig's): a variant
-// plugs in here.
-Result<tr::FilterFactory> filter_factory(const std::string& name) {
-  const auto mode = ki::confirmation_mode_from_string(name);
-  if (!mode) return Error{"--mode must be 'window' or 'edge', got '" + name + "'"};
-  ki::ConfirmationConfig c;
-  c.mode = *mode;
-  return tr::FilterFactory([c] { return ki::make_confirmation_filter(c); });
 }
 
 // A comma-separated list for --`flag`, each item read by `one` (nullopt: not
@@ -202,6 +202,7 @@ int run_trials(const std::vector<std::string>& args) {
       .value("variants", "LIST", "keymap variants: minimal, ten, none", "minimal,ten,none")
       .value("mode", "MODE", "the confirmation filter: edge or window", "edge")
       .value("rejection", "on|off", "the unknown-gesture rejection (reject class and threshold)", "on")
+      .value("feedback", "KIND", "what the diver sees: none, display or readback (docs/field-trials.md)", "readback")
       .value("report", "FILE", "also write a markdown report, and FILE's name with .png: a bar chart")
       .value("keymap-out", "DIR", "write the variants' keymaps to DIR/taskN-VARIANT/")
       .value("threads", "T", "interactions run at once; 0: every core", "0")
@@ -210,6 +211,7 @@ int run_trials(const std::vector<std::string>& args) {
       .value("model", "FILE", "the gesture model (default: the shipped one)")
       .value("golden", "DIR", "the task files (default: the source tree's tests/interpreter/golden)")
       .value("root", "DIR", "what a task's '// keymaps:' path is relative to (default: the source tree)");
+  add_confirmation_flags(flags, trial_filter());
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -229,11 +231,17 @@ int run_trials(const std::vector<std::string>& args) {
   if (!tasks.ok()) return flags.usage_error(tasks.error().message);
   auto variants = parse_variants(*flags.get("variants"));
   if (!variants.ok()) return flags.usage_error(variants.error().message);
-  auto filters = filter_factory(*flags.get("mode"));
-  if (!filters.ok()) return flags.usage_error(filters.error().message);
+  auto confirmation = confirmation_config(flags, "mode", trial_filter());
+  if (!confirmation.ok()) return flags.usage_error(confirmation.error().message);
+  const ki::ConfirmationConfig filter_config = *confirmation;
+  const tr::FilterFactory filters = [filter_config] { return ki::make_confirmation_filter(filter_config); };
   const std::string rejection = *flags.get("rejection");
   if (rejection != "on" && rejection != "off") {
     return flags.usage_error("--rejection must be 'on' or 'off', got '" + rejection + "'");
+  }
+  const auto feedback = tr::feedback_from_string(*flags.get("feedback"));
+  if (!feedback) {
+    return flags.usage_error("--feedback must be 'none', 'display' or 'readback', got '" + *flags.get("feedback") + "'");
   }
   const std::string report = flags.get("report").value_or("");
   const std::string chart_path = report.empty() ? "" : fs::path(report).replace_extension(".png").string();
@@ -295,15 +303,16 @@ int run_trials(const std::vector<std::string>& args) {
   settings.height = size->height;
   settings.fps = *fps;
   settings.rejection = rejection == "on";
+  settings.feedback = *feedback;
   settings.seed = static_cast<std::uint64_t>(*seed);
   const int thread_count = *threads > 0 ? static_cast<int>(*threads)
                                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::printf("afeis trials: %zu tasks x %zu variants x %lld interactions, seed %lld, filter %s, rejection %s, "
-              "%dx%d at %g frames/s, %d threads\n",
+              "feedback %s, %dx%d at %g frames/s, %d threads\n",
               task_list.size(), variants->size(), static_cast<long long>(*n), static_cast<long long>(*seed),
-              flags.get("mode")->c_str(), rejection.c_str(), settings.width, settings.height, settings.fps, thread_count);
+              flags.get("mode")->c_str(), rejection.c_str(), tr::feedback_name(*feedback), settings.width, settings.height, settings.fps, thread_count);
   std::fflush(stdout);
-  const tr::TrialRunner runner(*model, settings, *filters);
+  const tr::TrialRunner runner(*model, settings, filters);
   Progress progress("afeis trials");
   const auto start = std::chrono::steady_clock::now();
   auto results = runner.run(cells, static_cast<int>(*n), thread_count,
@@ -358,7 +367,8 @@ int run_trials(const std::vector<std::string>& args) {
   if (!report.empty()) {
     std::ofstream md(report);
     md << "# afeis trials\n\n`afeis trials " << join(args) << "`\n\n"
-       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << ", " << settings.width << "x"
+       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << ", feedback "
+       << tr::feedback_name(*feedback) << ", " << settings.width << "x"
        << settings.height << " at " << settings.fps << " frames/s, seed " << *seed << ".\n\n"
        << table_text(summary, true) << "\n" << totals.str() << "\n![chart](" << fs::path(chart_path).filename().string()
        << ")\n\n## Failed interactions\n\n" << (failures.str().empty() ? "None.\n" : failures.str());

@@ -56,7 +56,9 @@ TEST(TrialsCli, BadFlagsNamed) {
                         Case{"--tasks 1,1", "--tasks: '1' given twice"},
                         Case{"--variants foo", "--variants: 'foo' is not a variant (minimal, ten or none)"},
                         Case{"--n 0", "--n must be a whole number from 1 to 100000, got '0'"},
-                        Case{"--mode fast", "--mode must be 'window' or 'edge', got 'fast'"},
+                        Case{"--mode fast", "--mode must be 'edge' or 'window', got 'fast'"},
+                        Case{"--feedback eyes", "--feedback must be 'none', 'display' or 'readback', got 'eyes'"},
+                        Case{"--repeat-gap-ms -1", "--repeat-gap-ms must be a whole number from 0 to 600000, got '-1'"},
                         Case{"--rejection maybe", "--rejection must be 'on' or 'off', got 'maybe'"},
                         Case{"--golden /nonexistent-trials", "/nonexistent-trials: cannot read the task folder"}}) {
     const Outcome r = run_afeis(std::string("trials ") + c.args);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -16,6 +18,7 @@
 #include "afeis/interpreter/interpreter.hpp"
 #include "afeis/pipeline/recognizer.hpp"
 #include "afeis/synth/random.hpp"
+#include "afeis/trials/diver.hpp"
 
 namespace afeis::trials {
 
@@ -37,26 +40,6 @@ bool directive(const std::string& line, const std::string& name, std::string* va
   value->erase(0, value->find_first_not_of(' '));
   value->erase(value->find_last_not_of(" \r") + 1);
   return true;
-}
-
-// A script step: gesture `g` ("-" for no hand), held `hold` s, then `move` s to the next.
-sy::ScriptStep step_of(const std::string& g, double hold, double move) {
-  sy::ScriptStep s;
-  s.gesture = g;
-  s.gesture_index = g == "-" ? -1 : sy::gesture_index(g).value_or(-1);
-  s.hold_s = std::clamp(hold, 0.01, 60.0);
-  s.transition_s = std::clamp(move, 0.0, 10.0);
-  return s;
-}
-
-// Whether `a` and `b` have the same kind of meaning in `k` (a command, or a
-// digit, or a named value) and no grammar symbol: a plausible slip.
-bool same_kind(const ki::Keymap& k, const std::string& a, const std::string& b) {
-  const ki::GestureMeaning* ma = k.find(a);
-  const ki::GestureMeaning* mb = k.find(b);
-  if (ma == nullptr || mb == nullptr || ma->system != 0 || mb->system != 0) return false;
-  if (ma->fn && mb->fn && !ma->param) return true;
-  return ma->param && mb->param && ma->param->is_digit == mb->param->is_digit && !ma->fn == !mb->fn;
 }
 
 // An index into `count` (> 0) items from a uniform draw u in [0, 1).
@@ -147,9 +130,7 @@ Performance plan_interaction(const Task& task, const ki::KeymapSet& keymaps, con
       }
     if (!places.empty()) {
       const auto [s, j] = places[pick(undo_at, places.size())];
-      std::vector<std::string> wrong;
-      for (const auto& [g, m] : k->gestures)
-        if (g != statements[s][j] && same_kind(*k, statements[s][j], g)) wrong.push_back(g);
+      const std::vector<std::string> wrong = slip_candidates(*k, statements[s][j]);
       if (!wrong.empty()) {
         const std::string w = wrong[pick(undo_which, wrong.size())];
         statements[s].insert(statements[s].begin() + static_cast<std::ptrdiff_t>(j), {w, undo});
@@ -172,43 +153,16 @@ Performance plan_interaction(const Task& task, const ki::KeymapSet& keymaps, con
   const auto& table = sy::gesture_table();
   auto& steps = perf.script.steps;
   perf.script.name = "task " + std::to_string(task.number) + " interaction " + std::to_string(index);
-  steps.push_back(step_of("-", d.lead_in_s, 0.0));
+  steps.push_back(script_step("-", d.lead_in_s, 0.0));
   for (std::size_t s = 0; s < statements.size(); ++s) {
-    if (s > 0) steps.push_back(step_of("-", d.between_statements_s, 0.0));
+    if (s > 0) steps.push_back(script_step("-", d.between_statements_s, 0.0));
     for (std::size_t j = 0; j < statements[s].size(); ++j) {
       const std::string& g = statements[s][j];
-      if (j > 0) {
-        const bool hesitate = r.bernoulli(d.hesitation_probability);
-        const double pause = draw(r, d.hesitation_s);
-        const bool lowered = r.bernoulli(0.5);
-        const bool through = r.bernoulli(d.through_probability);
-        const double through_hold = draw(r, d.through_s);
-        const std::size_t other = r.choice(table.size());
-        if (hesitate && lowered) steps.push_back(step_of("-", pause, 0.0));
-        if (hesitate && !lowered) steps.back().hold_s += pause;
-        if (through && !(hesitate && lowered)) {
-          const std::string& o = table[other].name;
-          if (o != g && o != steps.back().gesture) steps.push_back(step_of(o, through_hold, move * 0.5));
-        }
-      }
-      const double sign_hold = hold * draw(r, d.hold_jitter), sign_move = move * draw(r, d.transition_jitter);
-      steps.push_back(step_of(g, sign_hold, sign_move));
+      append_sign(r, d, hold, move, g, j > 0, &steps, &perf.disturbances);
       perf.intended.push_back(g);
-      const int at = static_cast<int>(steps.size()) - 1;
-      for (int kind = 0; kind < 2; ++kind) {
-        const bool edge = kind == 0;
-        const bool happens = r.bernoulli(edge ? d.edge_probability : d.occlusion_probability);
-        Disturbance dist;
-        dist.kind = edge ? Disturbance::Kind::kEdge : Disturbance::Kind::kOcclusion;
-        dist.step = at;
-        dist.length_s = std::min(sign_hold, draw(r, edge ? d.edge_s : d.occlusion_s));
-        dist.t0_s = r.uniform(0.0, sign_hold - dist.length_s);
-        dist.amount = edge ? draw(r, d.edge_x) * (r.bernoulli(0.5) ? 1.0 : -1.0) : draw(r, d.occlusion);
-        if (happens) perf.disturbances.push_back(dist);
-      }
     }
   }
-  steps.push_back(step_of("-", d.lead_out_s, 0.0));
+  steps.push_back(script_step("-", d.lead_out_s, 0.0));
   if (r.bernoulli(d.second_hand_probability)) {
     Disturbance dist;
     dist.kind = Disturbance::Kind::kSecondHand;
@@ -241,36 +195,74 @@ TrialRunner::TrialRunner(const cnn::Model& model, TrialSettings settings, Filter
 TrialRunner::~TrialRunner() = default;
 
 Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t index, Worker* w) const {
-  const Performance perf = plan_interaction(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index);
-  sy::ScriptOptions options = perf.options;
-  options.fps = settings_.fps;
-  const sy::ScriptTimeline timeline(perf.script, options, renderer_->config());
   AFEIS_TRY(filter, filters_());
-  ki::Interpreter interpreter(*cell.keymaps);
+  ki::InterpreterOptions io;
+  io.read_back = settings_.feedback == Feedback::kReadBack;
+  ki::Interpreter interpreter(*cell.keymaps, io);
   InteractionResult out;
-  out.intended = perf.intended;
-  out.undo = perf.undo;
-  out.abort = perf.abort;
-  auto handle = [&out](const std::vector<ki::Event>& events) {
-    for (const ki::Event& e : events)
-      if (e.kind == ki::Event::Kind::kProgram) out.sent.push_back(ki::to_json(e));
+
+  // What the display shows, each change with its time: the diver acts on it
+  // a reaction time later.
+  Display display;
+  std::vector<std::pair<std::int64_t, Display>> shown{{std::numeric_limits<std::int64_t>::min(), display}};
+  std::vector<std::string> before;  // the statement in progress before the signal fed
+  auto gestures = [&interpreter] {
+    std::vector<std::string> g;
+    for (const ki::Signal& s : interpreter.pending()) g.push_back(s.gesture);
+    return g;
+  };
+  auto handle = [&](const std::vector<ki::Event>& events, const std::string* gesture) {
+    for (const ki::Event& e : events) {
+      switch (e.kind) {
+        case ki::Event::Kind::kProgram:
+          out.sent.push_back(ki::to_json(e));
+          [[fallthrough]];
+        case ki::Event::Kind::kDefine:
+        case ki::Event::Kind::kSet:
+        case ki::Event::Kind::kKeymap:
+          ++display.completed;
+          display.last_completed = before;
+          if (gesture != nullptr && !io.read_back) display.last_completed.push_back(*gesture);
+          break;
+        case ki::Event::Kind::kAbort:
+          ++display.dropped;
+          break;
+        case ki::Event::Kind::kError:
+          // Refused alone (read-back) the statement stays: nothing dropped.
+          if (!before.empty() && !interpreter.in_statement()) ++display.dropped;
+          break;
+        case ki::Event::Kind::kSkip:
+          break;
+      }
+    }
+  };
+  auto show = [&](std::int64_t t_ms) {
+    display.pending = gestures();
+    display.awaiting = interpreter.awaiting_confirmation();
+    if (display != shown.back().second) shown.emplace_back(t_ms, display);
   };
   auto accept = [&](const std::vector<ki::ConfirmedSignal>& signals) {
     for (const ki::ConfirmedSignal& s : signals) {
       out.confirmed.push_back(s.gesture);
-      handle(interpreter.feed(s.gesture, s.t_ms).events);
+      before = gestures();
+      handle(interpreter.feed(s.gesture, s.t_ms).events, &s.gesture);
+      show(s.t_ms);
     }
   };
   const auto& names = w->recognizer.class_names();
-  std::vector<double> hold_start(perf.script.steps.size(), -1.0);
-  for (int i = 0; i < timeline.frame_count(); ++i) {
+  std::vector<double> hold_start;
+  // Frame i of `timeline` through the whole path.
+  auto play = [&](const sy::ScriptTimeline& timeline, const std::vector<Disturbance>& disturbances, double closer,
+                  int i) -> Status {
     const sy::FrameTruth truth = timeline.truth(i);
     sy::FrameParams p = timeline.frame(i);
     const double t = truth.t_s;
+    if (closer > 1.0) p.share = std::max(p.share, std::min(p.share * closer, settings_.diver.approach_share));
     const bool held = truth.kind == sy::FrameTruth::Kind::kGesture;
+    if (hold_start.size() < timeline.script().steps.size()) hold_start.resize(timeline.script().steps.size(), -1.0);
     if (held && hold_start[static_cast<std::size_t>(truth.step)] < 0.0) hold_start[static_cast<std::size_t>(truth.step)] = t;
     const Disturbance* second = nullptr;
-    for (const Disturbance& d : perf.disturbances) {
+    for (const Disturbance& d : disturbances) {
       if (d.kind == Disturbance::Kind::kSecondHand) {
         if (t >= d.t0_s && t < d.t0_s + d.length_s) second = &d;
         continue;
@@ -312,17 +304,76 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
       rec.gesture = names[static_cast<std::size_t>(cls)];
       rec.confidence = f.confidence;
     }
-    handle(interpreter.tick(rec.t_ms));
+    before = gestures();
+    handle(interpreter.tick(rec.t_ms), nullptr);
+    show(rec.t_ms);
     accept((*filter)->push(rec));
     ++out.frames;
+    return Status::Ok();
+  };
+
+  if (settings_.feedback == Feedback::kNone) {
+    const Performance perf = plan_interaction(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index);
+    sy::ScriptOptions options = perf.options;
+    options.fps = settings_.fps;
+    const sy::ScriptTimeline timeline(perf.script, options, renderer_->config());
+    out.intended = perf.intended;
+    out.undo = perf.undo;
+    out.abort = perf.abort;
+    for (int i = 0; i < timeline.frame_count(); ++i) AFEIS_CHECK(play(timeline, perf.disturbances, 1.0, i));
+  } else {
+    ClosedLoopDiver diver(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index,
+                          settings_.feedback == Feedback::kReadBack);
+    out.undo = diver.undo;
+    out.abort = diver.abort;
+    sy::ScriptOptions options = diver.options();
+    options.fps = settings_.fps;
+    // The frames the script has so far: ScriptTimeline's count.
+    auto frames_of = [&](double end_s) { return static_cast<int>(std::ceil(end_s * settings_.fps - 1e-6)); };
+    // What was shown at `t_s`, the latest change at or before it.
+    auto seen_at = [&](double t_s) {
+      const std::int64_t t_ms = std::llround(t_s * 1000.0);
+      auto it = std::upper_bound(shown.begin(), shown.end(), t_ms,
+                                 [](std::int64_t v, const std::pair<std::int64_t, Display>& e) { return v < e.first; });
+      return (it - 1)->second;
+    };
+    std::optional<sy::ScriptTimeline> timeline;
+    for (int i = 0;; ++i) {
+      bool grew = !timeline.has_value();
+      while (!diver.finished() && i >= frames_of(diver.end_s())) {
+        diver.act(seen_at(diver.end_s() - diver.reaction_s()));
+        grew = true;
+      }
+      if (i >= frames_of(diver.end_s())) break;
+      if (grew) timeline.emplace(diver.script(), options, renderer_->config());
+      AFEIS_CHECK(play(*timeline, diver.disturbances(), diver.closer_at(i / settings_.fps), i));
+    }
+    out.intended = diver.signed_signs();
   }
   const std::int64_t end_ms = std::llround(out.frames / settings_.fps * 1000.0) + settings_.flush_ms;
   accept((*filter)->flush(end_ms));
-  handle(interpreter.tick(end_ms));
+  before = gestures();
+  handle(interpreter.tick(end_ms), nullptr);
   out.duration_s = out.frames / settings_.fps;
   out.outcome = classify(cell.task->expected_programs, out.sent);
   out.errors = align_signals(out.intended, out.confirmed);
   return out;
+}
+
+std::optional<Feedback> feedback_from_string(const std::string& s) {
+  if (s == "none") return Feedback::kNone;
+  if (s == "display") return Feedback::kDisplay;
+  if (s == "readback") return Feedback::kReadBack;
+  return std::nullopt;
+}
+
+const char* feedback_name(Feedback f) {
+  switch (f) {
+    case Feedback::kNone: return "none";
+    case Feedback::kDisplay: return "display";
+    case Feedback::kReadBack: return "readback";
+  }
+  return "?";
 }
 
 Result<std::vector<std::vector<InteractionResult>>> TrialRunner::run(

@@ -84,7 +84,8 @@ Result<ki::Keymap> variant_of(const ki::Keymap& base, Variant v, const std::set<
     for (int i = 0; i < ki::kSystemSymbolCount; ++i) {
       const auto s = static_cast<ki::SystemSymbol>(i);
       const bool required = std::find(std::begin(kRequired), std::end(kRequired), s) != std::end(kRequired);
-      const bool safety = s == ki::SystemSymbol::kAbort || s == ki::SystemSymbol::kUndo;
+      const bool safety = s == ki::SystemSymbol::kAbort || s == ki::SystemSymbol::kUndo ||
+                          s == ki::SystemSymbol::kConfirm;
       if (!required && !safety && used.count(k.gesture_for(s)) == 0) unbind(&k, s);
     }
     for (auto& [g, m] : k.gestures) {

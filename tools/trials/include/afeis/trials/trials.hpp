@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,16 @@ struct DiverModel {
   double lead_in_s = 0.5;                // no hand before the first sign [s]
   double between_statements_s = 1.0;     // the hand lowered between two statements [s]
   double lead_out_s = 1.0;               // no hand after the last sign [s]
+  // The diver who watches the display (TrialSettings::feedback, diver.hpp).
+  Between reaction_s{0.4, 0.8};          // from a change on the display to acting on it [s], per interaction
+  Between reaction_jitter{0.8, 1.3};     // × that, per look
+  double look_away_probability = 0.1;    // per look: not looking, going on as if the sign was taken
+  Between patience_s{0.8, 1.6};          // past its hold, waiting for a sign to show before making it again [s]
+  double look_every_s = 0.2;             // while waiting, looking again this often [s]
+  double retry_lowered_s = 0.5;          // a sign not taken: the hand lowered this long before it again [s]
+  double approach = 1.2;                 // and the diver comes this much closer (× the hand's size) ...
+  double approach_share = 0.6;           // ... up to the hand filling this share of the frame height
+  double give_up_s = 30.0;               // then gives up past 3 × the open-loop length + this [s]
 };
 
 // Something done to the frames of one stretch of time.
@@ -107,10 +118,19 @@ Performance plan_interaction(const Task& task, const interpreter::KeymapSet& key
 // variant plugs in.
 using FilterFactory = std::function<Result<std::unique_ptr<interpreter::ConfirmationFilter>>()>;
 
+// What the diver sees of the system: nothing (the paper's ROV: the diver
+// signs the script made up front), the statement in progress on a display,
+// or that and a read-back: each statement waits for CONFIRM.
+enum class Feedback { kNone, kDisplay, kReadBack };
+// "none", "display", "readback"; nullopt for anything else.
+std::optional<Feedback> feedback_from_string(const std::string& s);
+const char* feedback_name(Feedback f);
+
 struct TrialSettings {
   int width = 320, height = 240;  // rendered frame [px]
   double fps = 15.0;              // camera rate [frames/s]
   bool rejection = true;          // false: the most probable gesture of every hand, never "unknown"
+  Feedback feedback = Feedback::kReadBack;
   std::int64_t flush_ms = 1000;   // after the last frame, time is moved on this far
   std::uint64_t seed = 1;
   DiverModel diver;

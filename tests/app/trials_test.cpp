@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "afeis/interpreter/interpreter.hpp"
+#include "afeis/trials/diver.hpp"
 #include "afeis/trials/outcome.hpp"
 #include "afeis/trials/trials.hpp"
 #include "afeis/trials/variants.hpp"
@@ -45,26 +46,29 @@ TEST(TrialVariants, FieldKeymapEmptySlotsPerVariant) {
   const auto vocab = vocabulary();
   ASSERT_EQ(vocab.size(), 50u);
   const ki::KeymapSet field = load("keymaps/field", vocab);
-  // 12 gestures bound to grammar symbols, 15 commands, 12 parameter values.
+  // 13 gestures bound to grammar symbols (CONFIRM on ok), 15 commands, 12 parameter values.
   const EmptySlots base = count_empty(*field.slot(0), vocab);
-  EXPECT_EQ(base.fn, 50 - 12 - 15);
-  EXPECT_EQ(base.param, 50 - 12 - 12);
+  EXPECT_EQ(base.fn, 50 - 13 - 15);
+  EXPECT_EQ(base.param, 50 - 13 - 12);
   const auto task1 = words("A 1 A thumb_down 1 D l_shape B");
   auto minimal = make_variant(field, Variant::kMinimal, task1, vocab);
   ASSERT_TRUE(minimal.ok()) << minimal.error().message;
-  // A B C D E, ABORT (palm) and UNDO (claw) stay; commands thumb_down and l_shape; digit 1.
-  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).fn, 50 - 7 - 2);
-  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).param, 50 - 7 - 1);
+  // A B C D E, ABORT (palm), UNDO (claw) and CONFIRM (ok) stay; commands
+  // thumb_down and l_shape; digit 1.
+  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).fn, 50 - 8 - 2);
+  EXPECT_EQ(count_empty(*minimal->slot(0), vocab).param, 50 - 8 - 1);
+  EXPECT_EQ(minimal->slot(0)->gesture_for(ki::SystemSymbol::kConfirm), "ok");
   EXPECT_EQ(minimal->slot(0)->gesture_for(ki::SystemSymbol::kDot), "");
   EXPECT_EQ(minimal->slot(0)->gesture_for(ki::SystemSymbol::kUndo), "claw");
   auto ten = make_variant(field, Variant::kTen, task1, vocab);
   ASSERT_TRUE(ten.ok()) << ten.error().message;
   EXPECT_EQ(count_empty(*ten->slot(0), vocab).fn, 10);
   EXPECT_EQ(count_empty(*ten->slot(0), vocab).param, 10);
-  // The ten kept empty are the set's own empty gestures (tulip, the last, is filled).
-  EXPECT_TRUE(ten->slot(0)->find("fist") == nullptr || ten->slot(0)->find("fist")->empty());
-  ASSERT_NE(ten->slot(0)->find("tulip"), nullptr);
-  EXPECT_TRUE(ten->slot(0)->find("tulip")->fn.has_value());
+  // The ten kept empty are the set's own ten empty gestures, none filled.
+  for (const char* g : {"fist", "tulip"}) {
+    EXPECT_TRUE(ten->slot(0)->find(g) == nullptr || ten->slot(0)->find(g)->empty()) << g;
+  }
+  EXPECT_TRUE(ten->slot(0)->find("5")->fn.has_value()) << "a digit gesture filled with a command";
   auto none = make_variant(field, Variant::kNone, task1, vocab);
   ASSERT_TRUE(none.ok()) << none.error().message;
   EXPECT_EQ(count_empty(*none->slot(0), vocab).fn, 0);
@@ -218,6 +222,81 @@ TEST(TrialDiver, PlanIsSeededAndMeansTheTask) {
   EXPECT_LT(aborts, 45);
   EXPECT_NE(plan_interaction(*task, field, diver, 7, 0).script.duration_s(),
             plan_interaction(*task, field, diver, 8, 0).script.duration_s());
+}
+
+TEST(TrialDiver, NextSignCorrectsWhatTheDisplayShows) {
+  const Roles roles{"claw", "palm", "ok"};
+  const auto meant = words("A 1 A l_shape B");
+  auto shown = [](const std::string& pending, bool awaiting = false) {
+    Display d;
+    d.pending = words(pending);
+    d.awaiting = awaiting;
+    return d;
+  };
+  EXPECT_EQ(next_sign(meant, shown(""), roles), "A");
+  EXPECT_EQ(next_sign(meant, shown("A 1"), roles), "A");
+  EXPECT_EQ(next_sign(meant, shown("A 1 7"), roles), "claw") << "an extra signal";
+  EXPECT_EQ(next_sign(meant, shown("A 7 A"), roles), "claw") << "a wrong one, signs after it";
+  EXPECT_EQ(next_sign(meant, shown("A 1 A l_shape B", true), roles), "ok") << "read back as meant";
+  EXPECT_EQ(next_sign(meant, shown("A 1 A B", true), roles), "claw") << "read back cut short";
+  EXPECT_EQ(next_sign(meant, shown("A 1 A l_shape B"), roles), "") << "all in, nothing to confirm";
+}
+
+// Feeds the diver's new signs to `in` as if each was confirmed at once, and
+// shows the result as the trials runner does.
+void take_all(const ClosedLoopDiver& diver, std::size_t* fed, ki::Interpreter* in, Display* shown) {
+  for (; *fed < diver.signed_signs().size(); ++*fed) {
+    std::vector<std::string> before;
+    for (const ki::Signal& s : in->pending()) before.push_back(s.gesture);
+    for (const ki::Event& e : in->feed(diver.signed_signs()[*fed]).events) {
+      if (e.kind == ki::Event::Kind::kAbort) ++shown->dropped;
+      if (e.kind == ki::Event::Kind::kProgram || e.kind == ki::Event::Kind::kDefine) {
+        ++shown->completed;
+        shown->last_completed = before;
+      }
+    }
+    shown->pending.clear();
+    for (const ki::Signal& s : in->pending()) shown->pending.push_back(s.gesture);
+    shown->awaiting = in->awaiting_confirmation();
+  }
+}
+
+TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  auto task = find_task(kRoot + "/tests/interpreter/golden", 8);
+  ASSERT_TRUE(task.ok()) << task.error().message;
+  DiverModel model;
+  model.look_away_probability = 0.0;
+  int aborts = 0;
+  for (std::uint64_t i = 0; i < 40; ++i) {
+    ClosedLoopDiver diver(*task, field, model, 3, i, true);
+    ki::InterpreterOptions o;
+    o.read_back = true;
+    ki::Interpreter in(field, o);
+    Display shown;
+    std::size_t fed = 0;
+    std::vector<std::string> programs;
+    while (!diver.finished()) {
+      take_all(diver, &fed, &in, &shown);
+      diver.act(shown);
+      ASSERT_LT(diver.end_s(), 300.0) << i;
+    }
+    take_all(diver, &fed, &in, &shown);
+    EXPECT_EQ(shown.completed, 2) << i << ": the definition and the call, each confirmed";
+    EXPECT_TRUE(std::count(diver.signed_signs().begin(), diver.signed_signs().end(), "ok") == 2) << i;
+    // Every sign taken at once: the task's signals, a slip and its UNDO, an
+    // ABORTed start, and a CONFIRM per statement; nothing repeated.
+    std::vector<std::string> made = diver.signed_signs();
+    made.erase(std::remove(made.begin(), made.end(), "ok"), made.end());
+    EXPECT_TRUE(is_subsequence(task->signals(), made)) << i;
+    EXPECT_EQ(std::count(made.begin(), made.end(), "palm"), diver.abort ? 1 : 0) << i;
+    if (!diver.abort) {
+      EXPECT_EQ(made.size(), task->signals().size() + (diver.undo ? 2u : 0u)) << i;
+    }
+    aborts += diver.abort;
+  }
+  EXPECT_GT(aborts, 0);
 }
 
 TEST(TrialTasks, BadTaskFilesNamed) {

@@ -147,6 +147,37 @@ TEST(ConfirmationEdgeTest, ShortReleaseIsNotEnough) {
   EXPECT_EQ(names(run(*f, stream)), (Names{"A"}));
 }
 
+TEST(ConfirmationEdgeTest, RepeatGapKeepsAHeldSignThatDriftsOutAndBackOneSignal) {
+  ConfirmationConfig c = edge_config();
+  c.repeat_gap_ms = 400;
+  // A drift to the edge: A, then other shapes and A mixed for 300 ms (A's
+  // support falls below release, but no 400 ms without an A vote), then A.
+  std::vector<Segment> drift = {hold("A", 30)};
+  for (int k = 0; k < 3; ++k) {
+    drift.push_back(hold("fist", 2));
+    drift.push_back(no_hand(1));
+    drift.push_back(hold("A", 1));
+  }
+  drift.push_back(hold("A", 30));
+  auto f = make_filter(c);
+  EXPECT_EQ(names(run(*f, make_stream(drift))), (Names{"A"}));
+  // Without the gap the same frames give A twice.
+  auto plain = make_filter(edge_config());
+  EXPECT_EQ(names(run(*plain, make_stream(drift))), (Names{"A", "A"}));
+}
+
+TEST(ConfirmationEdgeTest, RepeatGapLetsARealRepeatAndAnotherGestureThrough) {
+  ConfirmationConfig c = edge_config();
+  c.repeat_gap_ms = 400;
+  auto f = make_filter(c);
+  // The hand lowered 500 ms between two As; B straight after, no gap needed.
+  const auto stream = make_stream({hold("A", 30), no_hand(15), hold("A", 30), hold("B", 30)});
+  EXPECT_EQ(names(run(*f, stream)), (Names{"A", "A", "B"}));
+  // 300 ms lowered is not enough for the same gesture.
+  auto g = make_filter(c);
+  EXPECT_EQ(names(run(*g, make_stream({hold("A", 30), no_hand(9), hold("A", 30)}))), (Names{"A"}));
+}
+
 TEST(ConfirmationEdgeTest, DirectSwitchReleasesAndAcceptsInOnePush) {
   ConfirmationConfig c = edge_config();
   c.edge_window_ms = 100;  // at 100 fps: exactly the last 10 frames
@@ -377,6 +408,8 @@ TEST(ConfirmationConfigTest, ValidateNamesEachBadField) {
       {"release_support", [](auto& c) { c.release_support = -0.1; }, ""},
       {"min_frames", [](auto& c) { c.min_frames = 0; },
        "confirmation: min_frames must be >= 1, got 0"},
+      {"repeat_gap_ms", [](auto& c) { c.repeat_gap_ms = -1; },
+       "confirmation: repeat_gap_ms must be >= 0 [ms], got -1"},
   };
   for (const BadField& bad : cases) {
     ConfirmationConfig c;

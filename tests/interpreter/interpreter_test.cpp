@@ -60,6 +60,77 @@ TEST(InterpreterTest, ExpectationFollowsAKeymapLoadedInsideTheStatement) {
   EXPECT_EQ(in.active_keymap(), 1);
 }
 
+InterpreterOptions read_back() {
+  InterpreterOptions o;
+  o.read_back = true;
+  return o;
+}
+
+TEST(InterpreterReadBackTest, StatementWaitsForConfirm) {
+  Interpreter in(keymaps("field"), read_back());
+  EXPECT_TRUE(feed_all(in, "A 2 A thumb_down 1 B").empty()) << "nothing runs before CONFIRM";
+  EXPECT_TRUE(in.awaiting_confirmation());
+  EXPECT_EQ(in.pending().size(), 6u);
+  // A stray shape while it waits changes nothing.
+  EXPECT_EQ(in.feed("l_shape").disposition, Disposition::kIgnored);
+  EXPECT_EQ(in.pending().size(), 6u);
+  EXPECT_EQ(feed_all(in, "ok"),
+            (std::vector<std::string>{R"({"kind":"program","commands":[{"name":"DOWN","args":[1]},)"
+                                      R"({"name":"DOWN","args":[1]}]})"}));
+  EXPECT_FALSE(in.awaiting_confirmation());
+  EXPECT_FALSE(in.in_statement());
+  // CONFIRM with nothing read back does nothing.
+  EXPECT_EQ(in.feed("ok").disposition, Disposition::kIgnored);
+}
+
+TEST(InterpreterReadBackTest, UndoReopensAndAbortDrops) {
+  Interpreter in(keymaps("field"), read_back());
+  // Ended too early (B after the first command): UNDO takes the END back
+  // and the statement goes on as before it.
+  feed_all(in, "A 2 A l_shape B");
+  ASSERT_TRUE(in.awaiting_confirmation()) << "BEGIN 2 DO SNAPSHOT END is complete";
+  EXPECT_EQ(in.feed("claw").disposition, Disposition::kUndone);
+  EXPECT_FALSE(in.awaiting_confirmation());
+  EXPECT_EQ(in.pending().size(), 4u);
+  EXPECT_EQ(feed_all(in, "D thumb_down 1 B"), std::vector<std::string>{});
+  EXPECT_EQ(feed_all(in, "ok"),
+            (std::vector<std::string>{R"({"kind":"program","commands":[{"name":"SNAPSHOT","args":[]},)"
+                                      R"({"name":"DOWN","args":[1]},{"name":"SNAPSHOT","args":[]},)"
+                                      R"({"name":"DOWN","args":[1]}]})"}));
+  feed_all(in, "A 1 A l_shape B");
+  ASSERT_TRUE(in.awaiting_confirmation());
+  EXPECT_EQ(in.feed("palm").disposition, Disposition::kAborted);
+  EXPECT_FALSE(in.in_statement());
+  EXPECT_TRUE(feed_all(in, "ok").empty());
+}
+
+TEST(InterpreterReadBackTest, RuleBreakingSignalIsRefusedAlone) {
+  Interpreter in(keymaps("field"), read_back());
+  feed_all(in, "A 2 A");
+  // CMD_SEP straight after DO breaks the rule: refused, the statement stays.
+  const FeedResult r = in.feed("D");
+  EXPECT_EQ(r.disposition, Disposition::kRejected);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].kind, Event::Kind::kError);
+  EXPECT_EQ(in.pending().size(), 3u);
+  EXPECT_FALSE(in.skipping());
+  feed_all(in, "l_shape B");
+  EXPECT_EQ(feed_all(in, "ok").size(), 1u);
+}
+
+TEST(InterpreterReadBackTest, UnconfirmedStatementTimesOut) {
+  InterpreterOptions o = read_back();
+  o.timeout_ms = 1000;
+  Interpreter in(keymaps("field"), o);
+  for (const std::string& g : split_signals("A 1 A l_shape B")) in.feed(g, 100);
+  ASSERT_TRUE(in.awaiting_confirmation());
+  const std::vector<Event> late = in.tick(1200);
+  ASSERT_EQ(late.size(), 1u);
+  EXPECT_EQ(late[0].kind, Event::Kind::kError);
+  EXPECT_FALSE(in.awaiting_confirmation());
+  EXPECT_TRUE(in.feed("ok", 1300).events.empty());
+}
+
 TEST(InterpreterTest, DispositionNamesWhatBecameOfEachSignal) {
   Interpreter in(keymaps("field"));
   EXPECT_EQ(in.feed("A").disposition, Disposition::kAccepted);

@@ -12,6 +12,7 @@
 #include "afeis/interpreter/confirmation.hpp"
 #include "afeis/interpreter/interpreter.hpp"
 #include "commands.hpp"
+#include "confirmation_flags.hpp"
 #include "recording_file.hpp"
 
 namespace afeis::app {
@@ -74,45 +75,6 @@ Result<std::vector<ki::Recognition>> read_frames(const std::string& path) {
   return frames;
 }
 
-// Fills a ConfirmationConfig from the flags; the error names the flag.
-Result<ki::ConfirmationConfig> confirmation_config(const Flags& flags) {
-  ki::ConfirmationConfig c;
-  auto mode = ki::confirmation_mode_from_string(*flags.get("confirm"));
-  if (!mode) return Error{"--confirm must be 'edge' or 'window', got '" + *flags.get("confirm") + "'"};
-  c.mode = *mode;
-  struct Int {
-    const char* flag;
-    std::int64_t* field;
-    std::int64_t lo, hi;
-  };
-  std::int64_t min_frames = c.min_frames;
-  for (const Int& f : {Int{"window-ms", &c.window_ms, 1, 600000},
-                       Int{"edge-window-ms", &c.edge_window_ms, 1, 600000},
-                       Int{"min-frames", &min_frames, 1, 10000}}) {
-    if (!flags.has(f.flag)) continue;
-    auto v = flags.get_int(f.flag, f.lo, f.hi);
-    if (!v.ok()) return v.error();
-    *f.field = *v;
-  }
-  c.min_frames = static_cast<int>(min_frames);
-  struct Real {
-    const char* flag;
-    double* field;
-  };
-  for (const Real& f : {Real{"threshold", &c.threshold}, Real{"min-confidence", &c.min_confidence},
-                        Real{"accept-support", &c.accept_support},
-                        Real{"release-support", &c.release_support}}) {
-    if (!flags.has(f.flag)) continue;
-    auto v = flags.get_double(f.flag, 0.0, 1.0);
-    if (!v.ok()) return v.error();
-    *f.field = *v;
-  }
-  c.weight_by_confidence = flags.has("weighted");
-  Status s = ki::validate(c);
-  if (!s.ok()) return Error{s.message()};
-  return c;
-}
-
 }  // namespace
 
 int run_dryrun(const std::vector<std::string>& args) {
@@ -139,15 +101,8 @@ int run_dryrun(const std::vector<std::string>& args) {
       .value("max-depth", "N", "loops and function calls nested inside each other", "100")
       .value("timeout", "S", "drop a half-finished statement after S s without a signal; 0: never",
              "30")
-      .value("confirm", "MODE", "confirmation filter for --frames: edge or window", "edge")
-      .value("window-ms", "MS", "window mode: interval length [ms]", "1000")
-      .value("threshold", "X", "window mode: accept when count > X * frames in the interval", "0.5")
-      .value("min-confidence", "X", "frames below this confidence count as no hand", "0.5")
-      .value("edge-window-ms", "MS", "edge mode: sliding window [ms]", "400")
-      .value("accept-support", "X", "edge mode: support that accepts a gesture", "0.7")
-      .value("release-support", "X", "edge mode: support at or below which it re-arms", "0.4")
-      .value("min-frames", "N", "edge mode: frames needed in the window", "3")
-      .toggle("weighted", "edge mode: weight votes by confidence");
+      .value("confirm", "MODE", "confirmation filter for --frames: edge or window", "edge");
+  add_confirmation_flags(flags);
   switch (flags.parse(args)) {
     case Flags::Outcome::kHelp: return kExitOk;
     case Flags::Outcome::kError: return kExitUsage;
@@ -200,7 +155,7 @@ int run_dryrun(const std::vector<std::string>& args) {
   };
 
   if (flags.has("frames") || flags.has("mcap")) {
-    auto config = confirmation_config(flags);
+    auto config = confirmation_config(flags, "confirm");
     if (!config.ok()) return flags.usage_error(config.error().message);
     Result<std::vector<ki::Recognition>> frames = std::vector<ki::Recognition>{};
     if (flags.has("frames")) {

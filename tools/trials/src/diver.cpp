@@ -44,6 +44,34 @@ std::vector<std::string> slip_candidates(const ki::Keymap& k, const std::string&
   return out;
 }
 
+DiverStart draw_start(sy::Rng& r, const DiverModel& d, std::uint64_t seed, int task, std::uint64_t index) {
+  DiverStart s;
+  s.hold = draw(r, d.hold_s);
+  s.move = draw(r, d.transition_s);
+  s.options.seed = sy::hash_words(seed, static_cast<std::uint64_t>(task), index);
+  s.options.hidden_probability = draw(r, d.hidden_probability);
+  const double sway = draw(r, d.sway);
+  s.options.sway_position *= sway;
+  s.options.sway_rotation_deg *= sway;
+  s.options.sway_distance *= sway;
+  return s;
+}
+
+std::optional<Slip> plan_slip(const std::vector<std::vector<std::string>>& statements, const ki::Keymap& k,
+                              double where, double which) {
+  std::vector<std::pair<std::size_t, std::size_t>> places;
+  for (std::size_t s = 0; s < statements.size(); ++s)
+    for (std::size_t j = 0; j < statements[s].size(); ++j) {
+      const ki::GestureMeaning* m = k.find(statements[s][j]);
+      if (m != nullptr && m->system == 0 && (m->fn || m->param)) places.emplace_back(s, j);
+    }
+  if (places.empty()) return std::nullopt;
+  const auto [s, j] = places[pick(where, places.size())];
+  const std::vector<std::string> wrong = slip_candidates(k, statements[s][j]);
+  if (wrong.empty()) return std::nullopt;
+  return Slip{s, j, wrong[pick(which, wrong.size())]};
+}
+
 Roles roles_of(const ki::Keymap& k) {
   return Roles{k.gesture_for(ki::SystemSymbol::kUndo), k.gesture_for(ki::SystemSymbol::kAbort),
                k.gesture_for(ki::SystemSymbol::kConfirm)};
@@ -106,14 +134,10 @@ ClosedLoopDiver::ClosedLoopDiver(const Task& task, const ki::KeymapSet& keymaps,
   // The same first draws as plan_interaction: the same pace, water and sway
   // as the diver without feedback of this interaction.
   r_ = sy::Rng::for_item(seed, sy::hash_words(static_cast<std::uint64_t>(task.number), index), 11);
-  hold_ = draw(r_, d.hold_s);
-  move_ = draw(r_, d.transition_s);
-  options_.seed = sy::hash_words(seed, static_cast<std::uint64_t>(task.number), index);
-  options_.hidden_probability = draw(r_, d.hidden_probability);
-  const double sway = draw(r_, d.sway);
-  options_.sway_position *= sway;
-  options_.sway_rotation_deg *= sway;
-  options_.sway_distance *= sway;
+  const DiverStart start = draw_start(r_, d, seed, task.number, index);
+  hold_ = start.hold;
+  move_ = start.move;
+  options_ = start.options;
   const ki::Keymap* k = keymaps.slot(0);
   if (k != nullptr) roles_ = roles_of(*k);
   const bool want_undo = r_.bernoulli(d.undo_probability);
@@ -122,21 +146,11 @@ ClosedLoopDiver::ClosedLoopDiver(const Task& task, const ki::KeymapSet& keymaps,
   const double abort_statement = r_.uniform(), abort_at = r_.uniform();
   if (want_undo && !roles_.undo.empty() && k != nullptr) {
     // A slip: a sign with the meaning of another of the same kind (slot 0).
-    std::vector<std::pair<std::size_t, std::size_t>> places;
-    for (std::size_t s = 0; s < statements_.size(); ++s)
-      for (std::size_t j = 0; j < statements_[s].size(); ++j) {
-        const ki::GestureMeaning* m = k->find(statements_[s][j]);
-        if (m != nullptr && m->system == 0 && (m->fn || m->param)) places.emplace_back(s, j);
-      }
-    if (!places.empty()) {
-      const auto [s, j] = places[pick(undo_at, places.size())];
-      const std::vector<std::string> wrong = slip_candidates(*k, statements_[s][j]);
-      if (!wrong.empty()) {
-        slip_statement_ = static_cast<int>(s);
-        slip_at_ = static_cast<int>(j);
-        slip_sign_ = wrong[pick(undo_which, wrong.size())];
-        undo = true;
-      }
+    if (const auto slip = plan_slip(statements_, *k, undo_at, undo_which)) {
+      slip_statement_ = static_cast<int>(slip->statement);
+      slip_at_ = static_cast<int>(slip->at);
+      slip_sign_ = slip->wrong;
+      undo = true;
     }
   }
   if (want_abort && !roles_.abort.empty()) {

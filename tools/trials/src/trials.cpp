@@ -101,13 +101,9 @@ Performance plan_interaction(const Task& task, const ki::KeymapSet& keymaps, con
                              std::uint64_t seed, std::uint64_t index) {
   sy::Rng r = sy::Rng::for_item(seed, sy::hash_words(static_cast<std::uint64_t>(task.number), index), 11);
   Performance perf;
-  const double hold = draw(r, d.hold_s), move = draw(r, d.transition_s);
-  perf.options.seed = sy::hash_words(seed, static_cast<std::uint64_t>(task.number), index);
-  perf.options.hidden_probability = draw(r, d.hidden_probability);
-  const double sway = draw(r, d.sway);
-  perf.options.sway_position *= sway;
-  perf.options.sway_rotation_deg *= sway;
-  perf.options.sway_distance *= sway;
+  const DiverStart start = draw_start(r, d, seed, task.number, index);
+  const double hold = start.hold, move = start.move;
+  perf.options = start.options;
 
   // Every draw below happens whatever the keymap, so that the diver is the
   // same in every variant (only which wrong sign differs).
@@ -121,21 +117,10 @@ Performance plan_interaction(const Task& task, const ki::KeymapSet& keymaps, con
   const double abort_statement = r.uniform(), abort_at = r.uniform();
   if (want_undo && !undo.empty() && k != nullptr) {
     // A slip: a sign replaced by another of the same kind, seen, taken back.
-    std::vector<std::pair<std::size_t, std::size_t>> places;
-    for (std::size_t s = 0; s < statements.size(); ++s)
-      for (std::size_t j = 0; j < statements[s].size(); ++j) {
-        const std::string& g = statements[s][j];
-        const ki::GestureMeaning* m = k->find(g);
-        if (m != nullptr && m->system == 0 && (m->fn || m->param)) places.emplace_back(s, j);
-      }
-    if (!places.empty()) {
-      const auto [s, j] = places[pick(undo_at, places.size())];
-      const std::vector<std::string> wrong = slip_candidates(*k, statements[s][j]);
-      if (!wrong.empty()) {
-        const std::string w = wrong[pick(undo_which, wrong.size())];
-        statements[s].insert(statements[s].begin() + static_cast<std::ptrdiff_t>(j), {w, undo});
-        perf.undo = true;
-      }
+    if (const auto slip = plan_slip(statements, *k, undo_at, undo_which)) {
+      auto& st = statements[slip->statement];
+      st.insert(st.begin() + static_cast<std::ptrdiff_t>(slip->at), {slip->wrong, undo});
+      perf.undo = true;
     }
   }
   if (want_abort && !abort.empty()) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,6 +49,27 @@ std::string next_sign(const std::vector<std::string>& meant, const Display& show
 // The gestures `g` may be mistaken for in `keymap`: those with the same kind
 // of meaning (a command, a digit, a named value) and no grammar symbol.
 std::vector<std::string> slip_candidates(const interpreter::Keymap& keymap, const std::string& g);
+
+// What every diver draws first, from `r` (the interaction's stream), in
+// this order, so that the open-loop and the closed-loop diver of one
+// interaction share them: the usual hold and move [s], the scene's seed,
+// the hidden moves and the sway.
+struct DiverStart {
+  double hold = 0.0, move = 0.0;
+  synth::ScriptOptions options;
+};
+DiverStart draw_start(synth::Rng& r, const DiverModel& d, std::uint64_t seed, int task, std::uint64_t index);
+
+// The planned slip: at (statement, position) the diver signs `wrong` instead.
+struct Slip {
+  std::size_t statement = 0, at = 0;
+  std::string wrong;
+};
+// Where a slip falls from the uniform draws `where` and `which`: among the
+// signs with a command or value meaning in `keymap`, one mistaken for one of
+// its slip_candidates(); nullopt when there is none.
+std::optional<Slip> plan_slip(const std::vector<std::vector<std::string>>& statements,
+                              const interpreter::Keymap& keymap, double where, double which);
 
 // A script step: gesture `g` ("-" for no hand), held `hold` s, then `move` s to the next.
 synth::ScriptStep script_step(const std::string& g, double hold, double move);

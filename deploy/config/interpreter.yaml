@@ -16,6 +16,7 @@ confirmation:                # docs/confirmation.md
   accept_support: 0.7
   release_support: 0.4
   min_frames: 3
+  repeat_gap_ms: 0           # the same gesture again only after this gap [ms]; afeis trials runs 400
   window_ms: 1000            # window mode
   threshold: 0.5             # window mode
 limits:

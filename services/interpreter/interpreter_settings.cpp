@@ -33,7 +33,7 @@ namespace {
 Status read_confirmation(const Config& c, ip::ConfirmationConfig* cc) {
   AFEIS_TRY(conf, c.section("confirmation"));
   AFEIS_CHECK(conf->only({"mode", "min_confidence", "window_ms", "threshold", "edge_window_ms", "accept_support",
-                          "release_support", "min_frames", "weighted"}));
+                          "release_support", "min_frames", "repeat_gap_ms", "weighted"}));
   AFEIS_TRY(mode, conf->text("mode", "edge"));
   auto m = ip::confirmation_mode_from_string(*mode);
   if (!m) return Error{conf->where("mode") + ": '" + *mode + "' is not edge or window"};
@@ -45,6 +45,7 @@ Status read_confirmation(const Config& c, ip::ConfirmationConfig* cc) {
   AFEIS_TRY(accept, conf->number("accept_support", 0, 1, cc->accept_support));
   AFEIS_TRY(release, conf->number("release_support", 0, 1, cc->release_support));
   AFEIS_TRY(min_frames, conf->integer("min_frames", 1, 1000, cc->min_frames));
+  AFEIS_TRY(repeat_gap, conf->integer("repeat_gap_ms", 0, 60000, cc->repeat_gap_ms));
   AFEIS_TRY(weighted, conf->flag("weighted", cc->weight_by_confidence));
   cc->min_confidence = *min_conf;
   cc->window_ms = *window;
@@ -53,6 +54,7 @@ Status read_confirmation(const Config& c, ip::ConfirmationConfig* cc) {
   cc->accept_support = *accept;
   cc->release_support = *release;
   cc->min_frames = static_cast<int>(*min_frames);
+  cc->repeat_gap_ms = *repeat_gap;
   cc->weight_by_confidence = *weighted;
   if (auto st = ip::validate(*cc); !st.ok()) return Error{c.file() + ": confirmation: " + st.message()};
   return Status::Ok();

@@ -26,16 +26,20 @@ std::string last_line(const std::string& out) {
 
 TEST(TrialsCli, SliceIsReproducibleAndShaped) {
   const TempDir dir("trials");
-  const std::string slice = "trials --tasks 1,4 --n 2 --variants ten --seed 5 ";
+  // One interaction per cell: the closed-loop diver takes twice as long as a
+  // script, and two cells are still two items for two threads.
+  const std::string slice = "trials --tasks 1,4 --n 1 --variants ten --seed 5 ";
   const Outcome one = run_afeis(slice + "--threads 1 --report '" + dir.path() + "/r.md'");
   ASSERT_EQ(one.code, 0) << one.out;
   const Outcome two = run_afeis(slice + "--threads 2");
   ASSERT_EQ(two.code, 0) << two.out;
   const std::string json = last_line(one.out);
   const std::regex shape(
-      R"(\{"cells":\[\{"task":1,"variant":"ten","success":[0-2],"n":2,"wrong_program":[0-2]\},)"
-      R"(\{"task":4,"variant":"ten","success":[0-2],"n":2,"wrong_program":[0-2]\}\],"min_success_rate":(0|0\.5|1)\})");
+      R"(\{"cells":\[\{"task":1,"variant":"ten","success":[01],"n":1,"wrong_program":0\},)"
+      R"(\{"task":4,"variant":"ten","success":[01],"n":1,"wrong_program":0\}\],"min_success_rate":(0|1)\})");
+  // With read-back (the default) no different program is ever sent.
   EXPECT_TRUE(std::regex_match(json, shape)) << json;
+  EXPECT_NE(one.out.find("feedback readback"), std::string::npos) << one.out;
   EXPECT_EQ(json, last_line(two.out)) << "same seed, another thread count";
   // The paper's column is printed beside ours.
   EXPECT_NE(one.out.find("paper S/F"), std::string::npos) << one.out;

@@ -345,13 +345,6 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
   return out;
 }
 
-std::optional<Feedback> feedback_from_string(const std::string& s) {
-  if (s == "none") return Feedback::kNone;
-  if (s == "display") return Feedback::kDisplay;
-  if (s == "readback") return Feedback::kReadBack;
-  return std::nullopt;
-}
-
 const char* feedback_name(Feedback f) {
   switch (f) {
     case Feedback::kNone: return "none";
@@ -359,6 +352,12 @@ const char* feedback_name(Feedback f) {
     case Feedback::kReadBack: return "readback";
   }
   return "?";
+}
+
+std::optional<Feedback> feedback_from_string(const std::string& s) {
+  for (Feedback f : {Feedback::kNone, Feedback::kDisplay, Feedback::kReadBack})
+    if (s == feedback_name(f)) return f;
+  return std::nullopt;
 }
 
 Result<std::vector<std::vector<InteractionResult>>> TrialRunner::run(

@@ -26,16 +26,20 @@ std::string last_line(const std::string& out) {
 
 TEST(TrialsCli, SliceIsReproducibleAndShaped) {
   const TempDir dir("trials");
-  const std::string slice = "trials --tasks 1,4 --n 2 --variants ten --seed 5 ";
+  // One interaction per cell: the closed-loop diver takes twice as long as a
+  // script, and two cells are still two items for two threads.
+  const std::string slice = "trials --tasks 1,4 --n 1 --variants ten --seed 5 ";
   const Outcome one = run_afeis(slice + "--threads 1 --report '" + dir.path() + "/r.md'");
   ASSERT_EQ(one.code, 0) << one.out;
   const Outcome two = run_afeis(slice + "--threads 2");
   ASSERT_EQ(two.code, 0) << two.out;
   const std::string json = last_line(one.out);
   const std::regex shape(
-      R"(\{"cells":\[\{"task":1,"variant":"ten","success":[0-2],"n":2,"wrong_program":[0-2]\},)"
-      R"(\{"task":4,"variant":"ten","success":[0-2],"n":2,"wrong_program":[0-2]\}\],"min_success_rate":(0|0\.5|1)\})");
+      R"(\{"cells":\[\{"task":1,"variant":"ten","success":[01],"n":1,"wrong_program":0\},)"
+      R"(\{"task":4,"variant":"ten","success":[01],"n":1,"wrong_program":0\}\],"min_success_rate":(0|1)\})");
+  // With read-back (the default) no different program is ever sent.
   EXPECT_TRUE(std::regex_match(json, shape)) << json;
+  EXPECT_NE(one.out.find("feedback readback"), std::string::npos) << one.out;
   EXPECT_EQ(json, last_line(two.out)) << "same seed, another thread count";
   // The paper's column is printed beside ours.
   EXPECT_NE(one.out.find("paper S/F"), std::string::npos) << one.out;
@@ -56,7 +60,9 @@ TEST(TrialsCli, BadFlagsNamed) {
                         Case{"--tasks 1,1", "--tasks: '1' given twice"},
                         Case{"--variants foo", "--variants: 'foo' is not a variant (minimal, ten or none)"},
                         Case{"--n 0", "--n must be a whole number from 1 to 100000, got '0'"},
-                        Case{"--mode fast", "--mode must be 'window' or 'edge', got 'fast'"},
+                        Case{"--mode fast", "--mode must be 'edge' or 'window', got 'fast'"},
+                        Case{"--feedback eyes", "--feedback must be 'none', 'display' or 'readback', got 'eyes'"},
+                        Case{"--repeat-gap-ms -1", "--repeat-gap-ms must be a whole number from 0 to 600000, got '-1'"},
                         Case{"--rejection maybe", "--rejection must be 'on' or 'off', got 'maybe'"},
                         Case{"--golden /nonexistent-trials", "/nonexistent-trials: cannot read the task folder"}}) {
     const Outcome r = run_afeis(std::string("trials ") + c.args);

@@ -8,6 +8,9 @@ vocabulary: keymaps/vocabulary.txt   # checked against the keymaps at start
                              # else ~/.local/state/afeis)
 timeout_s: 30                # drop a half-signed statement after this quiet [s]
 merge_ms: 500                # the same gesture from a second camera within this is one signal
+read_back: false             # a finished statement runs only after the keymap's CONFIRM gesture
+                             # (keymaps/field: ok); the diver reads it back from interpreter/state
+                             # (pending, expected_kinds [CONFIRM]); docs/confirmation.md
 # sources: [camera-1]        # recognizers listened to (default: all)
 confirmation:                # docs/confirmation.md
   mode: edge                 # edge (ours) or window (the paper's)

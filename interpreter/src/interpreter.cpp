@@ -284,6 +284,10 @@ std::vector<Event> Interpreter::tick(std::int64_t t_ms) {
 std::vector<std::string> Interpreter::expected_gestures() const {
   const Keymap* km = keymaps_.slot(keymap_);
   if (km == nullptr) return {};
+  if (held_) {  // read back: only CONFIRM runs it (UNDO and ABORT are always there)
+    const std::string& confirm = km->gesture_for(SystemSymbol::kConfirm);
+    return confirm.empty() ? std::vector<std::string>{} : std::vector<std::string>{confirm};
+  }
   std::set<std::string> out;
   for (SymbolKind k : expected_) {
     for (std::string& g : gestures_for(*km, k)) out.insert(std::move(g));

@@ -417,6 +417,9 @@ bool InterpreterCore::take_state_changed() { return std::exchange(changed_, fals
 StateOutput InterpreterCore::state() const {
   StateOutput st;
   for (const auto& sig : interp_.pending()) st.pending.push_back(sig.gesture);
+  // Read-back: the statement in pending waits for CONFIRM, and that is all
+  // that may come (besides UNDO and ABORT, never listed).
+  if (interp_.awaiting_confirmation()) st.expected_kinds.push_back("CONFIRM");
   for (auto k : interp_.expected()) st.expected_kinds.push_back(ip::to_string(k));
   for (const auto& g : interp_.expected_gestures()) {
     if (st.expected_gestures.size() >= 256) break;

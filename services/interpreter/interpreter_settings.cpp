@@ -24,7 +24,9 @@ Flags interpreter_flags() {
       .value("keymaps", "DIR", "keymap set (default: config 'keymaps')")
       .value("vocabulary", "FILE", "gesture names the recognizer knows, checked against the keymaps")
       .value("state-dir", "DIR", "where the journal lives (default: config 'state_dir', else " + default_state_dir() + ")")
-      .toggle("fresh", "forget the journal: start with nothing defined");
+      .toggle("fresh", "forget the journal: start with nothing defined")
+      .toggle("read-back", "read each statement back: it runs only after the keymap's CONFIRM gesture "
+                           "(default: config 'read_back', else off; docs/confirmation.md)");
   return flags;
 }
 
@@ -94,7 +96,7 @@ Result<InterpreterSettings> read_interpreter_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
   AFEIS_CHECK(c.only({"id", "keymaps", "vocabulary", "state_dir", "confirmation", "timeout_s", "limits", "sources",
-                      "targets", "merge_ms"}));
+                      "targets", "merge_ms", "read_back"}));
   InterpreterSettings s;
   AFEIS_TRY(id, c.text("id", "interpreter"));
   AFEIS_TRY(keymaps, c.text("keymaps", ""));
@@ -102,6 +104,7 @@ Result<InterpreterSettings> read_interpreter_settings(const Flags& flags) {
   AFEIS_TRY(state_dir, c.text("state_dir", default_state_dir()));
   AFEIS_TRY(timeout, c.number("timeout_s", 0, 3600, 30));
   AFEIS_TRY(merge, c.integer("merge_ms", 0, 10000, 500));
+  AFEIS_TRY(read_back, c.flag("read_back", false));
   AFEIS_TRY(sources, c.texts("sources"));
   s.id = flags.get("id").value_or(*id);
   s.keymaps_dir = flags.get("keymaps").value_or(*keymaps);
@@ -109,6 +112,7 @@ Result<InterpreterSettings> read_interpreter_settings(const Flags& flags) {
   s.state_dir = flags.get("state-dir").value_or(*state_dir);
   s.fresh = flags.has("fresh");
   s.options.timeout_ms = static_cast<std::int64_t>(*timeout * 1000.0);
+  s.options.read_back = flags.has("read-back") || *read_back;
   s.merge_ms = *merge;
   s.sources.insert(sources->begin(), sources->end());
   AFEIS_CHECK(check_id(s.id, flags.has("id") ? std::string("--id") : c.where("id")));
@@ -125,6 +129,16 @@ Result<InterpreterSettings> read_interpreter_settings(const Flags& flags) {
   }
   AFEIS_TRY(set, ip::load_keymap_set(s.keymaps_dir, names ? &*names : nullptr));
   s.keymaps = std::move(*set);
+  if (s.options.read_back) {
+    // A statement read back in a keymap without CONFIRM could only time out.
+    for (const auto& [slot, keymap] : s.keymaps.slots) {
+      if (keymap.gesture_for(ip::SystemSymbol::kConfirm).empty()) {
+        return Error{(flags.has("read-back") ? std::string("--read-back") : c.where("read_back")) + ": keymap " +
+                     std::to_string(slot) + " of " + s.keymaps_dir +
+                     " binds no CONFIRM gesture, so a statement read back in it could never run"};
+      }
+    }
+  }
   return s;
 }
 

@@ -39,8 +39,9 @@ InterpreterSettings settings(const std::vector<std::string>& args) {
 class InterpreterCoreTest : public ::testing::Test {
  protected:
   // A core on the paper's keymaps with its journal in a fresh directory.
-  std::unique_ptr<InterpreterCore> make(std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"--keymaps", "keymaps/paper", "--vocabulary", "keymaps/vocabulary.txt",
+  std::unique_ptr<InterpreterCore> make(std::vector<std::string> extra = {},
+                                        const std::string& keymaps = "keymaps/paper") {
+    std::vector<std::string> args = {"--keymaps", keymaps, "--vocabulary", "keymaps/vocabulary.txt",
                                      "--state-dir", dir_.path()};
     args.insert(args.end(), extra.begin(), extra.end());
     InterpreterSettings s = settings(args);
@@ -123,6 +124,38 @@ TEST_F(InterpreterCoreTest, TheWorkedExampleBecomesOneProgramForAllVehicles) {
   EXPECT_EQ(st.functions[0].slot, 1);
   EXPECT_TRUE(st.pending.empty());
   EXPECT_EQ(st.last_error, "");
+}
+
+// Read-back (docs/confirmation.md): the finished statement is shown and waits
+// for CONFIRM (ok in the field set), across a restart too: the journal holds
+// the signals, and the same options read them again.
+TEST_F(InterpreterCoreTest, ReadBackRunsAStatementOnlyOnceTheDiverConfirmsIt) {
+  const std::vector<std::string> task1 = {"A", "1", "A", "thumb_down", "1", "D", "l_shape", "B"};
+  {
+    auto core = make({"--read-back"}, "keymaps/field");
+    core->on_vocabulary("camera-1", names_, "test");
+    connect(*core);
+    for (const auto& g : task1) sign(*core, g);
+    EXPECT_TRUE(core->take_programs().empty());
+    const StateOutput st = core->state();
+    EXPECT_EQ(st.pending, task1);
+    EXPECT_EQ(st.expected_kinds, (std::vector<std::string>{"CONFIRM"}));
+    EXPECT_EQ(st.expected_gestures, (std::vector<std::string>{"ok"}));
+    sign(*core, "thumb_up");  // a stray shape while it waits changes nothing
+    EXPECT_TRUE(core->take_programs().empty());
+    EXPECT_EQ(core->state().pending, task1);
+  }
+  auto core = make({"--read-back"}, "keymaps/field");  // restarted from the journal
+  core->on_vocabulary("camera-1", names_, "test");
+  connect(*core);
+  EXPECT_TRUE(core->take_programs().empty());
+  EXPECT_EQ(core->state().pending, task1);
+  sign(*core, "ok");
+  const auto programs = core->take_programs();
+  ASSERT_EQ(programs.size(), 1u) << core->state().last_error;
+  EXPECT_EQ(describe(programs[0].program), "DOWN 1; SNAPSHOT");
+  EXPECT_TRUE(core->state().pending.empty());
+  EXPECT_EQ(core->state().expected_kinds, (std::vector<std::string>{"BEGIN", "DEF", "SET"}));
 }
 
 TEST_F(InterpreterCoreTest, FramesBeforeTheVocabularyAreNotRead) {
@@ -559,6 +592,23 @@ TEST(InterpreterSettingsTest, AMissingKeymapAndABadConfigurationAreNamed) {
               std::string::npos)
         << s.error().message;
   }
+}
+
+TEST(InterpreterSettingsTest, ReadBackNeedsACONFIRMGestureInEveryKeymap) {
+  TempDir dir("interpreter_settings");
+  EXPECT_FALSE(settings({"--keymaps", "keymaps/field"}).options.read_back);
+  EXPECT_TRUE(settings({"--keymaps", "keymaps/field", "--read-back"}).options.read_back);
+  const std::string on = dir.write("on.yaml", "keymaps: keymaps/field\nread_back: true\n");
+  EXPECT_TRUE(settings({"--config", on}).options.read_back);
+  // The paper's keymaps bind no CONFIRM: read back, nothing could ever run.
+  const std::string paper = dir.write("paper.yaml", "keymaps: keymaps/paper\nread_back: true\n");
+  Flags flags = interpreter_flags();
+  ASSERT_EQ(flags.parse({"--config", paper}), Flags::Outcome::kRun);
+  auto s = read_interpreter_settings(flags);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("paper.yaml:2: read_back: keymap 0 of keymaps/paper binds no CONFIRM gesture"),
+            std::string::npos)
+      << s.error().message;
 }
 
 TEST(InterpreterSettingsTest, NestingDepthComesFromTheLimitsSectionWithinItsRange) {

@@ -91,7 +91,8 @@ class Interpreter {
   // Kinds the next signal may be read as (ABORT and UNDO, where the keymap
   // has them, may always come and are not listed).
   const std::set<SymbolKind>& expected() const { return expected_; }
-  // The gestures of the active keymap that may come next, sorted.
+  // The gestures of the active keymap that may come next, sorted; while a
+  // statement waits for CONFIRM (read-back), CONFIRM's gesture.
   std::vector<std::string> expected_gestures() const;
   // The slot the next signal will be read in.
   int active_keymap() const { return keymap_; }

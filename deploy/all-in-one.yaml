@@ -37,7 +37,8 @@ services:
 
   # The synthetic camera: the synthetic diver signing the paper's worked
   # example. `after` orders the starts only; the script itself waits until
-  # someone reads gesture/frames (wait_for_readers in its config).
+  # the interpreter reads gesture/frames and gesture/vocabulary (wait_for in
+  # its config).
   - name: recognizer
     run: [recognizer, --config, deploy/config/recognizer.yaml]
     after: [interpreter]

@@ -19,7 +19,10 @@ realtime: true               # frames at fps in wall-clock time, as a camera
 loop: false                  # start a script or file over at its end
 seed: 1                      # the synthetic scene
 top_k: 5                     # classes reported per frame
-wait_for_readers: 1          # a script starts once someone listens to gesture/frames
+wait_for: interpreter        # a script starts once the interpreter reads gesture/frames and
+                             # gesture/vocabulary (services separated by commas: interpreter,
+                             # vehicle, console, record; default none)
+# wait_for_readers: 0        # and once this many readers of gesture/frames are matched
 lead_in_s: 1.0               # and after this lead-in [s]
 exit_at_end: false           # stay up (idle) when the script or file ends
 # Photos: the vehicles' SNAPSHOTs (vehicle/snapshots). For each photo a

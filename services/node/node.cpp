@@ -144,15 +144,15 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   }
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;
-  // AFEIS_DDS_TRACE: the match statuses reach the participant's listener (no
-  // writer has a listener, and the readers' masks leave them out).
-  dds::StatusMask mask = dds::StatusMask::none();
-  if (trace_enabled()) {
-    node->trace_ = std::make_unique<TraceListener>(name);
-    mask = dds::StatusMask::publication_matched() << dds::StatusMask::subscription_matched();
-  }
+  // The writers' match statuses reach the participant's listener (no writer
+  // has a listener of its own); with AFEIS_DDS_TRACE the readers' too (their
+  // masks leave them out).
+  const bool trace = trace_enabled();
+  node->listener_ = std::make_unique<ParticipantListener>(name, trace);
+  dds::StatusMask mask = dds::StatusMask::publication_matched();
+  if (trace) mask << dds::StatusMask::subscription_matched();
   node->participant_ =
-      factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos, node->trace_.get(), mask);
+      factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos, node->listener_.get(), mask);
   if (node->participant_ == nullptr) {
     if (options.security) {
       // Fast DDS logs its reason (a certificate not of the Identity CA, a
@@ -172,8 +172,13 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   return node;
 }
 
+std::vector<std::string> Node::matched_reader_names(const dds::DataWriter* w) const {
+  return listener_->matched_reader_names(w->guid());
+}
+
 Node::~Node() {
   if (participant_ == nullptr) return;
+  participant_->set_listener(nullptr);
   for (auto* r : readers_) {
     r->set_listener(nullptr);
     subscriber_->delete_datareader(r);

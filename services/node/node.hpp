@@ -37,6 +37,7 @@
 #include "log.hpp"
 #include "options.hpp"
 #include "topics.hpp"
+#include "trace.hpp"
 
 namespace afeis::services {
 
@@ -196,6 +197,11 @@ class Node {
 
   const std::string& name() const { return name_; }
 
+  // The names of the participants ("afeis interpreter interp-1") with a
+  // reader matched to `w`, one per reader; "" for a participant not yet
+  // discovered by name.
+  std::vector<std::string> matched_reader_names(const eprosima::fastdds::dds::DataWriter* w) const;
+
  private:
   Node() = default;
   template <typename P>
@@ -210,7 +216,7 @@ class Node {
   Status attach_reader(eprosima::fastdds::dds::Topic* t, const std::string& profile, ReaderBase* r);
 
   std::string name_;
-  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> trace_;  // AFEIS_DDS_TRACE (trace.hpp)
+  std::unique_ptr<ParticipantListener> listener_;  // matches, and AFEIS_DDS_TRACE (trace.hpp)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

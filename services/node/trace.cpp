@@ -38,13 +38,34 @@ bool trace_enabled() {
   return true;
 }
 
-void TraceListener::line(const std::string& text) {
+void ParticipantListener::line(const std::string& text) {
+  if (!print_) return;
   const double t = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   std::fprintf(stderr, "[dds-trace %.3f %s pid %d] %s\n", t, name_.c_str(), static_cast<int>(::getpid()), text.c_str());
 }
 
-void TraceListener::on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) {
+std::vector<std::string> ParticipantListener::matched_reader_names(const rtps::GUID_t& w) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::string> out;
+  auto it = matched_.find(w);
+  if (it == matched_.end()) return out;
+  for (const auto& reader : it->second) {
+    auto name = names_.find(reader.guidPrefix);
+    out.push_back(name == names_.end() ? std::string() : name->second);
+  }
+  return out;
+}
+
+void ParticipantListener::on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) {
   using Info = rtps::ParticipantDiscoveryInfo;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Info::DISCOVERED_PARTICIPANT || info.status == Info::CHANGED_QOS_PARTICIPANT) {
+      names_[info.info.m_guid.guidPrefix] = info.info.m_participantName.to_string();
+    } else {
+      names_.erase(info.info.m_guid.guidPrefix);
+    }
+  }
   const char* what = info.status == Info::DISCOVERED_PARTICIPANT ? "discovered"
                      : info.status == Info::CHANGED_QOS_PARTICIPANT ? "changed"
                      : info.status == Info::REMOVED_PARTICIPANT     ? "removed"
@@ -53,31 +74,41 @@ void TraceListener::on_participant_discovery(dds::DomainParticipant*, rtps::Part
        info.info.m_participantName.to_string() + "'");
 }
 
-void TraceListener::onParticipantAuthentication(dds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) {
+void ParticipantListener::onParticipantAuthentication(dds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) {
   line(std::string("participant ") +
        (info.status == rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT ? "authorized " : "UNAUTHORIZED ") +
        guid_text(info.guid));
 }
 
-void TraceListener::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
+void ParticipantListener::on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
   static const char* kinds[] = {"discovered", "changed", "removed"};
   line(std::string("remote reader ") + kinds[static_cast<int>(info.status) % 3] + " " + guid_text(info.info.guid()) +
        " " + info.info.topicName().to_string());
 }
 
-void TraceListener::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
+void ParticipantListener::on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
   static const char* kinds[] = {"discovered", "changed", "removed"};
   line(std::string("remote writer ") + kinds[static_cast<int>(info.status) % 3] + " " + guid_text(info.info.guid()) +
        " " + info.info.topicName().to_string());
 }
 
-void TraceListener::on_publication_matched(dds::DataWriter* w, const dds::PublicationMatchedStatus& s) {
+void ParticipantListener::on_publication_matched(dds::DataWriter* w, const dds::PublicationMatchedStatus& s) {
+  {
+    rtps::GUID_t reader;
+    rtps::iHandle2GUID(reader, s.last_subscription_handle);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s.current_count_change > 0) {
+      matched_[w->guid()].insert(reader);
+    } else if (s.current_count_change < 0) {
+      matched_[w->guid()].erase(reader);
+    }
+  }
   line("writer " + guid_text(w->guid()) + " " + w->get_topic()->get_name() + " matched " +
        std::to_string(s.current_count) + " (" + (s.current_count_change > 0 ? "+" : "-") + " " +
        handle_text(s.last_subscription_handle) + ")");
 }
 
-void TraceListener::on_subscription_matched(dds::DataReader* r, const dds::SubscriptionMatchedStatus& s) {
+void ParticipantListener::on_subscription_matched(dds::DataReader* r, const dds::SubscriptionMatchedStatus& s) {
   line("reader " + guid_text(r->guid()) + " " + r->get_topicdescription()->get_name() + " matched " +
        std::to_string(s.current_count) + " (" + (s.current_count_change > 0 ? "+" : "-") + " " +
        handle_text(s.last_publication_handle) + ")");

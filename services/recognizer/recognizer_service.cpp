@@ -26,6 +26,8 @@ class RecognizerService : public Service {
   Status open(Node& node) override {
     AFEIS_CHECK(node.open(topic::kFrames, &frames_out_));
     AFEIS_TRY(vocabulary, node.open_writer(topic::kVocabulary));  // written once, here
+    node_ = &node;
+    vocabulary_out_ = *vocabulary;
     msg::GestureVocabulary v;
     v.source_id(core_.settings().id);
     v.model(core_.model_label());
@@ -49,6 +51,9 @@ class RecognizerService : public Service {
     if (core_.settings().wait_for_readers > 0) {
       log_info("waiting for " + std::to_string(core_.settings().wait_for_readers) + " reader(s) of gesture/frames");
     }
+    if (!core_.settings().wait_for.empty()) {
+      log_info("waiting for " + join(core_.settings().wait_for) + " to read gesture/frames and gesture/vocabulary");
+    }
     log_info("camera " + core_.settings().camera + ", " + std::to_string(core_.class_names().size()) + " gestures");
     return Status::Ok();
   }
@@ -66,7 +71,7 @@ class RecognizerService : public Service {
     }
     if (!started_) {
       // Waits in short turns, so that a stop request is seen within one.
-      if (frames_out_->matched() < s.wait_for_readers) {
+      if (frames_out_->matched() < s.wait_for_readers || !awaited_services_read()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return true;
       }
@@ -107,6 +112,26 @@ class RecognizerService : public Service {
   void close() override { log_info("stopped after " + std::to_string(core_.frames()) + " frames"); }
 
  private:
+  // Whether each service of `wait_for` has a participant that reads both
+  // our frames and our vocabulary: the first reader of gesture/frames to
+  // match is often another (the demo's own, a recorder), and with security
+  // each pair of participants matches seconds apart.
+  bool awaited_services_read() const {
+    const auto& wanted = core_.settings().wait_for;
+    if (wanted.empty()) return true;
+    const auto frames = node_->matched_reader_names(frames_out_->raw());
+    const auto vocabulary = node_->matched_reader_names(vocabulary_out_->raw());
+    for (const auto& service : wanted) {
+      const std::string prefix = "afeis " + service + " ";
+      const bool found = std::any_of(frames.begin(), frames.end(), [&](const std::string& name) {
+        return name.rfind(prefix, 0) == 0 &&
+               std::find(vocabulary.begin(), vocabulary.end(), name) != vocabulary.end();
+      });
+      if (!found) return false;
+    }
+    return true;
+  }
+
   void publish(const FrameReport& f) {
     out_.seq(f.seq);
     out_.stamp_ns(opened_ns_ + f.t_ms * 1000000);
@@ -175,6 +200,8 @@ class RecognizerService : public Service {
 
   RecognizerCore core_;
   Writer<msg::GestureFrame>* frames_out_ = nullptr;
+  Writer<msg::GestureVocabulary>* vocabulary_out_ = nullptr;
+  const Node* node_ = nullptr;
   Reader<msg::SnapshotRequest>* snapshots_in_ = nullptr;  // only with snapshot_dir
   Writer<msg::CameraPreview>* preview_out_ = nullptr;        // only with preview_fps > 0
   msg::GestureFrame out_;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <set>
+#include <sstream>
 #include <system_error>
 
 #include "afeis/camera/camera.hpp"
@@ -67,13 +69,30 @@ Result<std::vector<std::string>> parse_vehicles(const std::string& list, const s
   return out;
 }
 
+// "interpreter, console": the services whose readers a script waits for.
+Result<std::vector<std::string>> parse_services(const std::string& list, const std::string& what) {
+  static const std::set<std::string> kServices = {"interpreter", "vehicle", "console", "record"};
+  std::vector<std::string> out;
+  std::istringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto first = item.find_first_not_of(" \t");
+    if (first == std::string::npos) return Error{what + " '" + list + "': an empty service name"};
+    item = item.substr(first, item.find_last_not_of(" \t") - first + 1);
+    if (kServices.count(item) == 0) {
+      return Error{what + " '" + list + "': '" + item + "' is none of interpreter, vehicle, console, record"};
+    }
+    out.push_back(item);
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
   AFEIS_CHECK(c.only({"id", "camera", "model", "left_model", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
-                      "top_k", "wait_for_readers", "lead_in_s", "exit_at_end", "snapshot_dir",
+                      "top_k", "wait_for_readers", "wait_for", "lead_in_s", "exit_at_end", "snapshot_dir",
                       "snapshot_vehicles", "preview_fps", "preview_width", "preview_max_bytes"}));
   AFEIS_TRY(id, c.text("id", "camera"));
   AFEIS_TRY(camera, c.text("camera", ""));
@@ -88,6 +107,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(seed, c.integer("seed", 0, INT64_MAX, 1));
   AFEIS_TRY(top_k, c.integer("top_k", 1, 8, 5));
   AFEIS_TRY(readers, c.integer("wait_for_readers", 0, 1000, 0));
+  AFEIS_TRY(wait_for, c.text("wait_for", ""));
   AFEIS_TRY(lead_in, c.number("lead_in_s", 0, 600, 0));
   AFEIS_TRY(exit_at_end, c.flag("exit_at_end", false));
   AFEIS_TRY(snapshot_dir, c.text("snapshot_dir", ""));
@@ -109,6 +129,8 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   s.source.seed = static_cast<std::uint64_t>(*seed);
   s.top_k = static_cast<int>(*top_k);
   s.wait_for_readers = static_cast<int>(*readers);
+  AFEIS_TRY(services, parse_services(*wait_for, c.where("wait_for")));
+  s.wait_for = std::move(*services);
   s.lead_in_s = *lead_in;
   s.exit_at_end = *exit_at_end || flags.has("exit-at-end");
   AFEIS_CHECK(check_id(s.id, flags.has("id") ? std::string("--id") : c.where("id")));

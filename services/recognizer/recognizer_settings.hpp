@@ -30,6 +30,9 @@ struct RecognizerSettings {
   camera::SourceOptions source;
   int top_k = 5;
   int wait_for_readers = 0;   // wait until this many gesture/frames readers matched
+  // and until, for each service named here ("interpreter"), a participant of
+  // it reads both gesture/frames and gesture/vocabulary
+  std::vector<std::string> wait_for;
   double lead_in_s = 0.0;     // then wait this long before the first frame [s]
   bool exit_at_end = false;   // exit when the camera ends (a file or a script)
   // Photos (vehicle/snapshots): the folder the vehicles' photos are saved in,

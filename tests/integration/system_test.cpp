@@ -193,6 +193,33 @@ TEST(SystemTest, AKilledVehicleIsGoneAndDoesNotComeBackByItself) {
   EXPECT_EQ(sys.state()->programs_sent(), 0u);
 }
 
+// The synthetic diver starts once the interpreter listens, not when the
+// first reader of gesture/frames matches (here the test's own; in the demo
+// its view and the recorder, and with security the interpreter matches
+// seconds after them): an interpreter that starts 6 s after the camera
+// still gets the whole program.
+TEST(SystemTest, TheSyntheticDiverWaitsForTheInterpreterNotForTheFirstReader) {
+  System sys;
+  const afeis::testing::TempDir dir("wait-for");
+  const std::string config = dir.write("recognizer.yaml", "id: camera-1\nwait_for: interpreter\nlead_in_s: 1.0\n");
+  ServiceSpec late;  // the interpreter, 6 s late
+  late.name = "interpreter";
+  late.exec = {"sh", "-c", "sleep 6 && exec \"$0\" \"$@\"", AFEIS_BINARY, "interpreter", "--domain",
+               std::to_string(sys.domain()), "--profiles", kRoot + "/deploy/afeis-profiles.xml", "--keymaps",
+               kRoot + "/keymaps/field", "--state-dir", sys.state_dir().path()};
+  sys.start({System::vehicle("sim-1"),
+             System::service("recognizer", {"recognizer", "--config", config, "--camera",
+                                            "synthetic:" + kRoot + "/recognition/synth/scripts/task1_down_photo.script"}),
+             late});
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 1; SNAPSHOT"; }, 60s))
+      << executed(sys.observer(), "sim-1");
+  ASSERT_NE(sys.state(), nullptr);
+  EXPECT_EQ(sys.state()->last_error(), "");
+  EXPECT_EQ(sys.state()->programs_sent(), 1u);
+  EXPECT_NE(sys.log().find("waiting for interpreter to read gesture/frames and gesture/vocabulary"), std::string::npos)
+      << sys.log();
+}
+
 TEST(SystemTest, TwoVehiclesShareOneGestureStreamAndEachRunsOnlyItsOwn) {
   System sys;
   const std::string config =

@@ -100,6 +100,27 @@ TEST(RecognizerSettingsTest, ABadCameraOrModelIsAUsageErrorNamingIt) {
   EXPECT_NE(c.error().message.find("bad.afm"), std::string::npos) << c.error().message;
 }
 
+// wait_for: the services a script waits for, each one we know.
+TEST(RecognizerSettingsTest, WaitForNamesServices) {
+  TempDir dir("recognizer_wait_for");
+  const std::string camera = "camera: synthetic:recognition/synth/scripts/task1_down_photo.script\n";
+  auto a = settings({"--config", dir.write("a.yaml", camera + "wait_for: interpreter, record\n")});
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  EXPECT_EQ(a->wait_for, (std::vector<std::string>{"interpreter", "record"}));
+  const std::string bad = dir.write("b.yaml", camera + "wait_for: interpreter, camera\n");
+  auto b = settings({"--config", bad});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find(bad), std::string::npos) << b.error().message;
+  EXPECT_NE(b.error().message.find("'camera' is none of interpreter, vehicle, console, record"), std::string::npos)
+      << b.error().message;
+  auto c = settings({"--config", dir.write("c.yaml", camera + "wait_for: interpreter,,\n")});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("an empty service name"), std::string::npos) << c.error().message;
+  auto none = settings({"--config", dir.write("d.yaml", camera)});
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_TRUE(none->wait_for.empty());
+}
+
 // Both hands: frames of a synthetic right hand, then the same frames
 // flipped left-right (a left hand), through a folder camera, with the shipped
 // model as --model and as --left-model (there run on the mirror image).

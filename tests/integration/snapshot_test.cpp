@@ -67,7 +67,7 @@ TEST(SnapshotTest, TwoSnapshotsOfASignedProgramBecomeTwoPhotosOfTheRecognizersCa
   const std::string script = dir.write("two_snapshots.script", kScript);
   const std::string photos = dir.file("photos");  // made by the recognizer at start
   const std::string config =
-      dir.write("recognizer.yaml", std::string("width: 640\nheight: 480\nfps: 30\nwait_for_readers: 1\nlead_in_s: 1.0\n") +
+      dir.write("recognizer.yaml", std::string("width: 640\nheight: 480\nfps: 30\nwait_for: interpreter\nlead_in_s: 1.0\n") +
                                        (kTimeScale > 1 ? "realtime: false\n" : ""));
 
   afeis::testing::CapturedLaunch launch(AFEIS_BINARY, kDomain);

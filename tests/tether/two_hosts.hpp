@@ -281,8 +281,9 @@ class TwoHosts {
     const std::string script = dir_.write("diver.script", o_.script);
     AFEIS_TRY(camera, adjusted(o_.files.camera_config, {{"camera: bluerov:5600", "camera: synthetic:" + script}}));
     // The diver starts once the interpreter, the console and this test read
-    // gesture/frames, after a second.
-    const std::string camera_file = dir_.write("recognizer.yaml", *camera + "wait_for_readers: 3\nlead_in_s: 1.0\n");
+    // gesture/frames (and the first two gesture/vocabulary), after a second.
+    const std::string camera_file =
+        dir_.write("recognizer.yaml", *camera + "wait_for: interpreter, console\nwait_for_readers: 3\nlead_in_s: 1.0\n");
     std::vector<std::pair<std::string, std::string>> vehicle_changes = {
         {"deploy/config/vehicle.yaml]", "deploy/config/vehicle.yaml, --state-dir, " + dir_.file("vehicle-state") + "]"},
         {"deploy/config/interpreter.yaml]",

@@ -455,7 +455,7 @@ class Trial {
   LaunchFile launch_file() {
     const std::string state = dir_.string();
     std::ofstream(dir_ / "recognizer.yaml") << "camera: synthetic:" << o_.script
-                                            << "\nwait_for_readers: 2\nlead_in_s: 0.5\nexit_at_end: true\n"
+                                            << "\nwait_for: interpreter\nwait_for_readers: 2\nlead_in_s: 0.5\nexit_at_end: true\n"
                                                "preview_fps: 0\n";
     auto spec = [](const std::string& name, std::vector<std::string> run, std::vector<std::string> after) {
       ServiceSpec s;

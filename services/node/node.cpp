@@ -1,7 +1,10 @@
 #include "node.hpp"
+#include "log.hpp"
+#include "participant_ids.hpp"
 #include "serial_receive.hpp"
 #include "trace.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 
@@ -101,18 +104,45 @@ void add_security(const SecurityFiles& f, dds::DomainParticipantQos* qos) {
 
 namespace {
 
-// Participant ids (and so UDP ports and shared-memory ports) per process:
-// (pid + n) mod kParticipantIds for the process's n-th participant. Left to
-// Fast DDS, every process's first participant asks for id 0, and a service
-// restarted after a kill -9 takes the ports of the participant it replaces,
-// which the others keep sending that participant's traffic to until its
-// lease ends (docs/tether.md, "Secure discovery"). The profile's UDP
-// transport sends to initial peers on as many ids (maxInitialPeersRange).
+// Participant ids (and so UDP ports and shared-memory ports): claimed among
+// the machine's participants (participant_ids.hpp) so that no two live ones
+// ask Fast DDS for the same id and a service restarted after a kill -9 does
+// not get the ports of the participant it replaces, which the others keep
+// sending that participant's traffic to until its lease ends (docs/tether.md,
+// "Secure discovery"). The process's n-th participant prefers (pid + n) mod
+// kParticipantIds, and gets it unless claimed more recently than another
+// free one. The profile's UDP transport sends to initial peers on as many
+// ids (maxInitialPeersRange).
 constexpr int kParticipantIds = 32;
 
-std::int32_t next_participant_id() {
+std::int32_t next_participant_id(int domain, const dds::DomainParticipantQos& qos) {
   static std::atomic<int> created{0};
-  return static_cast<std::int32_t>((static_cast<int>(::getpid()) + created++) % kParticipantIds);
+  const int preferred = (static_cast<int>(::getpid()) + created++) % kParticipantIds;
+  // /dev/shm: where Fast DDS keeps its shared-memory ports, so shared by
+  // every participant whose shared-memory ports could collide with ours.
+  static ParticipantIds ids("/dev/shm", kParticipantIds);
+  std::set<int> in_use_here;
+  for (const auto* p : dds::DomainParticipantFactory::get_instance()->lookup_participants(
+           static_cast<dds::DomainId_t>(domain))) {
+    in_use_here.insert(p->get_qos().wire_protocol().participant_id);
+  }
+  const auto& port = qos.wire_protocol().port;
+  const auto usable = [&](int id) {
+    const int base = static_cast<int>(port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain) +
+                                      port.participantIDGain * static_cast<std::uint32_t>(id));
+    return udp_port_free(base + static_cast<int>(port.offsetd1)) && udp_port_free(base + static_cast<int>(port.offsetd3));
+  };
+  const auto id = ids.claim(domain, preferred, in_use_here, usable);
+  if (!id.ok()) {
+    // Fast DDS moves it on if its ports are taken, as before the claims.
+    log_warn(id.error().message + "; asking Fast DDS for participant id " + std::to_string(preferred));
+    return preferred;
+  }
+  if (trace_enabled()) {
+    std::fprintf(stderr, "[dds-trace pid %d] participant id %d of domain %d (preferred %d)\n",
+                 static_cast<int>(::getpid()), *id, domain, preferred);
+  }
+  return *id;
 }
 
 }  // namespace
@@ -139,8 +169,13 @@ Result<std::unique_ptr<Node>> Node::create(const CommonOptions& options, const s
   // Two workarounds of Fast DDS 2.9.1 faults (docs/tether.md, "Secure
   // discovery"); the variables put the faults back, to see them again.
   if (std::getenv("AFEIS_NO_SERIAL_RECEIVE") == nullptr) serialize_receive(&qos);
+  // Claimed and created under one lock: another thread's claim releases
+  // this process's claims of ids no participant of it has yet.
+  static std::mutex claim_mutex;
+  std::unique_lock<std::mutex> claiming(claim_mutex, std::defer_lock);
   if (qos.wire_protocol().participant_id < 0 && std::getenv("AFEIS_AUTO_PARTICIPANT_ID") == nullptr) {
-    qos.wire_protocol().participant_id = next_participant_id();
+    claiming.lock();
+    qos.wire_protocol().participant_id = next_participant_id(options.domain, qos);
   }
   std::unique_ptr<Node> node(new Node());
   node->name_ = name;

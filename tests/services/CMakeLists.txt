@@ -21,6 +21,8 @@ afeis_add_test(preview_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/preview_test.cpp
                LINKS afeis_recognizer_service)
 afeis_add_test(ids_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ids_test.cpp
                LINKS afeis_interpreter_service afeis_vehicle_service)
+# Participant ids claimed among real processes (fork) in a temporary directory.
+afeis_add_test(participant_ids_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/participant_ids_test.cpp LINKS afeis_node)
 afeis_add_test(vehicle_settings_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_settings_test.cpp
                LINKS afeis_vehicle_service LABELS unit mavlink)
 

@@ -19,7 +19,7 @@ realtime: true               # frames at fps in wall-clock time, as a camera
 loop: false                  # start a script or file over at its end
 seed: 1                      # the synthetic scene
 top_k: 5                     # classes reported per frame
-wait_for_readers: 1          # a script starts once someone listens to gesture/frames
+wait_for_readers: 1          # a script starts once someone reads gesture/frames and has gesture/vocabulary
 lead_in_s: 1.0               # and after this lead-in [s]
 exit_at_end: false           # stay up (idle) when the script or file ends
 # Photos: the vehicles' SNAPSHOTs (vehicle/snapshots). For each photo a

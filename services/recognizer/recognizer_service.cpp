@@ -26,6 +26,7 @@ class RecognizerService : public Service {
   Status open(Node& node) override {
     AFEIS_CHECK(node.open(topic::kFrames, &frames_out_));
     AFEIS_TRY(vocabulary, node.open_writer(topic::kVocabulary));  // written once, here
+    vocabulary_out_ = *vocabulary;
     msg::GestureVocabulary v;
     v.source_id(core_.settings().id);
     v.model(core_.model_label());
@@ -47,7 +48,7 @@ class RecognizerService : public Service {
       log_info("photos of " + join(core_.settings().snapshot_vehicles) + " go to " + core_.settings().snapshot_dir);
     }
     if (core_.settings().wait_for_readers > 0) {
-      log_info("waiting for " + std::to_string(core_.settings().wait_for_readers) + " reader(s) of gesture/frames");
+      log_info("waiting for " + std::to_string(core_.settings().wait_for_readers) + " reader(s) of gesture/frames with the vocabulary");
     }
     log_info("camera " + core_.settings().camera + ", " + std::to_string(core_.class_names().size()) + " gestures");
     return Status::Ok();
@@ -66,7 +67,15 @@ class RecognizerService : public Service {
     }
     if (!started_) {
       // Waits in short turns, so that a stop request is seen within one.
-      if (frames_out_->matched() < s.wait_for_readers) {
+      // Readers of the vocabulary count too, and each must have it: the
+      // frames' readers include the vehicle's (FOLLOW), which does not
+      // interpret them, and secure, a reader may match our writers seconds
+      // after our writers matched it (its key tokens lost once and resent by
+      // Fast DDS 2.9.1's key-exchange writer 3 s later; docs/tether.md,
+      // "Secure discovery"), while an interpreter ignores the frames it has
+      // no vocabulary for.
+      if (frames_out_->matched() < s.wait_for_readers || vocabulary_out_->matched() < s.wait_for_readers ||
+          !vocabulary_acknowledged()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return true;
       }
@@ -173,8 +182,15 @@ class RecognizerService : public Service {
     return out == kAllVehicles ? "every vehicle" : out;
   }
 
+  // Whether every reader matched has acknowledged the vocabulary.
+  bool vocabulary_acknowledged() const {
+    return vocabulary_out_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
   RecognizerCore core_;
   Writer<msg::GestureFrame>* frames_out_ = nullptr;
+  Writer<msg::GestureVocabulary>* vocabulary_out_ = nullptr;
   Reader<msg::SnapshotRequest>* snapshots_in_ = nullptr;  // only with snapshot_dir
   Writer<msg::CameraPreview>* preview_out_ = nullptr;        // only with preview_fps > 0
   msg::GestureFrame out_;

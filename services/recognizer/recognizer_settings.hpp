@@ -29,7 +29,9 @@ struct RecognizerSettings {
   segment::SegmentConfig segmentation;
   camera::SourceOptions source;
   int top_k = 5;
-  int wait_for_readers = 0;   // wait until this many gesture/frames readers matched
+  // Wait until this many readers of gesture/frames and of gesture/vocabulary
+  // matched, each of the latter with the vocabulary.
+  int wait_for_readers = 0;
   double lead_in_s = 0.0;     // then wait this long before the first frame [s]
   bool exit_at_end = false;   // exit when the camera ends (a file or a script)
   // Photos (vehicle/snapshots): the folder the vehicles' photos are saved in,

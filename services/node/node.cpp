@@ -105,7 +105,7 @@ void add_security(const SecurityFiles& f, dds::DomainParticipantQos* qos) {
 namespace {
 
 // Participant ids (and so UDP ports and shared-memory ports): claimed among
-// the machine's participants (participant_ids.hpp) so that no two live ones
+// the host's participants (participant_ids.hpp) so that no two live ones
 // ask Fast DDS for the same id and a service restarted after a kill -9 does
 // not get the ports of the participant it replaces, which the others keep
 // sending that participant's traffic to until its lease ends (docs/tether.md,
@@ -130,7 +130,8 @@ std::int32_t next_participant_id(int domain, const dds::DomainParticipantQos& qo
   const auto usable = [&](int id) {
     const int base = static_cast<int>(port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain) +
                                       port.participantIDGain * static_cast<std::uint32_t>(id));
-    return udp_port_free(base + static_cast<int>(port.offsetd1)) && udp_port_free(base + static_cast<int>(port.offsetd3));
+    return udp_port_free(base + static_cast<int>(port.offsetd1)) &&
+           udp_port_free(base + static_cast<int>(port.offsetd3));
   };
   const auto id = ids.claim(domain, preferred, in_use_here, usable);
   if (!id.ok()) {

@@ -48,7 +48,8 @@ class RecognizerService : public Service {
       log_info("photos of " + join(core_.settings().snapshot_vehicles) + " go to " + core_.settings().snapshot_dir);
     }
     if (core_.settings().wait_for_readers > 0) {
-      log_info("waiting for " + std::to_string(core_.settings().wait_for_readers) + " reader(s) of gesture/frames with the vocabulary");
+      log_info("waiting for " + std::to_string(core_.settings().wait_for_readers) +
+               " reader(s) of gesture/frames with the vocabulary");
     }
     log_info("camera " + core_.settings().camera + ", " + std::to_string(core_.class_names().size()) + " gestures");
     return Status::Ok();

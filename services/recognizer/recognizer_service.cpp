@@ -71,7 +71,14 @@ class RecognizerService : public Service {
     }
     if (!started_) {
       // Waits in short turns, so that a stop request is seen within one.
-      if (frames_out_->matched() < s.wait_for_readers || !awaited_services_read()) {
+      // Every reader of the vocabulary must have it too: secure, a reader may
+      // match our writers seconds after our writers matched it (its key
+      // tokens lost once and resent by Fast DDS 2.9.1's key-exchange writer
+      // 3 s later; docs/tether.md, "Secure discovery"), while an interpreter
+      // ignores the frames it has no vocabulary for.
+      const bool waits = s.wait_for_readers > 0 || !s.wait_for.empty();
+      if (waits && (frames_out_->matched() < s.wait_for_readers || !awaited_services_read() ||
+                    !vocabulary_acknowledged())) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return true;
       }
@@ -196,6 +203,12 @@ class RecognizerService : public Service {
     std::string out;
     for (const auto& id : ids) out += (out.empty() ? "" : ", ") + id;
     return out == kAllVehicles ? "every vehicle" : out;
+  }
+
+  // Whether every reader matched has acknowledged the vocabulary.
+  bool vocabulary_acknowledged() const {
+    return vocabulary_out_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
 
   RecognizerCore core_;

@@ -119,24 +119,13 @@ class RecognizerService : public Service {
   void close() override { log_info("stopped after " + std::to_string(core_.frames()) + " frames"); }
 
  private:
-  // Whether each service of `wait_for` has a participant that reads both
-  // our frames and our vocabulary: the first reader of gesture/frames to
-  // match is often another (the demo's own, a recorder), and with security
-  // each pair of participants matches seconds apart.
+  // wait_for_met() with the participants our writers have matched: the
+  // first reader of gesture/frames to match is often another (the demo's
+  // own, a recorder), and with security each pair of participants matches
+  // seconds apart.
   bool awaited_services_read() const {
-    const auto& wanted = core_.settings().wait_for;
-    if (wanted.empty()) return true;
-    const auto frames = node_->matched_reader_names(frames_out_->raw());
-    const auto vocabulary = node_->matched_reader_names(vocabulary_out_->raw());
-    for (const auto& service : wanted) {
-      const std::string prefix = "afeis " + service + " ";
-      const bool found = std::any_of(frames.begin(), frames.end(), [&](const std::string& name) {
-        return name.rfind(prefix, 0) == 0 &&
-               std::find(vocabulary.begin(), vocabulary.end(), name) != vocabulary.end();
-      });
-      if (!found) return false;
-    }
-    return true;
+    return wait_for_met(core_.settings().wait_for, node_->matched_reader_names(frames_out_->raw()),
+                        node_->matched_reader_names(vocabulary_out_->raw()));
   }
 
   void publish(const FrameReport& f) {

@@ -88,6 +88,19 @@ Result<std::vector<std::string>> parse_services(const std::string& list, const s
 
 }  // namespace
 
+bool wait_for_met(const std::vector<std::string>& wait_for, const std::vector<std::string>& frame_readers,
+                  const std::vector<std::string>& vocabulary_readers) {
+  for (const auto& service : wait_for) {
+    const std::string named = "afeis " + service;
+    const bool found = std::any_of(frame_readers.begin(), frame_readers.end(), [&](const std::string& name) {
+      return (name == named || name.rfind(named + " ", 0) == 0) &&
+             std::find(vocabulary_readers.begin(), vocabulary_readers.end(), name) != vocabulary_readers.end();
+    });
+    if (!found) return false;
+  }
+  return true;
+}
+
 Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;

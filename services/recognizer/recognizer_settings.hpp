@@ -45,6 +45,12 @@ struct RecognizerSettings {
   PreviewSettings preview;
 };
 
+// Whether each service of `wait_for` ("console") has a participant
+// ("afeis console", "afeis interpreter interp-1": run_service's names) among
+// both the readers of gesture/frames and those of gesture/vocabulary.
+bool wait_for_met(const std::vector<std::string>& wait_for, const std::vector<std::string>& frame_readers,
+                  const std::vector<std::string>& vocabulary_readers);
+
 // The command line of `afeis recognizer`.
 Flags recognizer_flags();
 // Reads --config's file and the flags, loads the model and the segmentation,

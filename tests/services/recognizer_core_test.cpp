@@ -121,6 +121,19 @@ TEST(RecognizerSettingsTest, WaitForNamesServices) {
   EXPECT_TRUE(none->wait_for.empty());
 }
 
+// Participants by run_service's names: "afeis console" has no id, an
+// interpreter has one; each must read both topics, not one each.
+TEST(RecognizerSettingsTest, WaitForIsMetByAParticipantReadingFramesAndVocabulary) {
+  const std::vector<std::string> both = {"interpreter", "console"};
+  const std::vector<std::string> readers = {"afeis demo", "afeis console", "afeis interpreter interp-1"};
+  EXPECT_TRUE(wait_for_met(both, readers, readers));
+  EXPECT_TRUE(wait_for_met({}, {}, {}));
+  EXPECT_FALSE(wait_for_met(both, {"afeis demo", "afeis console"}, readers));
+  EXPECT_FALSE(wait_for_met({"interpreter"}, {"afeis interpreter a"}, {"afeis interpreter b"}));
+  EXPECT_FALSE(wait_for_met({"console"}, {"afeis consoles", ""}, {"afeis consoles", ""}));
+  EXPECT_FALSE(wait_for_met({"record"}, {"afeis interpreter record"}, {"afeis interpreter record"}));
+}
+
 // Both hands: frames of a synthetic right hand, then the same frames
 // flipped left-right (a left hand), through a folder camera, with the shipped
 // model as --model and as --left-model (there run on the mirror image).

@@ -7,7 +7,8 @@
 //               crop and resize (segment_reference), then cv::dnn on the
 //               model exported as Darknet;
 //   ours      — the fast segmenter (colour lookup table, hand found at
-//               reduced resolution, cropped from full resolution) and our
+//               reduced resolution, cropped from full resolution, the hand
+//               followed from frame to frame) and our
 //               Classifier (binary first layer through tables).
 // One thread each. Prints a table and the ratio reference / ours per
 // resolution, and writes the plot to frame_path.png (--png FILE).
@@ -123,7 +124,8 @@ int main(int argc, char** argv) {
     afeis::cnn::Classifier classifier(model->network);
     for (int i = 0; i < frames; ++i) {  // ours
       const auto t0 = Clock::now();
-      auto hand = fast.run(images[static_cast<std::size_t>(i)]);
+      // As the recognizer runs it: a camera's frames, 15 a second, the hand followed.
+      auto hand = fast.run(images[static_cast<std::size_t>(i)], static_cast<std::int64_t>(i) * 66);
       const auto t1 = Clock::now();
       r.ours_segment += ms(t0, t1);
       if (!hand) continue;

@@ -166,7 +166,7 @@ Result<std::optional<FrameReport>> RecognizerCore::next(std::chrono::millisecond
   }
   // The photo is the raw frame, whole, before segmentation sees it.
   if (snapshots_.waiting() > 0) snapshots_.on_frame(frame_);
-  pipeline::FrameResult f = recognizer_.recognize(frame_);
+  pipeline::FrameResult f = recognizer_.recognize(frame_, t_ms);
   if (preview_.enabled()) {
     mask_ = std::move(f.mask);
     box_ = f.box;

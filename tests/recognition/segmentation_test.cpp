@@ -113,6 +113,78 @@ TEST(SegmentationTest, NetworkInputKeepsTheAspectRatio) {
   EXPECT_EQ(cv::boundingRect(in), cv::Rect(0, 16, 64, 32));
 }
 
+// Water with orange gloves, each an ellipse: centre and half-axes [px].
+struct Glove {
+  cv::Point centre;
+  cv::Size axes;
+};
+cv::Mat3b gloves(std::initializer_list<Glove> list) {
+  cv::Mat3b f(480, 640, cv::Vec3b(120, 90, 30));
+  for (const Glove& g : list) cv::ellipse(f, g.centre, g.axes, 0, 0, 360, cv::Scalar(20, 110, 240), cv::FILLED);
+  return f;
+}
+cv::Point centre_of(const std::optional<Segmentation>& s) {
+  return s ? cv::Point(s->box.x + s->box.width / 2, s->box.y + s->box.height / 2) : cv::Point(-1, -1);
+}
+bool near(cv::Point a, cv::Point b) { return std::abs(a.x - b.x) <= 8 && std::abs(a.y - b.y) <= 8; }
+
+// The diver's hand, and a larger glove crossing above it, apart.
+const Glove kDiver{{200, 340}, {40, 55}};
+Glove passing(int x) { return Glove{{x, 120}, {55, 70}}; }
+
+TEST(HandTrackTest, TheFollowedHandIsKeptWhileALargerGloveCrosses) {
+  SegmentConfig c;
+  Segmenter follows(c), alone(c);
+  ASSERT_TRUE(near(centre_of(follows.run(gloves({kDiver}), 0)), kDiver.centre));
+  for (int k = 0; k < 10; ++k) {
+    const cv::Mat3b f = gloves({kDiver, passing(600 - 60 * k)});
+    EXPECT_TRUE(near(centre_of(follows.run(f, 66 * (k + 1))), kDiver.centre)) << "frame " << k;
+    // Each frame alone, the larger glove wins: the paper's rule.
+    EXPECT_TRUE(near(centre_of(alone.run(f)), passing(600 - 60 * k).centre)) << "frame " << k;
+  }
+}
+
+TEST(HandTrackTest, WithoutATrackTheLargestRegionIsTheHand) {
+  SegmentConfig c;
+  Segmenter s(c);
+  EXPECT_TRUE(near(centre_of(s.run(gloves({kDiver, passing(400)}), 1000)), passing(400).centre));
+  // A time that goes backwards is no track either.
+  ASSERT_TRUE(near(centre_of(s.run(gloves({kDiver}), 2000)), kDiver.centre));
+  EXPECT_TRUE(near(centre_of(s.run(gloves({kDiver, passing(400)}), 1900)), passing(400).centre));
+  s.forget();
+  ASSERT_TRUE(near(centre_of(s.run(gloves({kDiver}), 3000)), kDiver.centre));
+  EXPECT_TRUE(near(centre_of(s.run(gloves({kDiver, passing(400)}), 3066)), kDiver.centre));
+}
+
+TEST(HandTrackTest, TheTrackOutlivesAShortGapAndIsReacquiredAfterALongOne) {
+  SegmentConfig c;
+  const cv::Mat3b water = gloves({});
+  const cv::Mat3b both = gloves({kDiver, passing(400)});
+  Segmenter s(c);
+  ASSERT_TRUE(s.run(gloves({kDiver}), 0).has_value());
+  for (int t = 100; t <= 300; t += 100) EXPECT_FALSE(s.run(water, t).has_value());
+  EXPECT_TRUE(near(centre_of(s.run(both, 450)), kDiver.centre)) << "within memory_ms";
+  ASSERT_TRUE(s.run(gloves({kDiver}), 1000).has_value());
+  EXPECT_FALSE(s.run(water, 1300).has_value());
+  // Lost after 500 ms without a hand: the largest again, and followed from then on.
+  EXPECT_TRUE(near(centre_of(s.run(both, 1600)), passing(400).centre)) << "past memory_ms";
+  EXPECT_TRUE(near(centre_of(s.run(both, 1666)), passing(400).centre));
+}
+
+TEST(HandTrackTest, TwoGlovesTouchingDoNotMoveTheTrack) {
+  SegmentConfig c;
+  const Glove diver{{200, 340}, {30, 40}};
+  Segmenter s(c);
+  ASSERT_TRUE(near(centre_of(s.run(gloves({diver}), 0)), diver.centre));
+  // The larger glove touches the diver's: one region, reported as it is.
+  const auto merged = s.run(gloves({diver, Glove{{290, 300}, {70, 90}}}), 66);
+  ASSERT_TRUE(merged.has_value());
+  EXPECT_GT(merged->box.width, 170);
+  // Apart again, its centre nearer the merged box's than the diver's is: the
+  // track kept the diver's box.
+  EXPECT_TRUE(near(centre_of(s.run(gloves({diver, Glove{{330, 300}, {70, 90}}}), 133)), diver.centre));
+}
+
 TEST(CalibrateTest, FindsAnOrangeGlove) {
   const cv::Mat3b f = scene(640, 480);
   auto r = calibrate(f, cv::Rect(250, 150, 200, 250));

@@ -71,11 +71,21 @@ Recognizer::Recognizer(const cnn::Model& model, const segment::SegmentConfig& se
 Recognizer::~Recognizer() = default;
 
 FrameResult Recognizer::recognize(const cv::Mat3b& frame) {
-  FrameResult r;
   const auto t0 = std::chrono::steady_clock::now();
   auto hand = segmenter_.run(frame);
+  return classify(std::move(hand), ms_between(t0, std::chrono::steady_clock::now()));
+}
+
+FrameResult Recognizer::recognize(const cv::Mat3b& frame, std::int64_t t_ms) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto hand = segmenter_.run(frame, t_ms);
+  return classify(std::move(hand), ms_between(t0, std::chrono::steady_clock::now()));
+}
+
+FrameResult Recognizer::classify(std::optional<segment::Segmentation> hand, double segment_ms) {
+  FrameResult r;
   const auto t1 = std::chrono::steady_clock::now();
-  r.segment_ms = ms_between(t0, t1);
+  r.segment_ms = segment_ms;
   if (!hand) return r;
   r.hand = true;
   r.box = hand->box;

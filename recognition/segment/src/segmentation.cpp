@@ -44,22 +44,41 @@ void clean_mask(cv::Mat1b& mask, const SegmentConfig& c, int width, cv::Mat1b& s
 // The largest region of `mask`, the paper's "largest contour": the outer
 // contour of greatest area (cv::findContours, external contours only: no
 // label image), its box, and its set pixels within the box (holes kept).
+// With `prefer`, when two or more regions pass its area tests, the one whose
+// box centre lies nearest the preferred box's, within its gate
+// (docs/segmentation.md, "Following the diver's hand").
 struct Component {
   cv::Rect box;
   int area = 0;      // set pixels inside the contour
   cv::Mat1b pixels;  // box-sized, 0/255: the mask inside the contour
 };
-std::optional<Component> largest_component(const cv::Mat1b& mask, std::vector<std::vector<cv::Point>>& contours) {
+struct Prefer {
+  cv::Rect2d box;  // in the mask's pixels
+  double gate = 1.0;
+  double min_cells = 0.0, max_cells = 0.0;  // the area tests, in the mask's pixels
+};
+cv::Point2d centre(const cv::Rect2d& r) { return {r.x + r.width / 2, r.y + r.height / 2}; }
+std::optional<Component> pick_component(const cv::Mat1b& mask, std::vector<std::vector<cv::Point>>& contours,
+                                        const Prefer* prefer = nullptr) {
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  int best = -1;
-  double best_area = -1;
+  int best = -1, nearest = -1, passing = 0;
+  double best_area = -1, nearest_d = 0.0;
   for (std::size_t i = 0; i < contours.size(); ++i) {
     const double a = cv::contourArea(contours[i]);
     if (a > best_area) {
       best_area = a;
       best = static_cast<int>(i);
     }
+    if (prefer == nullptr || a < prefer->min_cells || a > prefer->max_cells) continue;
+    ++passing;
+    const cv::Point2d d = centre(cv::boundingRect(contours[i])) - centre(prefer->box);
+    const double dist = std::hypot(d.x, d.y) / std::max({prefer->box.width, prefer->box.height, 1.0});
+    if (dist <= prefer->gate && (nearest < 0 || dist < nearest_d)) {
+      nearest = static_cast<int>(i);
+      nearest_d = dist;
+    }
   }
+  if (passing >= 2 && nearest >= 0) best = nearest;
   if (best < 0) return std::nullopt;
   Component c;
   c.box = cv::boundingRect(contours[static_cast<std::size_t>(best)]);
@@ -125,7 +144,7 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
   clean_mask(mask, c, frame.cols, scratch);
   mark(&ReferenceStages::clean_ms);
   std::vector<std::vector<cv::Point>> contours;
-  auto comp = largest_component(mask, contours);
+  auto comp = pick_component(mask, contours);
   mark(&ReferenceStages::region_ms);
   if (!comp) return std::nullopt;
   const double share = static_cast<double>(comp->area) / (frame.rows * frame.cols);
@@ -136,7 +155,8 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
   return out;
 }
 
-Segmenter::Segmenter(const SegmentConfig& config) : config_(config), lut_(32 * 32 * 32) {
+Segmenter::Segmenter(const SegmentConfig& config, const TrackConfig& track)
+    : config_(config), track_config_(track), lut_(32 * 32 * 32) {
   // Each 5-bit BGR cell is in range when its centre colour is.
   cv::Mat3b bgr(1, 32 * 32 * 32);
   for (int b = 0; b < 32; ++b) {
@@ -175,14 +195,38 @@ void lut_mask(const cv::Mat3b& frame, const cv::Rect& roi, int step,
 
 }  // namespace
 
-std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
+std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) { return find(frame, nullptr); }
+
+std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame, std::int64_t t_ms) {
+  const bool live = track_ && t_ms >= track_->t_ms && t_ms - track_->t_ms <= track_config_.memory_ms;
+  auto hand = find(frame, live ? &*track_ : nullptr);
+  // A region over the track's box that grew at once is the two gloves
+  // touching: the track stays where the diver's was (and ages out if they
+  // stay merged).
+  const bool merged = live && hand && (hand->box & track_->box).area() > 0 &&
+                      hand->area > track_config_.merge_growth * track_->area;
+  if (hand && !merged) track_ = Track{hand->box, hand->area, t_ms};
+  return hand;
+}
+
+std::optional<Segmentation> Segmenter::find(const cv::Mat3b& frame, const Track* follow) {
   const int W = frame.cols, H = frame.rows;
   const cv::Rect whole(0, 0, W, H);
+  // The area tests and the track in the pixels of a mask sampled every
+  // `s`-th pixel, `origin` its top left in the frame.
+  auto prefer_in = [&](const cv::Rect2d& box, cv::Point origin, int s) {
+    const double cells = static_cast<double>(W) * H / (static_cast<double>(s) * s);
+    // A contour's polygon area runs below its pixel count: half the smallest hand passes.
+    return Prefer{cv::Rect2d((box.x - origin.x) / s, (box.y - origin.y) / s, box.width / s, box.height / s),
+                  track_config_.gate, 0.5 * config_.min_area * cells, config_.max_area * cells};
+  };
   // 1. Find the hand at reduced resolution.
   const int step = std::max(1, std::min(config_.detect_scale, W / 160));
   lut_mask(frame, whole, step, lut_, small_);
   clean_mask(small_, config_, small_.cols, scratch_);
-  auto coarse = largest_component(small_, contours_);
+  std::optional<Prefer> prefer;
+  if (follow != nullptr) prefer = prefer_in(follow->box, {0, 0}, step);
+  auto coarse = pick_component(small_, contours_, prefer ? &*prefer : nullptr);
   if (!coarse) return std::nullopt;
   // 2. Crop it from the frame at the resolution the network input needs
   //    (about twice its size over the hand's longer side), with a margin of
@@ -195,7 +239,13 @@ std::optional<Segmentation> Segmenter::run(const cv::Mat3b& frame) {
       std::clamp(std::max(roi.width, roi.height) / (2 * config_.output_size), 1, step);
   lut_mask(frame, roi, fine_step, lut_, crop_mask_);
   clean_mask(crop_mask_, config_, W / fine_step, scratch_);
-  auto fine = largest_component(crop_mask_, contours_);
+  // Following, the region found above again: another glove may reach into the margin.
+  if (follow != nullptr) {
+    const cv::Rect2d found(coarse->box.x * step, coarse->box.y * step, coarse->box.width * step,
+                           coarse->box.height * step);
+    prefer = prefer_in(found, roi.tl(), fine_step);
+  }
+  auto fine = pick_component(crop_mask_, contours_, prefer ? &*prefer : nullptr);
   if (!fine) return std::nullopt;
   const double cell = static_cast<double>(fine_step) * fine_step;
   const double share = fine->area * cell / (static_cast<double>(W) * H);

@@ -185,6 +185,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
   io.read_back = settings_.feedback == Feedback::kReadBack;
   ki::Interpreter interpreter(*cell.keymaps, io);
   InteractionResult out;
+  w->recognizer.forget_hand();  // the last interaction's: each one depends on its index alone
 
   // What the display shows, each change with its time: the diver acts on it
   // a reaction time later.
@@ -281,9 +282,9 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
       const cv::Rect r = h.drawn & cv::Rect(0, 0, w->frame.cols, w->frame.rows);
       w->second_frame(r).copyTo(w->frame(r), h.part(r));
     }
-    const pipeline::FrameResult f = w->recognizer.recognize(w->frame);
     ki::Recognition rec;
     rec.t_ms = std::llround(t * 1000.0);
+    const pipeline::FrameResult f = w->recognizer.recognize(w->frame, rec.t_ms);
     const int cls = settings_.rejection ? f.class_index : (f.hand ? f.best : -1);
     if (cls >= 0 && static_cast<std::size_t>(cls) < names.size()) {
       rec.gesture = names[static_cast<std::size_t>(cls)];

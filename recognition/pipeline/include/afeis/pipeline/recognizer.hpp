@@ -58,7 +58,13 @@ class Recognizer {
   ~Recognizer();
 
   // Recognises one BGR frame. Not thread-safe: one Recognizer per camera.
+  // Each frame alone: the largest glove region is the hand.
   FrameResult recognize(const cv::Mat3b& frame);
+  // A camera's frame at `t_ms` [ms]: the hand followed from the last frames
+  // when another glove is in view (segment::Segmenter::run(frame, t_ms)).
+  FrameResult recognize(const cv::Mat3b& frame, std::int64_t t_ms);
+  // Forgets the hand followed (a new camera, the next trial).
+  void forget_hand() { segmenter_.forget(); }
   // The gestures, indexed by FrameResult::class_index (the reject class not among them).
   const std::vector<std::string>& class_names() const { return names_; }
   // How many models each frame goes to: 1, or 2 with a left-hand model.
@@ -66,6 +72,8 @@ class Recognizer {
 
  private:
   struct Slot;
+  // Classifies the hand segmentation found (none: no hand).
+  FrameResult classify(std::optional<segment::Segmentation> hand, double segment_ms);
   segment::Segmenter segmenter_;
   std::vector<std::unique_ptr<Slot>> slots_;
   std::vector<std::string> names_;

@@ -81,18 +81,45 @@ std::optional<Segmentation> segment_reference(const cv::Mat3b& frame, const Segm
 // silhouettes read from an image folder.
 cv::Mat1b to_network_input(const cv::Mat1b& mask, const cv::Rect& box, int n);
 
+// Following the diver's hand from frame to frame (docs/segmentation.md,
+// "Following the diver's hand"): among several regions that pass the tests,
+// the one that continues the last hand, not the largest.
+struct TrackConfig {
+  int memory_ms = 500;        // a track whose last hand is older is lost
+  double gate = 1.0;          // a region continues the track when its centre lies within
+                              // gate × the track box's longer side of the track's centre
+  double merge_growth = 1.6;  // a region over the track's box larger than this × the tracked
+                              // area is two gloves touching: reported, the track kept as it was
+};
+
 // The fast segmenter: a colour lookup table instead of an HSV conversion,
 // the hand found at reduced resolution and cropped from full resolution.
-// Keeps scratch buffers: one per camera thread.
+// Keeps scratch buffers and the track: one per camera thread.
 class Segmenter {
  public:
-  explicit Segmenter(const SegmentConfig& config);
-  // As segment_reference (same rules for "no hand").
+  explicit Segmenter(const SegmentConfig& config, const TrackConfig& track = TrackConfig());
+  // As segment_reference (same rules for "no hand"): each frame alone, the
+  // largest region; the track is neither used nor changed.
   std::optional<Segmentation> run(const cv::Mat3b& frame);
+  // A camera's frame at `t_ms` [ms, any origin, not decreasing]: the hand
+  // the track follows when several regions pass the tests, else as run(frame).
+  std::optional<Segmentation> run(const cv::Mat3b& frame, std::int64_t t_ms);
+  // Drops the track (a new camera, the next trial).
+  void forget() { track_.reset(); }
   const SegmentConfig& config() const { return config_; }
 
  private:
+  struct Track {
+    cv::Rect box;       // the last hand followed [px]
+    double area = 0.0;  // its share of the frame's area
+    std::int64_t t_ms = 0;
+  };
+  // The hand, preferring the region that continues `follow` (none: the largest).
+  std::optional<Segmentation> find(const cv::Mat3b& frame, const Track* follow);
+
   SegmentConfig config_;
+  TrackConfig track_config_;
+  std::optional<Track> track_;
   std::vector<std::uint8_t> lut_;  // 32×32×32 BGR cells → in range
   cv::Mat1b small_, crop_mask_, scratch_;
   std::vector<std::vector<cv::Point>> contours_;

@@ -299,6 +299,63 @@ TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
   EXPECT_GT(aborts, 0);
 }
 
+// A system that never takes an UNDO: the diver's corrections all fail.
+TEST(TrialDiver, TwoFailedCorrectionsAbortAndSignTheStatementAgain) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  auto task = find_task(kRoot + "/tests/interpreter/golden", 1);
+  ASSERT_TRUE(task.ok()) << task.error().message;
+  const Roles roles = roles_of(*field.slot(0));
+  const std::vector<std::string> meant = task->statements.at(0);
+  for (int restart_after : {2, 0}) {
+    DiverModel model;
+    model.look_away_probability = 0.0;
+    model.undo_probability = 1.0;  // a slip, which needs an UNDO
+    model.abort_probability = 0.0;
+    model.restart_after = restart_after;
+    ClosedLoopDiver diver(*task, field, model, 3, 0, true);
+    ASSERT_TRUE(diver.undo);
+    ki::InterpreterOptions o;
+    o.read_back = true;
+    ki::Interpreter in(field, o);
+    Display shown;
+    std::size_t fed = 0;
+    while (!diver.finished()) {
+      for (; fed < diver.signed_signs().size(); ++fed) {
+        if (diver.signed_signs()[fed] == roles.undo) continue;  // not taken
+        for (const ki::Event& e : in.feed(diver.signed_signs()[fed]).events) {
+          if (e.kind == ki::Event::Kind::kAbort) ++shown.dropped;
+          if (e.kind == ki::Event::Kind::kProgram) ++shown.completed, shown.last_completed = meant;
+        }
+        shown.pending.clear();
+        for (const ki::Signal& s : in.pending()) shown.pending.push_back(s.gesture);
+        shown.awaiting = in.awaiting_confirmation();
+      }
+      diver.act(shown);
+    }
+    const std::vector<std::string>& made = diver.signed_signs();
+    const auto undos = std::count(made.begin(), made.end(), roles.undo);
+    if (restart_after == 2) {
+      // The UNDO made, made again, then ABORT; then the statement whole
+      // from its start, without the slip, and confirmed.
+      EXPECT_EQ(undos, 2);
+      const auto abort = std::find(made.begin(), made.end(), roles.abort);
+      ASSERT_NE(abort, made.end());
+      EXPECT_EQ(std::vector<std::string>(abort - 2, abort), std::vector<std::string>(2, roles.undo));
+      std::vector<std::string> again(abort + 1, made.end());
+      std::vector<std::string> expected = meant;
+      expected.push_back(roles.confirm);
+      EXPECT_EQ(again, expected);
+      EXPECT_EQ(shown.completed, 1);
+    } else {
+      // Never restarting: UNDO after UNDO until the diver gives up.
+      EXPECT_EQ(std::count(made.begin(), made.end(), roles.abort), 0);
+      EXPECT_GT(undos, 2);
+      EXPECT_EQ(shown.completed, 0);
+    }
+  }
+}
+
 TEST(TrialTasks, BadTaskFilesNamed) {
   EXPECT_FALSE(find_task(kRoot + "/tests/interpreter/golden", 9).ok());
   auto missing = find_task(kRoot + "/no-such-folder", 1);

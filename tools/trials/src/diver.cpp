@@ -228,6 +228,8 @@ void ClosedLoopDiver::act(const Display& shown) {
   auto begin = [&](const std::string& g) {
     before_ = shown;
     in_statement_ = true;
+    correcting_ = false;
+    failed_corrections_ = 0;
     sign(g);
   };
   if (!in_statement_) return begin(choose(shown));
@@ -237,14 +239,17 @@ void ClosedLoopDiver::act(const Display& shown) {
   const bool must_look = last == roles_.confirm || last == roles_.abort || shown.awaiting;
   if (!must_look && r_.bernoulli(d_.look_away_probability)) {
     // Not looking: the diver takes it that the sign went in.
+    correcting_ = false;  // nor sees whether an UNDO did its work
     v = before_;
     if (last == roles_.undo) {
       if (!v.pending.empty()) v.pending.pop_back();
     } else {
       v.pending.push_back(last);
     }
-  } else if (v == before_ && waited_s_ < patience_s_) {
-    // Nothing yet: hold it on and look again.
+  } else if ((v == before_ || (last == roles_.abort && shown.dropped <= seen_dropped_)) &&
+             waited_s_ < patience_s_) {
+    // Nothing yet (an ABORT: until the statement is seen dropped): hold it
+    // on and look again.
     script_.steps.back().hold_s += d_.look_every_s;
     waited_s_ += d_.look_every_s;
     end_s_ = script_.duration_s();
@@ -264,7 +269,21 @@ void ClosedLoopDiver::act(const Display& shown) {
     seen_dropped_ = shown.dropped;
     return lower(d_.between_statements_s);
   }
-  const std::string g = choose(v);
+  if (correcting_) {
+    // The last UNDO was meant to take back the last signal, no more.
+    correcting_ = false;
+    if (v.pending != undone_ || v.awaiting) ++failed_corrections_;
+  }
+  std::string g = choose(v);
+  if (g == roles_.undo && !roles_.abort.empty() && d_.restart_after > 0 &&
+      failed_corrections_ >= d_.restart_after) {
+    // Corrections keep going wrong: drop the statement, start it again.
+    g = roles_.abort;
+  } else if (g == roles_.undo) {
+    correcting_ = true;
+    undone_ = v.pending;
+    if (!undone_.empty()) undone_.pop_back();
+  }
   if (g.empty()) {
     script_.steps.back().hold_s += d_.look_every_s;
     end_s_ = script_.duration_s();

@@ -130,6 +130,12 @@ class ClosedLoopDiver {
   Display before_;             // what was shown when the sign held now was begun
   double waited_s_ = 0.0;      // beyond its hold, waiting to see it
   int seen_completed_ = 0, seen_dropped_ = 0;
+  // Corrections in the statement signed now: an UNDO made expecting the
+  // display to show `undone_` next; the ones that did not (not taken, taken
+  // twice, another signal in meanwhile) counted, up to restart_after.
+  bool correcting_ = false;
+  std::vector<std::string> undone_;
+  int failed_corrections_ = 0;
   // The planned mistakes: a slip at (statement, position) with `slip_sign_`,
   // and ABORT after `abort_cut_` signs of a statement; -1 once made.
   int slip_statement_ = -1, slip_at_ = 0, abort_statement_ = -1, abort_cut_ = 0;

@@ -81,8 +81,9 @@ struct DiverModel {
   double approach = 1.2;                 // and the diver comes this much closer (× the hand's size) ...
   double approach_share = 0.6;           // ... up to the hand filling this share of the frame height
   double give_up_s = 30.0;               // then gives up past 3 × the open-loop length + this [s]
-  int restart_after = 2;                 // failed corrections (UNDO) in one statement, then ABORT and
-                                         // the statement again from its start; 0: never
+  int restart_after = 0;                 // failed corrections (UNDO) in one statement, then ABORT and
+                                         // the statement again from its start; 0: never (the default:
+                                         // 2 lost more than it saved, docs/field-trials.md)
 };
 
 // Something done to the frames of one stretch of time.

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <set>
-#include <sstream>
 #include <system_error>
 
 #include "afeis/camera/camera.hpp"
@@ -48,8 +47,10 @@ Flags recognizer_flags() {
 
 namespace {
 
-// "sim-1, sim-2" or "*": the vehicles whose photos this camera takes.
-Result<std::vector<std::string>> parse_vehicles(const std::string& list, const std::string& what) {
+// The items of a list separated by commas, blanks around them trimmed; an
+// empty one is an error that says what an item is (`empty`).
+Result<std::vector<std::string>> comma_items(const std::string& list, const std::string& what,
+                                             const std::string& empty) {
   std::vector<std::string> out;
   std::size_t start = 0;
   for (;;) {
@@ -57,31 +58,36 @@ Result<std::vector<std::string>> parse_vehicles(const std::string& list, const s
     std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const auto first = item.find_first_not_of(" \t");
     item = first == std::string::npos ? "" : item.substr(first, item.find_last_not_of(" \t") - first + 1);
-    if (item.empty()) return Error{what + " '" + list + "': an empty vehicle id (ids separated by commas, or *)"};
-    if (item != kAllVehicles) AFEIS_CHECK(check_id(item, what));
+    if (item.empty()) return Error{what + " '" + list + "': " + empty};
     out.push_back(item);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  if (out.size() > 1 && std::find(out.begin(), out.end(), kAllVehicles) != out.end()) {
+  return out;
+}
+
+// "sim-1, sim-2" or "*": the vehicles whose photos this camera takes.
+Result<std::vector<std::string>> parse_vehicles(const std::string& list, const std::string& what) {
+  AFEIS_TRY(out, comma_items(list, what, "an empty vehicle id (ids separated by commas, or *)"));
+  for (const auto& item : *out) {
+    if (item != kAllVehicles) AFEIS_CHECK(check_id(item, what));
+  }
+  if (out->size() > 1 && std::find(out->begin(), out->end(), kAllVehicles) != out->end()) {
     return Error{what + " '" + list + "': * (every vehicle) stands alone"};
   }
   return out;
 }
 
-// "interpreter, console": the services whose readers a script waits for.
+// "interpreter, console": the services whose readers a script waits for;
+// "" none.
 Result<std::vector<std::string>> parse_services(const std::string& list, const std::string& what) {
   static const std::set<std::string> kServices = {"interpreter", "vehicle", "console", "record"};
-  std::vector<std::string> out;
-  std::istringstream in(list);
-  for (std::string item; std::getline(in, item, ',');) {
-    const auto first = item.find_first_not_of(" \t");
-    if (first == std::string::npos) return Error{what + " '" + list + "': an empty service name"};
-    item = item.substr(first, item.find_last_not_of(" \t") - first + 1);
+  if (list.find_first_not_of(" \t") == std::string::npos) return std::vector<std::string>{};
+  AFEIS_TRY(out, comma_items(list, what, "an empty service name"));
+  for (const auto& item : *out) {
     if (kServices.count(item) == 0) {
       return Error{what + " '" + list + "': '" + item + "' is none of interpreter, vehicle, console, record"};
     }
-    out.push_back(item);
   }
   return out;
 }

@@ -45,8 +45,11 @@
       </rtps>
     </participant>
 
-    <!-- gesture/frames: a sensor stream; late is useless, loss is tolerated
-         by the confirmation window. -->
+    <!-- gesture/frames: a sensor stream, best effort: a lost frame is
+         tolerated by the confirmation window. The writer keeps 8; a reader
+         keeps 100 per camera (1 s at 100 Hz), so a reader whose loop stalls
+         (a slow card's fsync, a busy computer) reads the frames late, by
+         their own stamps, instead of losing the gesture signed meanwhile. -->
     <data_writer profile_name="gesture/frames">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
@@ -57,7 +60,7 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="gesture/frames">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos></topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>

@@ -144,6 +144,12 @@ class System {
       return true;
     }, 20s)) << "services did not come up";
   }
+  static std::vector<std::string> words(const std::string& text) {
+    std::istringstream in(text);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+  }
   static int count(const std::string& text, const std::string& what) {
     int n = 0;
     for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
@@ -154,19 +160,26 @@ class System {
   // 300 ms of no hand, a frame every 15 ms; then waits until the interpreter
   // has reported a signal for each.
   void sign(const std::string& text) {
-    std::istringstream in(text);
-    std::vector<std::string> gestures;
-    for (std::string g; in >> g;) gestures.push_back(g);
     const std::size_t before = observer_->signals().size();
-    for (const auto& g : gestures) {
+    show(text);
+    expect_signals(before, text);
+  }
+  // The first half of sign(): the frames, without waiting for the signals.
+  void show(const std::string& text) {
+    for (const auto& g : words(text)) {
       auto it = std::find(vocabulary_.begin(), vocabulary_.end(), g);
       ASSERT_NE(it, vocabulary_.end()) << g;
       publish_for(static_cast<int>(it - vocabulary_.begin()), 330ms);
       publish_for(-1, 300ms);
     }
-    ASSERT_TRUE(wait_until([&](const Observer& o) { return o.signals().size() >= before + gestures.size(); }, 10s))
-        << "the interpreter confirmed " << observer_->signals().size() - before << " of " << gestures.size()
-        << " signals of '" << text << "'";
+  }
+  // The second half: waits until the interpreter has reported a signal for
+  // each gesture of `text` since the observer had `before` signals.
+  void expect_signals(std::size_t before, const std::string& text) {
+    const std::size_t n = words(text).size();
+    ASSERT_TRUE(wait_until([&](const Observer& o) { return o.signals().size() >= before + n; }, 10s))
+        << "the interpreter confirmed " << observer_->signals().size() - before << " of " << n << " signals of '"
+        << text << "'";
   }
 
   // One frame of the test's camera ("test-camera"), numbered and stamped now:

@@ -3,6 +3,7 @@
 // plays the camera (it publishes gesture/frames as a recognizer does) and
 // watches every topic through the console's Observer (system.hpp). Every
 // wait is bounded.
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -131,6 +132,27 @@ TEST(SystemTest, AnInterpreterKilledAndRestartedKeepsWhatTheDiverDefined) {
   EXPECT_EQ(sys.state()->variables()[0].value(), 2.0);
   // Program ids stay unique across the restart.
   EXPECT_EQ(sys.observer().programs().count("interpreter/1"), 1u);
+}
+
+// An interpreter whose loop stalls (a slow card's fsync, a busy vehicle
+// computer) while the diver signs: the camera's frames wait in its reader
+// (keep last 100 per camera, docs/dds.md) and are read late, by their own
+// stamps. It stops for 1.3 s here, two whole gestures: 84 frames, which a
+// reader keeping 8 of them would have dropped.
+TEST(SystemTest, AnInterpreterThatStallsWhileTheDiverSignsStillHearsEverySignal) {
+  System sys;
+  sys.start({System::vehicle("sim-1"), System::interpreter()});
+  sys.wait_ready({"sim-1"});
+  const std::size_t before = sys.observer().signals().size();
+  ASSERT_TRUE(sys.launcher().kill("interpreter", SIGSTOP).ok());
+  sys.show("A 1");  // BEGIN 1
+  ASSERT_TRUE(sys.launcher().kill("interpreter", SIGCONT).ok());
+  sys.expect_signals(before, "A 1");
+  sys.sign("A thumb_down 2 B");  // DO DOWN 2 END
+  ASSERT_TRUE(sys.wait_until([](const Observer& o) { return executed(o, "sim-1") == "DOWN 2"; }, 20s))
+      << executed(sys.observer(), "sim-1");
+  ASSERT_NE(sys.state(), nullptr);
+  EXPECT_EQ(sys.state()->last_error(), "");
 }
 
 TEST(SystemTest, AVehicleRestartedDoesNotRunAFinishedProgramAgain) {

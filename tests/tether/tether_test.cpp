@@ -217,10 +217,11 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   EXPECT_GT(done->at, restored_at) << "the console saw an ack written during the cut before the cut ended";
   std::printf("cut: vehicle LOST at the console %.0f ms after the cut; program accepted on the vehicle %.0f ms and "
               "completed %s after it; the interpreter killed then, found the vehicle again %.0f ms after the cut, "
-              "%.0f ms after the kill (all during the cut)\n",
+              "%.0f ms after the kill, and the camera %.0f ms after the kill (all during the cut)\n",
               between(cut_at, lost->at), between(cut_at, accepted->at),
               completed ? (std::to_string(static_cast<int>(between(cut_at, completed->at))) + " ms").c_str() : "after the cut",
-              between(cut_at, found_vehicle->at), between(killed_at, found_vehicle->at));
+              between(cut_at, found_vehicle->at), between(killed_at, found_vehicle->at),
+              between(killed_at, found_camera->at));
   std::printf("restore: console shows the vehicle back after %.0f ms, the program's COMPLETED ack after %.0f ms, the "
               "interpreter's state after %.0f ms\n",
               between(restored_at, back->at), between(restored_at, done->at), between(restored_at, state->at));

@@ -11,6 +11,9 @@ camera: synthetic:recognition/synth/scripts/paper_worked_example.script
                              # model here runs on the mirror image): every frame goes to both
                              # models, the more confident answer wins and gesture/frames says
                              # which hand. Default none: the right hand only (--left-model)
+# reject_threshold: 0.8      # a hand whose best gesture is less probable is unknown (0-1);
+                             # default: the model file's (afeis train chooses it; the shipped
+                             # model's 0.95). afeis trials runs 0.8 (docs/field-trials.md)
 # segmentation: glove.yaml   # afeis calibrate writes one for your glove
 width: 640                   # [px]
 height: 480                  # [px]

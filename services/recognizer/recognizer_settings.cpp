@@ -31,6 +31,9 @@ Flags recognizer_flags() {
              "a left-hand model (afeis train --mirror) run beside --model on every frame; the more confident "
              "answer wins and gesture/frames says which hand (default: config 'left_model', else none: the right "
              "hand only)")
+      .value("reject-threshold", "P",
+             "a hand whose most probable gesture is below this probability (0-1) is unknown (default: config "
+             "'reject_threshold', else the model file's)")
       .value("segmentation", "YAML", "segmentation configuration (afeis calibrate writes one)")
       .toggle("loop", "start a scripted or file source over at its end")
       .toggle("exit-at-end", "exit when the camera ends (a file or a script)")
@@ -110,7 +113,7 @@ bool wait_for_met(const std::vector<std::string>& wait_for, const std::vector<st
 Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   AFEIS_TRY(loaded, Config::load(flags.get("config").value_or("")));
   const Config& c = *loaded;
-  AFEIS_CHECK(c.only({"id", "camera", "model", "left_model", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
+  AFEIS_CHECK(c.only({"id", "camera", "model", "left_model", "reject_threshold", "segmentation", "width", "height", "fps", "realtime", "loop", "seed",
                       "top_k", "wait_for_readers", "wait_for", "lead_in_s", "exit_at_end", "snapshot_dir",
                       "snapshot_vehicles", "preview_fps", "preview_width", "preview_max_bytes"}));
   AFEIS_TRY(id, c.text("id", "camera"));
@@ -171,6 +174,16 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
 
   AFEIS_TRY(m, cnn::load_model(s.model_path));
   s.model.emplace(std::move(*m));
+  // The rejection threshold: the flag, the key, else the model file's (each model's own).
+  std::optional<double> threshold;
+  if (flags.has("reject-threshold")) {
+    AFEIS_TRY(t, flags.get_double("reject-threshold", 0, 1));
+    threshold = *t;
+  } else if (c.has("reject_threshold")) {
+    AFEIS_TRY(t, c.number("reject_threshold", 0, 1, 0));
+    threshold = *t;
+  }
+  if (threshold) s.model->reject_threshold = static_cast<float>(*threshold);
   if (!s.left_model_path.empty()) {
     const std::string what = flags.has("left-model") ? std::string("--left-model") : c.where("left_model");
     if (s.model->hand == cnn::Hand::kLeft) {
@@ -182,6 +195,7 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
                    " (the same names in the same order)"};
     }
     s.left_model.emplace(std::move(*left));
+    if (threshold) s.left_model->reject_threshold = static_cast<float>(*threshold);
   }
   if (!segmentation_path.empty()) {
     AFEIS_TRY(seg, segment::read_segment_config(segmentation_path));

@@ -207,6 +207,33 @@ TEST(RecognizerSettingsTest, ALeftModelMustNameTheSameGestures) {
   EXPECT_FALSE(none->left_model.has_value());
 }
 
+TEST(RecognizerSettingsTest, TheRejectThresholdIsTheModelsUnlessTheFileOrTheFlagSetsIt) {
+  TempDir dir("recognizer_settings_threshold");
+  const std::string script = "synthetic:recognition/synth/scripts/task1_down_photo.script";
+  auto shipped = cnn::load_model("models/gestures.afm");
+  ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+  auto d = settings({"--camera", script});
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(d->model->reject_threshold, shipped->reject_threshold);
+
+  const std::string config = dir.write("r.yaml", "camera: " + script + "\nreject_threshold: 0.8\n");
+  auto f = settings({"--config", config, "--left-model", "models/gestures.afm"});
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_FLOAT_EQ(f->model->reject_threshold, 0.8f);
+  EXPECT_FLOAT_EQ(f->left_model->reject_threshold, 0.8f) << "both hands' models";
+  auto flag = settings({"--config", config, "--reject-threshold", "0.6"});
+  ASSERT_TRUE(flag.ok()) << flag.error().message;
+  EXPECT_FLOAT_EQ(flag->model->reject_threshold, 0.6f) << "the flag wins over the file";
+
+  const std::string bad = dir.write("bad.yaml", "camera: " + script + "\nreject_threshold: 1.5\n");
+  auto b = settings({"--config", bad});
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(b.error().message.rfind(bad + ":2: reject_threshold", 0), 0u) << b.error().message;
+  auto bf = settings({"--camera", script, "--reject-threshold", "high"});
+  ASSERT_FALSE(bf.ok());
+  EXPECT_EQ(bf.error().message.rfind("--reject-threshold", 0), 0u) << bf.error().message;
+}
+
 // The files in `dir`, hidden ones too, sorted.
 std::vector<std::string> files_in(const std::string& dir) {
   std::vector<std::string> out;

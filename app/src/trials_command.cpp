@@ -203,6 +203,7 @@ int run_trials(const std::vector<std::string>& args) {
       .value("mode", "MODE", "the confirmation filter: edge or window", "edge")
       .value("rejection", "on|off", "the unknown-gesture rejection (reject class and threshold)", "on")
       .value("feedback", "KIND", "what the diver sees: none, display or readback (docs/field-trials.md)", "readback")
+      .value("show-signals", "on|off", "the display also lists the signals taken, newest last", "on")
       .value("report", "FILE", "also write a markdown report, and FILE's name with .png: a bar chart")
       .value("keymap-out", "DIR", "write the variants' keymaps to DIR/taskN-VARIANT/")
       .value("threads", "T", "interactions run at once; 0: every core", "0")
@@ -242,6 +243,10 @@ int run_trials(const std::vector<std::string>& args) {
   const auto feedback = tr::feedback_from_string(*flags.get("feedback"));
   if (!feedback) {
     return flags.usage_error("--feedback must be 'none', 'display' or 'readback', got '" + *flags.get("feedback") + "'");
+  }
+  const std::string show_signals = *flags.get("show-signals");
+  if (show_signals != "on" && show_signals != "off") {
+    return flags.usage_error("--show-signals must be 'on' or 'off', got '" + show_signals + "'");
   }
   const std::string report = flags.get("report").value_or("");
   const std::string chart_path = report.empty() ? "" : fs::path(report).replace_extension(".png").string();
@@ -305,12 +310,14 @@ int run_trials(const std::vector<std::string>& args) {
   settings.rejection = rejection == "on";
   settings.feedback = *feedback;
   settings.seed = static_cast<std::uint64_t>(*seed);
+  settings.trace = !report.empty();
+  settings.show_signals = show_signals == "on";
   const int thread_count = *threads > 0 ? static_cast<int>(*threads)
                                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::printf("afeis trials: %zu tasks x %zu variants x %lld interactions, seed %lld, filter %s, rejection %s, "
-              "feedback %s, %dx%d at %g frames/s, %d threads\n",
+              "feedback %s, signals shown %s, %dx%d at %g frames/s, %d threads\n",
               task_list.size(), variants->size(), static_cast<long long>(*n), static_cast<long long>(*seed),
-              flags.get("mode")->c_str(), rejection.c_str(), tr::feedback_name(*feedback), settings.width, settings.height, settings.fps, thread_count);
+              flags.get("mode")->c_str(), rejection.c_str(), tr::feedback_name(*feedback), show_signals.c_str(), settings.width, settings.height, settings.fps, thread_count);
   std::fflush(stdout);
   const tr::TrialRunner runner(*model, settings, filters);
   Progress progress("afeis trials");
@@ -345,6 +352,11 @@ int run_trials(const std::vector<std::string>& args) {
                << tr::outcome_name(r.outcome) << (r.undo ? ", undo" : "") << (r.abort ? ", abort" : "")
                << (r.second_hand ? ", second hand" : "") << "; meant `" << join(r.intended) << "`, confirmed `"
                << join(r.confirmed) << "`" << (r.sent.empty() ? "" : ", sent `" + join(r.sent) + "`") << "\n";
+      if (!r.trace.empty()) {
+        failures << "\n  ```\n";
+        for (const std::string& line : r.trace) failures << "  " << line << "\n";
+        failures << "  ```\n\n";
+      }
     }
   }
   const std::string table = table_text(summary, false);
@@ -368,7 +380,7 @@ int run_trials(const std::vector<std::string>& args) {
     std::ofstream md(report);
     md << "# afeis trials\n\n`afeis trials " << join(args) << "`\n\n"
        << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << ", feedback "
-       << tr::feedback_name(*feedback) << ", " << settings.width << "x"
+       << tr::feedback_name(*feedback) << ", signals shown " << show_signals << ", " << settings.width << "x"
        << settings.height << " at " << settings.fps << " frames/s, seed " << *seed << ".\n\n"
        << table_text(summary, true) << "\n" << totals.str() << "\n![chart](" << fs::path(chart_path).filename().string()
        << ")\n\n## Failed interactions\n\n" << (failures.str().empty() ? "None.\n" : failures.str());

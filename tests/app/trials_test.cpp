@@ -248,6 +248,7 @@ void take_all(const ClosedLoopDiver& diver, std::size_t* fed, ki::Interpreter* i
   for (; *fed < diver.signed_signs().size(); ++*fed) {
     std::vector<std::string> before;
     for (const ki::Signal& s : in->pending()) before.push_back(s.gesture);
+    shown->taken.push_back(diver.signed_signs()[*fed]);
     for (const ki::Event& e : in->feed(diver.signed_signs()[*fed]).events) {
       if (e.kind == ki::Event::Kind::kAbort) ++shown->dropped;
       if (e.kind == ki::Event::Kind::kProgram || e.kind == ki::Event::Kind::kDefine) {
@@ -269,8 +270,11 @@ TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
   DiverModel model;
   model.look_away_probability = 0.0;
   int aborts = 0;
-  for (std::uint64_t i = 0; i < 40; ++i) {
-    ClosedLoopDiver diver(*task, field, model, 3, i, true);
+  std::vector<std::string> without_log;
+  for (std::uint64_t run = 0; run < 80; ++run) {
+    const std::uint64_t i = run / 2;
+    const bool reads_log = run % 2 == 1;
+    ClosedLoopDiver diver(*task, field, model, 3, i, true, reads_log);
     ki::InterpreterOptions o;
     o.read_back = true;
     ki::Interpreter in(field, o);
@@ -294,6 +298,9 @@ TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
     if (!diver.abort) {
       EXPECT_EQ(made.size(), task->signals().size() + (diver.undo ? 2u : 0u)) << i;
     }
+    // Every sign taken at once: the display's log changes nothing.
+    if (reads_log) EXPECT_EQ(diver.signed_signs(), without_log) << i;
+    without_log = diver.signed_signs();
     aborts += diver.abort;
   }
   EXPECT_GT(aborts, 0);
@@ -353,6 +360,46 @@ TEST(TrialDiver, TwoFailedCorrectionsAbortAndSignTheStatementAgain) {
       EXPECT_GT(undos, 2);
       EXPECT_EQ(shown.completed, 0);
     }
+  }
+}
+
+// A sign taken late, after the diver made it again: without the display's
+// log the diver takes the late change for the sign held and goes on; with
+// it, the diver holds the sign on until the log shows that one.
+TEST(TrialDiver, WithTheLogALateSignIsNotTakenForTheOneHeld) {
+  const auto vocab = vocabulary();
+  const ki::KeymapSet field = load("keymaps/field", vocab);
+  auto task = find_task(kRoot + "/tests/interpreter/golden", 1);
+  ASSERT_TRUE(task.ok()) << task.error().message;
+  DiverModel model;
+  model.look_away_probability = 0.0;
+  model.undo_probability = 0.0;
+  model.abort_probability = 0.0;
+  for (bool reads_log : {true, false}) {
+    SCOPED_TRACE(reads_log ? "with the log" : "without the log");
+    ClosedLoopDiver diver(*task, field, model, 3, 0, true, reads_log);
+    const auto& made = diver.signed_signs();
+    Display shown;
+    diver.act(shown);
+    ASSERT_EQ(made, words("A"));
+    shown.pending = shown.taken = words("A");
+    diver.act(shown);
+    ASSERT_EQ(made, words("A 1"));
+    // The 1 not taken: held on, then made again.
+    for (int looks = 0; made.size() == 2 && looks < 50; ++looks) diver.act(shown);
+    ASSERT_EQ(made, words("A 1 1"));
+    // Now the first 1 shows.
+    shown.pending = shown.taken = words("A 1");
+    diver.act(shown);
+    if (!reads_log) {
+      EXPECT_EQ(made, words("A 1 1 A")) << "the late 1 taken for the one held";
+      continue;
+    }
+    EXPECT_EQ(made, words("A 1 1")) << "the 1 held is not in the log yet";
+    // The second 1 in the log (ignored): the one held was seen taken.
+    shown.taken = words("A 1 1");
+    diver.act(shown);
+    EXPECT_EQ(made, words("A 1 1 A"));
   }
 }
 

@@ -129,8 +129,8 @@ double append_sign(sy::Rng& r, const DiverModel& d, double hold, double move, co
 }
 
 ClosedLoopDiver::ClosedLoopDiver(const Task& task, const ki::KeymapSet& keymaps, const DiverModel& d,
-                                 std::uint64_t seed, std::uint64_t index, bool read_back)
-    : d_(d), statements_(task.statements), read_back_(read_back) {
+                                 std::uint64_t seed, std::uint64_t index, bool read_back, bool reads_log)
+    : d_(d), statements_(task.statements), read_back_(read_back), reads_log_(reads_log) {
   // The same first draws as plan_interaction: the same pace, water and sway
   // as the diver without feedback of this interaction.
   r_ = sy::Rng::for_item(seed, sy::hash_words(static_cast<std::uint64_t>(task.number), index), 11);
@@ -191,6 +191,7 @@ void ClosedLoopDiver::sign(const std::string& g) {
   const bool after = !script_.steps.empty() && script_.steps.back().gesture != "-";
   append_sign(r_, d_, hold_, move_, g, after, &script_.steps, &disturbances_);
   signed_.push_back(g);
+  if (reads_log_) unseen_.emplace_back(signed_.size() - 1, g);
   waited_s_ = 0.0;
   end_s_ = script_.duration_s();
 }
@@ -206,10 +207,40 @@ void ClosedLoopDiver::finish() {
   finished_ = true;
 }
 
+void ClosedLoopDiver::note(const Display& seen, const std::string& what) {
+  if (!trace) return;
+  std::string line = "diver saw";
+  for (const std::string& g : seen.pending) line += " " + g;
+  if (seen.pending.empty()) line += " nothing";
+  if (seen.awaiting) line += " (awaiting)";
+  decisions_.emplace_back(end_s_, line + " -> " + what);
+}
+
+bool ClosedLoopDiver::read_log(const Display& shown) {
+  bool foreign = false;
+  for (; log_read_ < shown.taken.size(); ++log_read_) {
+    const std::string& g = shown.taken[log_read_];
+    auto it = std::find_if(unseen_.begin(), unseen_.end(), [&g](const auto& u) { return u.second == g; });
+    if (it == unseen_.end()) {
+      foreign = true;
+    } else {
+      unseen_.erase(unseen_.begin(), it + 1);  // this one, and any older ones lost
+    }
+  }
+  return foreign;
+}
+
+bool ClosedLoopDiver::held_not_taken() const {
+  return !unseen_.empty() && unseen_.back().first + 1 == signed_.size();
+}
+
 void ClosedLoopDiver::act(const Display& shown) {
   if (finished_) return;
   reaction_s_ = reaction_base_ * draw(r_, d_.reaction_jitter);  // for the next look
-  if (end_s_ >= give_up_s_ || statement_ >= statements_.size()) return finish();
+  if (end_s_ >= give_up_s_ || statement_ >= statements_.size()) {
+    note(shown, end_s_ >= give_up_s_ ? "gives up" : "done");
+    return finish();
+  }
   const std::vector<std::string>& meant = statements_[statement_];
   // What to sign now toward `meant`, the planned mistakes first.
   auto choose = [&](const Display& v) {
@@ -226,6 +257,9 @@ void ClosedLoopDiver::act(const Display& shown) {
     return next_sign(meant, v, roles_);
   };
   auto begin = [&](const std::string& g) {
+    note(shown, "begins with " + g);
+    unseen_.clear();  // a statement afresh: what is in the log now is past
+    log_read_ = shown.taken.size();
     before_ = shown;
     in_statement_ = true;
     correcting_ = false;
@@ -237,8 +271,10 @@ void ClosedLoopDiver::act(const Display& shown) {
   const std::string& last = signed_.back();
   Display v = shown;
   const bool must_look = last == roles_.confirm || last == roles_.abort || shown.awaiting;
+  bool waiting = false;  // reads_log: the sign held is not in the log yet, and nothing else came
   if (!must_look && r_.bernoulli(d_.look_away_probability)) {
     // Not looking: the diver takes it that the sign went in.
+    note(shown, "looks away");
     correcting_ = false;  // nor sees whether an UNDO did its work
     v = before_;
     if (last == roles_.undo) {
@@ -246,14 +282,20 @@ void ClosedLoopDiver::act(const Display& shown) {
     } else {
       v.pending.push_back(last);
     }
-  } else if ((v == before_ || (last == roles_.abort && shown.dropped <= seen_dropped_)) &&
-             waited_s_ < patience_s_) {
-    // Nothing yet (an ABORT: until the statement is seen dropped): hold it
-    // on and look again.
-    script_.steps.back().hold_s += d_.look_every_s;
-    waited_s_ += d_.look_every_s;
-    end_s_ = script_.duration_s();
-    return;
+  } else {
+    // Without the log, any change since the sign was begun is taken as its
+    // effect, even a late view of the sign before it; with the log, only
+    // the sign itself in the log, or a signal not made.
+    if (reads_log_) waiting = !read_log(shown) && held_not_taken();
+    const bool nothing_yet = reads_log_ ? waiting : v == before_;
+    if ((nothing_yet || (last == roles_.abort && shown.dropped <= seen_dropped_)) && waited_s_ < patience_s_) {
+      // Nothing yet (an ABORT: until the statement is seen dropped): hold it
+      // on and look again.
+      script_.steps.back().hold_s += d_.look_every_s;
+      waited_s_ += d_.look_every_s;
+      end_s_ = script_.duration_s();
+      return;
+    }
   }
   if (shown.completed > seen_completed_) {
     // A statement took effect: mine, next; another one (no read-back, or a
@@ -261,18 +303,23 @@ void ClosedLoopDiver::act(const Display& shown) {
     seen_completed_ = shown.completed;
     seen_dropped_ = shown.dropped;
     if (shown.last_completed == meant) ++statement_;
+    note(shown, shown.last_completed == meant ? "statement done" : "another statement ran: again");
     if (statement_ >= statements_.size()) return finish();
     return lower(d_.between_statements_s);
   }
   if (shown.dropped > seen_dropped_) {
     // Dropped (ABORT, a broken rule): the hand down, the statement again.
     seen_dropped_ = shown.dropped;
+    note(shown, "statement dropped: again");
     return lower(d_.between_statements_s);
   }
   if (correcting_) {
     // The last UNDO was meant to take back the last signal, no more.
     correcting_ = false;
-    if (v.pending != undone_ || v.awaiting) ++failed_corrections_;
+    if (v.pending != undone_ || v.awaiting) {
+      ++failed_corrections_;
+      note(shown, "the UNDO went wrong");
+    }
   }
   std::string g = choose(v);
   if (g == roles_.undo && !roles_.abort.empty() && d_.restart_after > 0 &&
@@ -289,7 +336,9 @@ void ClosedLoopDiver::act(const Display& shown) {
     end_s_ = script_.duration_s();
     return;
   }
-  if (g == last && v == before_) {
+  const bool not_taken = g == last && (reads_log_ ? waiting : v == before_);
+  note(v, (not_taken ? "again, lowered, closer: " : "signs ") + g);
+  if (not_taken) {
     // Made and not taken: the hand down a moment, so the next one is seen
     // afresh, and closer to the camera.
     closer_.emplace_back(end_s_, std::min(closer_.back().second * d_.approach, 4.0));

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -45,6 +46,62 @@ bool directive(const std::string& line, const std::string& name, std::string* va
 // An index into `count` (> 0) items from a uniform draw u in [0, 1).
 std::size_t pick(double u, std::size_t count) {
   return std::min(count - 1, static_cast<std::size_t>(u * static_cast<double>(count)));
+}
+
+const char* disposition_name(ki::Disposition d) {
+  switch (d) {
+    case ki::Disposition::kAccepted: return "accepted";
+    case ki::Disposition::kIgnored: return "ignored";
+    case ki::Disposition::kUndone: return "undone";
+    case ki::Disposition::kAborted: return "aborted";
+    case ki::Disposition::kRejected: return "refused";
+  }
+  return "?";
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f s", s);
+  return buf;
+}
+
+// One frame as the trace keeps it: the script step, whether it was held,
+// and what the recognizer read ("-" no hand, "?A" a hand refused as
+// unknown whose most probable gesture was A).
+struct FrameNote {
+  double t_s = 0.0;
+  int step = 0;
+  bool held = false;
+  std::string read;
+};
+
+// The trace's lines (InteractionResult::trace): each sign of `script` held,
+// with what its frames were read as, most first, merged in time order with
+// `confirmed` (time, line).
+std::vector<std::string> make_trace(const sy::Script& script, const std::vector<FrameNote>& frames,
+                                    std::vector<std::pair<double, std::string>> confirmed, double fps) {
+  std::vector<std::pair<double, std::string>> lines;
+  std::vector<std::vector<const FrameNote*>> of_step(script.steps.size());
+  for (const FrameNote& f : frames)
+    if (f.held && f.step >= 0 && static_cast<std::size_t>(f.step) < of_step.size())
+      of_step[static_cast<std::size_t>(f.step)].push_back(&f);
+  for (std::size_t i = 0; i < script.steps.size(); ++i) {
+    if (script.steps[i].gesture == "-" || of_step[i].empty()) continue;
+    std::vector<std::pair<std::string, int>> counts;
+    for (const FrameNote* f : of_step[i]) {
+      auto it = std::find_if(counts.begin(), counts.end(), [f](const auto& c) { return c.first == f->read; });
+      if (it == counts.end()) counts.emplace_back(f->read, 1); else ++it->second;
+    }
+    std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+    std::string line = "sign " + script.steps[i].gesture + " " + seconds_text(static_cast<double>(of_step[i].size()) / fps) + ":";
+    for (const auto& [read, n] : counts) line += " " + read + "x" + std::to_string(n);
+    lines.emplace_back(of_step[i].front()->t_s, line);
+  }
+  lines.insert(lines.end(), confirmed.begin(), confirmed.end());
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (const auto& [t, line] : lines) out.push_back(seconds_text(t) + " " + line);
+  return out;
 }
 
 double bump(double local, double length) {
@@ -225,14 +282,25 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
   auto show = [&](std::int64_t t_ms) {
     display.pending = gestures();
     display.awaiting = interpreter.awaiting_confirmation();
-    if (display != shown.back().second) shown.emplace_back(t_ms, display);
+    if (display != shown.back().second || display.taken.size() != shown.back().second.taken.size())
+      shown.emplace_back(t_ms, display);
   };
+  std::vector<FrameNote> frame_notes;
+  std::vector<std::pair<double, std::string>> confirmed_notes;
   auto accept = [&](const std::vector<ki::ConfirmedSignal>& signals) {
     for (const ki::ConfirmedSignal& s : signals) {
       out.confirmed.push_back(s.gesture);
       before = gestures();
-      handle(interpreter.feed(s.gesture, s.t_ms).events, &s.gesture);
+      const ki::FeedResult fed = interpreter.feed(s.gesture, s.t_ms);
+      display.taken.push_back(s.gesture);
+      handle(fed.events, &s.gesture);
       show(s.t_ms);
+      if (settings_.trace) {
+        std::string line = "=> " + s.gesture + " " + disposition_name(fed.disposition) + ", shown:";
+        for (const std::string& g : display.pending) line += " " + g;
+        if (display.awaiting) line += " (awaiting CONFIRM)";
+        confirmed_notes.emplace_back(static_cast<double>(s.t_ms) / 1000.0, line);
+      }
     }
   };
   const auto& names = w->recognizer.class_names();
@@ -290,6 +358,12 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
       rec.gesture = names[static_cast<std::size_t>(cls)];
       rec.confidence = f.confidence;
     }
+    if (settings_.trace) {
+      // A hand refused as unknown, with the gesture it was closest to: "?A".
+      std::string read = rec.gesture ? *rec.gesture : "-";
+      if (!rec.gesture && f.hand) read = "?" + (f.best >= 0 ? names[static_cast<std::size_t>(f.best)] : std::string());
+      frame_notes.push_back({t, truth.step, held, read});
+    }
     before = gestures();
     handle(interpreter.tick(rec.t_ms), nullptr);
     show(rec.t_ms);
@@ -298,6 +372,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
     return Status::Ok();
   };
 
+  sy::Script played;  // the script as it was played to its end, for the trace
   if (settings_.feedback == Feedback::kNone) {
     const Performance perf = plan_interaction(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index);
     sy::ScriptOptions options = perf.options;
@@ -307,9 +382,11 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
     out.undo = perf.undo;
     out.abort = perf.abort;
     for (int i = 0; i < timeline.frame_count(); ++i) AFEIS_CHECK(play(timeline, perf.disturbances, 1.0, i));
+    if (settings_.trace) played = perf.script;
   } else {
     ClosedLoopDiver diver(*cell.task, *cell.keymaps, settings_.diver, settings_.seed, index,
-                          settings_.feedback == Feedback::kReadBack);
+                          settings_.feedback == Feedback::kReadBack, settings_.show_signals);
+    diver.trace = settings_.trace;
     out.undo = diver.undo;
     out.abort = diver.abort;
     sy::ScriptOptions options = diver.options();
@@ -335,6 +412,10 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
       AFEIS_CHECK(play(*timeline, diver.disturbances(), diver.closer_at(i / settings_.fps), i));
     }
     out.intended = diver.signed_signs();
+    if (settings_.trace) {
+      played = diver.script();
+      confirmed_notes.insert(confirmed_notes.end(), diver.decisions().begin(), diver.decisions().end());
+    }
   }
   const std::int64_t end_ms = std::llround(out.frames / settings_.fps * 1000.0) + settings_.flush_ms;
   accept((*filter)->flush(end_ms));
@@ -343,6 +424,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
   out.duration_s = out.frames / settings_.fps;
   out.outcome = classify(cell.task->expected_programs, out.sent);
   out.errors = align_signals(out.intended, out.confirmed);
+  if (settings_.trace) out.trace = make_trace(played, frame_notes, std::move(confirmed_notes), settings_.fps);
   return out;
 }
 

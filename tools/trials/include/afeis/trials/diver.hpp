@@ -28,6 +28,11 @@ struct Display {
   int completed = 0;      // statements that took effect
   int dropped = 0;        // statements dropped: ABORT, a broken rule, the timeout
   std::vector<std::string> last_completed;  // the signals of the last one that took effect
+  // Every signal the system took, in order, whatever it did with it (added,
+  // UNDO, refused, ignored): the display's log of the newest signals, which
+  // tells the diver which sign a change came from (TrialSettings::show_signals).
+  // Not compared: a diver without the log sees only the rest.
+  std::vector<std::string> taken;
   bool operator==(const Display& o) const {
     return pending == o.pending && awaiting == o.awaiting && completed == o.completed && dropped == o.dropped;
   }
@@ -89,8 +94,10 @@ double append_sign(synth::Rng& r, const DiverModel& d, double hold, double move,
 class ClosedLoopDiver {
  public:
   // `read_back`: statements wait for CONFIRM (the diver checks and confirms).
+  // `reads_log`: the diver reads Display::taken and waits for the sign held
+  // to be taken, whatever else changed (a late view of an earlier sign).
   ClosedLoopDiver(const Task& task, const interpreter::KeymapSet& keymaps, const DiverModel& diver,
-                  std::uint64_t seed, std::uint64_t index, bool read_back);
+                  std::uint64_t seed, std::uint64_t index, bool read_back, bool reads_log = false);
 
   const synth::Script& script() const { return script_; }
   const synth::ScriptOptions& options() const { return options_; }
@@ -107,8 +114,17 @@ class ClosedLoopDiver {
   // Extends the script past end_s(), seeing `shown`.
   void act(const Display& shown);
   bool undo = false, abort = false;  // a slip taken back with UNDO, a statement abandoned with ABORT, planned
+  // With `trace` set, each decision of act(): (time [s], "saw ... -> what").
+  bool trace = false;
+  const std::vector<std::pair<double, std::string>>& decisions() const { return decisions_; }
 
  private:
+  void note(const Display& seen, const std::string& what);
+  // Reads the log entries of `shown` not read yet against the signs made and
+  // not yet seen taken; whether one was none of them (a signal not made).
+  bool read_log(const Display& shown);
+  // Whether the sign held now has not been seen taken (reads_log).
+  bool held_not_taken() const;
   void sign(const std::string& g);
   void lower(double seconds);
   void finish();
@@ -116,7 +132,7 @@ class ClosedLoopDiver {
   const DiverModel& d_;
   std::vector<std::vector<std::string>> statements_;
   Roles roles_;
-  bool read_back_;
+  bool read_back_, reads_log_;
   synth::Rng r_;
   synth::Script script_;
   synth::ScriptOptions options_;
@@ -141,6 +157,11 @@ class ClosedLoopDiver {
   int slip_statement_ = -1, slip_at_ = 0, abort_statement_ = -1, abort_cut_ = 0;
   std::string slip_sign_;
   bool finished_ = false;
+  std::vector<std::pair<double, std::string>> decisions_;
+  // reads_log: the signs made and not yet seen in the log (index into
+  // signed_, gesture), oldest first; the log's entries read so far.
+  std::vector<std::pair<std::size_t, std::string>> unseen_;
+  std::size_t log_read_ = 0;
 };
 
 }  // namespace afeis::trials

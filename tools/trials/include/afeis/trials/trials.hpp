@@ -134,10 +134,14 @@ struct TrialSettings {
   double fps = 15.0;              // camera rate [frames/s]
   bool rejection = true;          // false: the most probable gesture of every hand, never "unknown"
   Feedback feedback = Feedback::kReadBack;
+  // With feedback, the display also lists the signals taken (Display::taken),
+  // and the diver waits for the sign held to appear in it.
+  bool show_signals = true;
   std::int64_t flush_ms = 1000;   // after the last frame, time is moved on this far
   std::uint64_t seed = 1;
   DiverModel diver;
   segment::SegmentConfig segmentation;
+  bool trace = false;             // fill InteractionResult::trace (afeis trials --report)
 };
 
 struct InteractionResult {
@@ -147,6 +151,10 @@ struct InteractionResult {
   int frames = 0;
   bool undo = false, abort = false, second_hand = false;
   std::vector<std::string> intended, confirmed, sent;
+  // With TrialSettings::trace, in time order: each sign the diver held and
+  // what the recognizer read in its frames ("4.20 s sign B 1.10 s: 4x9 Bx3 ?Bx2 -x1"),
+  // and each confirmed signal with what the interpreter did and then showed.
+  std::vector<std::string> trace;
 };
 
 // One cell of the table: a task and a keymap variant of it.

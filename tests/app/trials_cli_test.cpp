@@ -39,7 +39,7 @@ TEST(TrialsCli, SliceIsReproducibleAndShaped) {
       R"(\{"task":4,"variant":"ten","success":[01],"n":1,"wrong_program":0\}\],"min_success_rate":(0|1)\})");
   // With read-back (the default) no different program is ever sent.
   EXPECT_TRUE(std::regex_match(json, shape)) << json;
-  EXPECT_NE(one.out.find("feedback readback"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("feedback readback, signals shown on"), std::string::npos) << one.out;
   EXPECT_EQ(json, last_line(two.out)) << "same seed, another thread count";
   // The paper's column is printed beside ours.
   EXPECT_NE(one.out.find("paper S/F"), std::string::npos) << one.out;
@@ -64,6 +64,7 @@ TEST(TrialsCli, BadFlagsNamed) {
                         Case{"--feedback eyes", "--feedback must be 'none', 'display' or 'readback', got 'eyes'"},
                         Case{"--repeat-gap-ms -1", "--repeat-gap-ms must be a whole number from 0 to 600000, got '-1'"},
                         Case{"--rejection maybe", "--rejection must be 'on' or 'off', got 'maybe'"},
+                        Case{"--show-signals yes", "--show-signals must be 'on' or 'off', got 'yes'"},
                         Case{"--golden /nonexistent-trials", "/nonexistent-trials: cannot read the task folder"}}) {
     const Outcome r = run_afeis(std::string("trials ") + c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;

@@ -299,7 +299,9 @@ TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
       EXPECT_EQ(made.size(), task->signals().size() + (diver.undo ? 2u : 0u)) << i;
     }
     // Every sign taken at once: the display's log changes nothing.
-    if (reads_log) EXPECT_EQ(diver.signed_signs(), without_log) << i;
+    if (reads_log) {
+      EXPECT_EQ(diver.signed_signs(), without_log) << i;
+    }
     without_log = diver.signed_signs();
     aborts += diver.abort;
   }

@@ -37,6 +37,13 @@ namespace fs = std::filesystem;
 
 constexpr int kTasks = 8;
 
+// The recognizer's rejection threshold as the trials run it by default
+// (docs/field-trials.md, "Measured: ..."): the shipped model's 0.95 refuses
+// the signs of some divers again and again; 0.8 lets a sign through that
+// the diver could only repeat, and read-back catches what it gets wrong.
+// The reject class stays whatever the threshold.
+constexpr const char* kTrialRejectThreshold = "0.8";
+
 // The edge filter as the trials run it by default (docs/confirmation.md,
 // "Tuned on the field trials"): a longer window against passing shapes, and
 // a gap before the same gesture again against a held sign taken twice.
@@ -202,6 +209,8 @@ int run_trials(const std::vector<std::string>& args) {
       .value("variants", "LIST", "keymap variants: minimal, ten, none", "minimal,ten,none")
       .value("mode", "MODE", "the confirmation filter: edge or window", "edge")
       .value("rejection", "on|off", "the unknown-gesture rejection (reject class and threshold)", "on")
+      .value("reject-threshold", "P", "a gesture below this probability is unknown; 'model': the model file's",
+             kTrialRejectThreshold)
       .value("feedback", "KIND", "what the diver sees: none, display or readback (docs/field-trials.md)", "readback")
       .value("show-signals", "on|off", "the display also lists the signals taken, newest last", "on")
       .value("report", "FILE", "also write a markdown report, and FILE's name with .png: a bar chart")
@@ -262,6 +271,11 @@ int run_trials(const std::vector<std::string>& args) {
   const std::string model_path = flags.get("model").value_or(pipeline::default_model_path());
   auto model = cnn::load_model(model_path);
   if (!model.ok()) return flags.usage_error("--model " + model.error().message);
+  if (*flags.get("reject-threshold") != "model") {
+    auto threshold = flags.get_double("reject-threshold", 0.0, 1.0);
+    if (!threshold.ok()) return flags.usage_error(threshold.error().message + " (or 'model')");
+    model->reject_threshold = static_cast<float>(*threshold);
+  }
   std::vector<std::string> vocabulary = model->class_names;
   if (cnn::reject_class_of(vocabulary) >= 0) vocabulary.pop_back();
 
@@ -315,9 +329,9 @@ int run_trials(const std::vector<std::string>& args) {
   const int thread_count = *threads > 0 ? static_cast<int>(*threads)
                                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::printf("afeis trials: %zu tasks x %zu variants x %lld interactions, seed %lld, filter %s, rejection %s, "
-              "feedback %s, signals shown %s, %dx%d at %g frames/s, %d threads\n",
+              "reject threshold %g, feedback %s, signals shown %s, %dx%d at %g frames/s, %d threads\n",
               task_list.size(), variants->size(), static_cast<long long>(*n), static_cast<long long>(*seed),
-              flags.get("mode")->c_str(), rejection.c_str(), tr::feedback_name(*feedback), show_signals.c_str(), settings.width, settings.height, settings.fps, thread_count);
+              flags.get("mode")->c_str(), rejection.c_str(), static_cast<double>(model->reject_threshold), tr::feedback_name(*feedback), show_signals.c_str(), settings.width, settings.height, settings.fps, thread_count);
   std::fflush(stdout);
   const tr::TrialRunner runner(*model, settings, filters);
   Progress progress("afeis trials");
@@ -379,7 +393,8 @@ int run_trials(const std::vector<std::string>& args) {
   if (!report.empty()) {
     std::ofstream md(report);
     md << "# afeis trials\n\n`afeis trials " << join(args) << "`\n\n"
-       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << ", feedback "
+       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << " (threshold "
+       << model->reject_threshold << "), feedback "
        << tr::feedback_name(*feedback) << ", signals shown " << show_signals << ", " << settings.width << "x"
        << settings.height << " at " << settings.fps << " frames/s, seed " << *seed << ".\n\n"
        << table_text(summary, true) << "\n" << totals.str() << "\n![chart](" << fs::path(chart_path).filename().string()

@@ -39,7 +39,7 @@ TEST(TrialsCli, SliceIsReproducibleAndShaped) {
       R"(\{"task":4,"variant":"ten","success":[01],"n":1,"wrong_program":0\}\],"min_success_rate":(0|1)\})");
   // With read-back (the default) no different program is ever sent.
   EXPECT_TRUE(std::regex_match(json, shape)) << json;
-  EXPECT_NE(one.out.find("feedback readback, signals shown on"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("reject threshold 0.8, feedback readback, signals shown on"), std::string::npos) << one.out;
   EXPECT_EQ(json, last_line(two.out)) << "same seed, another thread count";
   // The paper's column is printed beside ours.
   EXPECT_NE(one.out.find("paper S/F"), std::string::npos) << one.out;
@@ -65,6 +65,7 @@ TEST(TrialsCli, BadFlagsNamed) {
                         Case{"--repeat-gap-ms -1", "--repeat-gap-ms must be a whole number from 0 to 600000, got '-1'"},
                         Case{"--rejection maybe", "--rejection must be 'on' or 'off', got 'maybe'"},
                         Case{"--show-signals yes", "--show-signals must be 'on' or 'off', got 'yes'"},
+                        Case{"--reject-threshold 1.5", "--reject-threshold must be a number from 0 to 1, got '1.5' (or 'model')"},
                         Case{"--golden /nonexistent-trials", "/nonexistent-trials: cannot read the task folder"}}) {
     const Outcome r = run_afeis(std::string("trials ") + c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;

@@ -242,6 +242,16 @@ TEST(TrialDiver, NextSignCorrectsWhatTheDisplayShows) {
   EXPECT_EQ(next_sign(meant, shown("A 1 A l_shape B"), roles), "") << "all in, nothing to confirm";
 }
 
+// The field keymaps, golden task `number`, and a diver who always looks: what
+// the closed-loop diver's tests start from.
+ki::KeymapSet field_keymaps() { return load("keymaps/field", vocabulary()); }
+Result<Task> golden_task(int number) { return find_task(kRoot + "/tests/interpreter/golden", number); }
+DiverModel watching_diver() {
+  DiverModel model;
+  model.look_away_probability = 0.0;
+  return model;
+}
+
 // Feeds the diver's new signs to `in` as if each was confirmed at once, and
 // shows the result as the trials runner does.
 void take_all(const ClosedLoopDiver& diver, std::size_t* fed, ki::Interpreter* in, Display* shown) {
@@ -263,12 +273,10 @@ void take_all(const ClosedLoopDiver& diver, std::size_t* fed, ki::Interpreter* i
 }
 
 TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
-  const auto vocab = vocabulary();
-  const ki::KeymapSet field = load("keymaps/field", vocab);
-  auto task = find_task(kRoot + "/tests/interpreter/golden", 8);
+  const ki::KeymapSet field = field_keymaps();
+  auto task = golden_task(8);
   ASSERT_TRUE(task.ok()) << task.error().message;
-  DiverModel model;
-  model.look_away_probability = 0.0;
+  DiverModel model = watching_diver();
   int aborts = 0;
   std::vector<std::string> without_log;
   for (std::uint64_t run = 0; run < 80; ++run) {
@@ -310,15 +318,13 @@ TEST(TrialDiver, ClosedLoopSignsEachStatementAndConfirmsIt) {
 
 // A system that never takes an UNDO: the diver's corrections all fail.
 TEST(TrialDiver, TwoFailedCorrectionsAbortAndSignTheStatementAgain) {
-  const auto vocab = vocabulary();
-  const ki::KeymapSet field = load("keymaps/field", vocab);
-  auto task = find_task(kRoot + "/tests/interpreter/golden", 1);
+  const ki::KeymapSet field = field_keymaps();
+  auto task = golden_task(1);
   ASSERT_TRUE(task.ok()) << task.error().message;
   const Roles roles = roles_of(*field.slot(0));
   const std::vector<std::string> meant = task->statements.at(0);
   for (int restart_after : {2, 0}) {
-    DiverModel model;
-    model.look_away_probability = 0.0;
+    DiverModel model = watching_diver();
     model.undo_probability = 1.0;  // a slip, which needs an UNDO
     model.abort_probability = 0.0;
     model.restart_after = restart_after;
@@ -369,12 +375,10 @@ TEST(TrialDiver, TwoFailedCorrectionsAbortAndSignTheStatementAgain) {
 // log the diver takes the late change for the sign held and goes on; with
 // it, the diver holds the sign on until the log shows that one.
 TEST(TrialDiver, WithTheLogALateSignIsNotTakenForTheOneHeld) {
-  const auto vocab = vocabulary();
-  const ki::KeymapSet field = load("keymaps/field", vocab);
-  auto task = find_task(kRoot + "/tests/interpreter/golden", 1);
+  const ki::KeymapSet field = field_keymaps();
+  auto task = golden_task(1);
   ASSERT_TRUE(task.ok()) << task.error().message;
-  DiverModel model;
-  model.look_away_probability = 0.0;
+  DiverModel model = watching_diver();
   model.undo_probability = 0.0;
   model.abort_probability = 0.0;
   for (bool reads_log : {true, false}) {

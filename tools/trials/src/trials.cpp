@@ -77,9 +77,9 @@ struct FrameNote {
 
 // The trace's lines (InteractionResult::trace): each sign of `script` held,
 // with what its frames were read as, most first, merged in time order with
-// `confirmed` (time, line).
+// `events` (time, line: the signals confirmed, the diver's decisions).
 std::vector<std::string> make_trace(const sy::Script& script, const std::vector<FrameNote>& frames,
-                                    std::vector<std::pair<double, std::string>> confirmed, double fps) {
+                                    std::vector<std::pair<double, std::string>> events, double fps) {
   std::vector<std::pair<double, std::string>> lines;
   std::vector<std::vector<const FrameNote*>> of_step(script.steps.size());
   for (const FrameNote& f : frames)
@@ -97,7 +97,7 @@ std::vector<std::string> make_trace(const sy::Script& script, const std::vector<
     for (const auto& [read, n] : counts) line += " " + read + "x" + std::to_string(n);
     lines.emplace_back(of_step[i].front()->t_s, line);
   }
-  lines.insert(lines.end(), confirmed.begin(), confirmed.end());
+  lines.insert(lines.end(), events.begin(), events.end());
   std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::string> out;
   for (const auto& [t, line] : lines) out.push_back(seconds_text(t) + " " + line);
@@ -286,7 +286,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
       shown.emplace_back(t_ms, display);
   };
   std::vector<FrameNote> frame_notes;
-  std::vector<std::pair<double, std::string>> confirmed_notes;
+  std::vector<std::pair<double, std::string>> event_notes;
   auto accept = [&](const std::vector<ki::ConfirmedSignal>& signals) {
     for (const ki::ConfirmedSignal& s : signals) {
       out.confirmed.push_back(s.gesture);
@@ -299,7 +299,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
         std::string line = "=> " + s.gesture + " " + disposition_name(fed.disposition) + ", shown:";
         for (const std::string& g : display.pending) line += " " + g;
         if (display.awaiting) line += " (awaiting CONFIRM)";
-        confirmed_notes.emplace_back(static_cast<double>(s.t_ms) / 1000.0, line);
+        event_notes.emplace_back(static_cast<double>(s.t_ms) / 1000.0, line);
       }
     }
   };
@@ -414,7 +414,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
     out.intended = diver.signed_signs();
     if (settings_.trace) {
       played = diver.script();
-      confirmed_notes.insert(confirmed_notes.end(), diver.decisions().begin(), diver.decisions().end());
+      event_notes.insert(event_notes.end(), diver.decisions().begin(), diver.decisions().end());
     }
   }
   const std::int64_t end_ms = std::llround(out.frames / settings_.fps * 1000.0) + settings_.flush_ms;
@@ -424,7 +424,7 @@ Result<InteractionResult> TrialRunner::run_one(const Cell& cell, std::uint64_t i
   out.duration_s = out.frames / settings_.fps;
   out.outcome = classify(cell.task->expected_programs, out.sent);
   out.errors = align_signals(out.intended, out.confirmed);
-  if (settings_.trace) out.trace = make_trace(played, frame_notes, std::move(confirmed_notes), settings_.fps);
+  if (settings_.trace) out.trace = make_trace(played, frame_notes, std::move(event_notes), settings_.fps);
   return out;
 }
 

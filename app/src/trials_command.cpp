@@ -37,6 +37,13 @@ namespace fs = std::filesystem;
 
 constexpr int kTasks = 8;
 
+// The recognizer's rejection threshold as the trials run it by default
+// (docs/field-trials.md, "Measured: ..."): the shipped model's 0.95 refuses
+// the signs of some divers again and again; 0.8 lets a sign through that
+// the diver could only repeat, and read-back catches what it gets wrong.
+// The reject class stays whatever the threshold.
+constexpr const char* kTrialRejectThreshold = "0.8";
+
 // The edge filter as the trials run it by default (docs/confirmation.md,
 // "Tuned on the field trials"): a longer window against passing shapes, and
 // a gap before the same gesture again against a held sign taken twice.
@@ -202,7 +209,10 @@ int run_trials(const std::vector<std::string>& args) {
       .value("variants", "LIST", "keymap variants: minimal, ten, none", "minimal,ten,none")
       .value("mode", "MODE", "the confirmation filter: edge or window", "edge")
       .value("rejection", "on|off", "the unknown-gesture rejection (reject class and threshold)", "on")
+      .value("reject-threshold", "P", "a gesture below this probability is unknown; 'model': the model file's",
+             kTrialRejectThreshold)
       .value("feedback", "KIND", "what the diver sees: none, display or readback (docs/field-trials.md)", "readback")
+      .value("show-signals", "on|off", "the display also lists the signals taken, newest last", "on")
       .value("report", "FILE", "also write a markdown report, and FILE's name with .png: a bar chart")
       .value("keymap-out", "DIR", "write the variants' keymaps to DIR/taskN-VARIANT/")
       .value("threads", "T", "interactions run at once; 0: every core", "0")
@@ -243,6 +253,10 @@ int run_trials(const std::vector<std::string>& args) {
   if (!feedback) {
     return flags.usage_error("--feedback must be 'none', 'display' or 'readback', got '" + *flags.get("feedback") + "'");
   }
+  const std::string show_signals = *flags.get("show-signals");
+  if (show_signals != "on" && show_signals != "off") {
+    return flags.usage_error("--show-signals must be 'on' or 'off', got '" + show_signals + "'");
+  }
   const std::string report = flags.get("report").value_or("");
   const std::string chart_path = report.empty() ? "" : fs::path(report).replace_extension(".png").string();
   if (!report.empty()) {
@@ -257,6 +271,11 @@ int run_trials(const std::vector<std::string>& args) {
   const std::string model_path = flags.get("model").value_or(pipeline::default_model_path());
   auto model = cnn::load_model(model_path);
   if (!model.ok()) return flags.usage_error("--model " + model.error().message);
+  if (*flags.get("reject-threshold") != "model") {
+    auto threshold = flags.get_double("reject-threshold", 0.0, 1.0);
+    if (!threshold.ok()) return flags.usage_error(threshold.error().message + " (or 'model')");
+    model->reject_threshold = static_cast<float>(*threshold);
+  }
   std::vector<std::string> vocabulary = model->class_names;
   if (cnn::reject_class_of(vocabulary) >= 0) vocabulary.pop_back();
 
@@ -305,12 +324,14 @@ int run_trials(const std::vector<std::string>& args) {
   settings.rejection = rejection == "on";
   settings.feedback = *feedback;
   settings.seed = static_cast<std::uint64_t>(*seed);
+  settings.trace = !report.empty();
+  settings.show_signals = show_signals == "on";
   const int thread_count = *threads > 0 ? static_cast<int>(*threads)
                                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::printf("afeis trials: %zu tasks x %zu variants x %lld interactions, seed %lld, filter %s, rejection %s, "
-              "feedback %s, %dx%d at %g frames/s, %d threads\n",
+              "reject threshold %g, feedback %s, signals shown %s, %dx%d at %g frames/s, %d threads\n",
               task_list.size(), variants->size(), static_cast<long long>(*n), static_cast<long long>(*seed),
-              flags.get("mode")->c_str(), rejection.c_str(), tr::feedback_name(*feedback), settings.width, settings.height, settings.fps, thread_count);
+              flags.get("mode")->c_str(), rejection.c_str(), static_cast<double>(model->reject_threshold), tr::feedback_name(*feedback), show_signals.c_str(), settings.width, settings.height, settings.fps, thread_count);
   std::fflush(stdout);
   const tr::TrialRunner runner(*model, settings, filters);
   Progress progress("afeis trials");
@@ -345,6 +366,11 @@ int run_trials(const std::vector<std::string>& args) {
                << tr::outcome_name(r.outcome) << (r.undo ? ", undo" : "") << (r.abort ? ", abort" : "")
                << (r.second_hand ? ", second hand" : "") << "; meant `" << join(r.intended) << "`, confirmed `"
                << join(r.confirmed) << "`" << (r.sent.empty() ? "" : ", sent `" + join(r.sent) + "`") << "\n";
+      if (!r.trace.empty()) {
+        failures << "\n  ```\n";
+        for (const std::string& line : r.trace) failures << "  " << line << "\n";
+        failures << "  ```\n\n";
+      }
     }
   }
   const std::string table = table_text(summary, false);
@@ -367,8 +393,9 @@ int run_trials(const std::vector<std::string>& args) {
   if (!report.empty()) {
     std::ofstream md(report);
     md << "# afeis trials\n\n`afeis trials " << join(args) << "`\n\n"
-       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << ", feedback "
-       << tr::feedback_name(*feedback) << ", " << settings.width << "x"
+       << "Filter `" << *flags.get("mode") << "`, rejection " << rejection << " (threshold "
+       << model->reject_threshold << "), feedback "
+       << tr::feedback_name(*feedback) << ", signals shown " << show_signals << ", " << settings.width << "x"
        << settings.height << " at " << settings.fps << " frames/s, seed " << *seed << ".\n\n"
        << table_text(summary, true) << "\n" << totals.str() << "\n![chart](" << fs::path(chart_path).filename().string()
        << ")\n\n## Failed interactions\n\n" << (failures.str().empty() ? "None.\n" : failures.str());

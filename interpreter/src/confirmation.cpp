@@ -232,14 +232,13 @@ class EdgeFilter final : public ConfirmationFilter {
     return out;
   }
 
-  // Only expires: with no new frame there is no new evidence, so neither an
-  // accept nor a release is decided here. That also makes flush() calls
-  // invisible to the result, since the next push would expire the same
-  // frames.
-  std::vector<ConfirmedSignal> flush(std::int64_t now_ms) override {
-    expire(clock_.observe(now_ms));
-    return {};
-  }
+  // Nothing: with no new frame there is no new evidence, so neither an
+  // accept nor a release is decided here, and the next push expires what
+  // is old by its own time. Not even the clock moves: `now_ms` is the
+  // caller's estimate of the camera's time, ahead of frames still in flight
+  // when they are late, and a clock moved past them would take them all as
+  // at `now_ms`, piled up (ConfirmationEdgeTest.AFlushAhead...).
+  std::vector<ConfirmedSignal> flush(std::int64_t /*now_ms*/) override { return {}; }
 
   void reset() override {
     clock_.reset();

@@ -182,12 +182,13 @@ class System {
         << text << "'";
   }
 
-  // One frame of the test's camera ("test-camera"), numbered and stamped now:
-  // `f` says what it saw (a hand's box for FOLLOW, a gesture, or nothing).
-  void publish_frame(msg::GestureFrame f) {
+  // One frame of the test's camera ("test-camera"), numbered and stamped
+  // `stamp_ns` (default now): `f` says what it saw (a hand's box for
+  // FOLLOW, a gesture, or nothing).
+  void publish_frame(msg::GestureFrame f, std::int64_t stamp_ns = 0) {
     f.source_id("test-camera");
     f.seq(++seq_);
-    f.stamp_ns(now_ns());
+    f.stamp_ns(stamp_ns != 0 ? stamp_ns : now_ns());
     ASSERT_TRUE(frames_->write(f).ok());
   }
 
@@ -205,18 +206,21 @@ class System {
   }
 
  private:
-  // The camera: a frame every 15 ms for `hold`, each stamped when sent.
+  // The camera: a frame every 15 ms for `hold`, each stamped with the time
+  // it was due, as the recognizer stamps a frame with its capture time:
+  // frames this process sends late (a loaded machine) keep their spacing.
   // Between frames it serves the observer, woken by its news; the frame
   // clock is the camera's rate, not a wait for anything.
   void publish_for(int class_index, std::chrono::milliseconds hold) {
     using Clock = std::chrono::steady_clock;
     auto next = Clock::now();
     const auto end = next + hold;
-    while (next < end) {
+    const std::int64_t first_ns = now_ns();
+    for (std::int64_t k = 0; next < end; ++k) {
       msg::GestureFrame f;
       f.class_index(static_cast<int16_t>(class_index));
       f.confidence(class_index >= 0 ? 0.99f : 0.0f);
-      publish_frame(f);
+      publish_frame(f, first_ns + k * 15'000'000);
       next += 15ms;
       for (auto now = Clock::now(); now < next; now = Clock::now()) {
         node_->wait(std::chrono::ceil<std::chrono::milliseconds>(next - now));

@@ -254,6 +254,28 @@ TEST(ConfirmationEdgeTest, FlushExpiresButAcceptsNothing) {
   EXPECT_EQ(signals[0].t_ms, 140);
 }
 
+// The interpreter flushes on its own clock's estimate of the camera's
+// (docs/confirmation.md): when frames are late (a loaded computer, a slow
+// link), that estimate runs ahead of frames still in flight. A flush must
+// not move the filter's time past them, or they are all taken as at the
+// flush's time: here 10 frames of no hand and the first 7 of the D would
+// pile up at 400 ms and hold D under accept_support to its end.
+TEST(ConfirmationEdgeTest, AFlushAheadOfFramesStillInFlightChangesNothing) {
+  const auto stream = make_stream({no_hand(20), hold("D", 22), no_hand(20)}, 66);  // a frame every 15 ms
+  auto plain = make_filter(edge_config());
+  const Names expected = names(run(*plain, stream));
+  ASSERT_EQ(expected, (Names{"D"}));
+  auto f = make_filter(edge_config());
+  std::vector<ConfirmedSignal> signals;
+  for (std::size_t i = 0; i < stream.size(); ++i) {
+    for (auto& s : f->push(stream[i])) signals.push_back(s);
+    if (i == 9) {
+      EXPECT_TRUE(f->flush(400).empty());  // the 10th frame is at 136 ms
+    }
+  }
+  EXPECT_EQ(names(signals), expected);
+}
+
 TEST(ConfirmationEdgeTest, EarlierFrameIsClampedToPreviousTime) {
   auto f = make_filter(edge_config());
   EXPECT_TRUE(f->push(Recognition{1000, "A", 0.9}).empty());

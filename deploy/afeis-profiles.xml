@@ -22,7 +22,13 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <!-- Same host: shared memory; across hosts: UDP. -->
+      <!-- UDPv4 on the same host too (docs/tether.md, "Shared memory lost
+           messages"): Fast DDS 2.9.1's shared-memory transport recycles a
+           sender's oldest buffers once its 512 are in use, even those still
+           queued for a reader that has not read them, and a service started
+           beside busy ones lost handshake and key messages that way (1-3 s
+           repairs each). afeis.shm stays defined for the emulated arm64
+           tests, where UDP does not work (deploy/build-arm64.sh). -->
       <transport_descriptor>
         <transport_id>afeis.shm</transport_id>
         <type>SHM</type>
@@ -38,7 +44,6 @@
     <participant profile_name="afeis.participant" is_default_profile="true">
       <rtps>
         <userTransports>
-          <transport_id>afeis.shm</transport_id>
           <transport_id>afeis.udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -141,14 +141,14 @@ export QEMU_LD_PREFIX="$sysroot"
 # refuses setsockopt IP_MULTICAST_IF (ENOPROTOOPT), the transport opens no
 # output channel and nothing is discovered, even through a discovery server.
 # Between emulated processes the services use the shipped profile file with
-# shared memory only (AFEIS_PROFILES, the services' default profile file);
-# on a real arm64 computer the shipped file, UDP included, applies.
+# shared memory instead of UDP (AFEIS_PROFILES, the services' default profile file);
+# on a real arm64 computer the shipped file (UDP) applies.
 if [[ $tests != none ]]; then
   mkdir -p "$out"
-  sed '/<userTransports>/,/<\/userTransports>/{/afeis\.udp/d}' "$root/deploy/afeis-profiles.xml" \
+  sed '/<userTransports>/,/<\/userTransports>/{s/afeis\.udp/afeis.shm/}' "$root/deploy/afeis-profiles.xml" \
     >"$out/afeis-profiles-emulated.xml"
   if cmp -s "$root/deploy/afeis-profiles.xml" "$out/afeis-profiles-emulated.xml"; then
-    echo "build-arm64: deploy/afeis-profiles.xml: no afeis.udp in userTransports to take out" >&2
+    echo "build-arm64: deploy/afeis-profiles.xml: no afeis.udp in userTransports to replace" >&2
     exit 1
   fi
   export AFEIS_PROFILES="$out/afeis-profiles-emulated.xml"

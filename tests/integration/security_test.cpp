@@ -470,15 +470,18 @@ TEST(RogueTest, AConsoleIdentityCannotSendAProgramButItsAbortArrives) {
 
 // ---- replay ------------------------------------------------------------
 
-// The vehicle's QoS profile for the wire tests: deploy/afeis-profiles.xml
-// without shared memory, so that everything that reaches the vehicle goes
-// as UDP datagrams over lo, where UdpCapture sees it.
+// The vehicle's QoS profile for the wire tests: deploy/afeis-profiles.xml,
+// whose only transport is UDP (no shared memory), so that everything that
+// reaches the vehicle goes as UDP datagrams over lo, where UdpCapture sees it.
 std::string udp_only_profiles(const TempDir& dir) {
   std::string xml = read(kProfiles);
-  const std::string shm = "<userTransports>\n          <transport_id>afeis.shm</transport_id>\n";
-  const auto at = xml.find(shm);
-  EXPECT_NE(at, std::string::npos) << kProfiles << ": afeis.shm is no longer the first of userTransports";
-  if (at != std::string::npos) xml.replace(at, shm.size(), "<userTransports>\n");
+  const auto from = xml.find("<userTransports>");
+  const auto to = xml.find("</userTransports>", from);
+  EXPECT_TRUE(from != std::string::npos && to != std::string::npos) << kProfiles << ": no <userTransports>";
+  if (from != std::string::npos && to != std::string::npos) {
+    EXPECT_EQ(xml.substr(from, to - from).find("afeis.shm"), std::string::npos)
+        << kProfiles << ": shared memory is among userTransports";
+  }
   // And a fixed participant id: the vehicle restarted after a kill -9 then
   // listens on the ports of the one it replaced, as before the services took
   // a new id per process (docs/dds.md), so that a replay to those ports
@@ -543,7 +546,7 @@ std::size_t count(const std::string& text, const std::string& what) {
 }
 
 // A program runs once, whatever comes again. The vehicle has no shared
-// memory (udp_only_profiles), so that what the legitimate interpreter's
+// memory (udp_only_profiles, as shipped), so that what the legitimate interpreter's
 // participant sends it while its program goes (handshake, discovery, the
 // program, heartbeats) is captured on lo; it is then sent again byte for
 // byte to the same addresses and ports: (a) to the vehicle that ran it; (b)

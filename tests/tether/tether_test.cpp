@@ -164,8 +164,8 @@ TEST(TetherTest, ACutOf10sLosesTheVehicleTopsideButNothingOnTheVehicleSideAndThe
   // The cut comes as the diver signs the second program's RIGHT (the first
   // 2 of the script): its count and END are signed during the cut. Early
   // enough that the interpreter, killed once the program is accepted, has
-  // 8 s of the cut to find the others again (secure: 0.4-6.7 s in 30
-  // runs, docs/tether.md).
+  // 8 s of the cut to find the others again (secure, UDP only: 0.8-3.5 s
+  // after the kill in 15 runs, docs/tether.md).
   ASSERT_TRUE(h.wait_line("vehicle", ": 2 accepted", 15s));
   h.link().cut();
   const auto cut_at = Clock::now();

@@ -316,10 +316,8 @@ class TwoHosts {
     AFEIS_TRY(topside, adjusted(o_.files.topside_launch, topside_changes));
     const std::string vehicle_file = dir_.write("vehicle.yaml", *vehicle);
     const std::string topside_file = dir_.write("topside.yaml", *topside);
-    // This process shares no /dev/shm with the topside's services: UDP only.
-    AFEIS_TRY(profiles, adjusted(o_.files.profiles, {{"<userTransports>\n          <transport_id>afeis.shm</transport_id>",
-                                                      "<userTransports>"}}));
-    const std::string profiles_file = dir_.write("udp-profiles.xml", *profiles);
+    // The shipped profile, as the services load it.
+    const std::string profiles_file = kRoot + "/" + o_.files.profiles;
 
     // This process joins the topside host and discovers like the console:
     // secure with an identity of its own, or plain as a client of the

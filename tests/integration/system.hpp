@@ -185,10 +185,10 @@ class System {
   // One frame of the test's camera ("test-camera"), numbered and stamped
   // `stamp_ns` (default now): `f` says what it saw (a hand's box for
   // FOLLOW, a gesture, or nothing).
-  void publish_frame(msg::GestureFrame f, std::int64_t stamp_ns = 0) {
+  void publish_frame(msg::GestureFrame f, std::optional<std::int64_t> stamp_ns = std::nullopt) {
     f.source_id("test-camera");
     f.seq(++seq_);
-    f.stamp_ns(stamp_ns != 0 ? stamp_ns : now_ns());
+    f.stamp_ns(stamp_ns.value_or(now_ns()));
     ASSERT_TRUE(frames_->write(f).ok());
   }
 

@@ -19,9 +19,12 @@ std::string run_console(int domain, const std::string& profiles, std::vector<std
   CommonFlags flags;
   flags.domain = domain;
   flags.profiles = profiles;
-  std::vector<std::string> run = {"console", "--duration", "3"};
+  // 6 s: a new participant can miss a peer's reply to its first
+  // announcement and then waits up to 3 s for the next (docs/tether.md,
+  // "Shared memory lost messages"); one such run of 3 s saw nothing.
+  std::vector<std::string> run = {"console", "--duration", "6"};
   run.insert(run.end(), args.begin(), args.end());
-  Finished r = run_until_exit(flags, System::service("console", run), 10s);
+  Finished r = run_until_exit(flags, System::service("console", run), 15s);
   EXPECT_EQ(r.code, 0) << r.out;
   return r.out;
 }

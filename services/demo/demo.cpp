@@ -162,6 +162,10 @@ int run_demo(const std::vector<std::string>& args) {
     }
     if (s.run[0] == "recognizer") {
       s.run.insert(s.run.end(), {"--camera", "synthetic:" + script});
+      // The recorder must hear the first sign: the script waits for it too
+      // (it matched the camera up to 3 s after the interpreter, once in ~40
+      // runs, and missed the first sign).
+      if (!record.empty()) s.run.insert(s.run.end(), {"--wait-for", "interpreter, record"});
     }
     if (s.run[0] == "interpreter") s.run.insert(s.run.end(), {"--keymaps", keymaps, "--fresh"});
     if (s.run[0] == "vehicle") s.run.push_back("--fresh");

@@ -43,6 +43,10 @@ Flags recognizer_flags() {
       .value("snapshot-vehicles", "LIST",
              "the vehicles whose photos this camera takes: ids separated by commas, or * for every vehicle "
              "(default: config 'snapshot_vehicles', else *)")
+      .value("wait-for", "LIST",
+             "a script starts once these services read gesture/frames and gesture/vocabulary: names separated "
+             "by commas, of interpreter, vehicle, console, record; \"\" none (default: config 'wait_for', else "
+             "none)")
       .value("preview-fps", "N",
              "camera/preview pictures per second at most, 0-30; 0: none (default: config 'preview_fps', else 4)");
   return flags;
@@ -151,7 +155,8 @@ Result<RecognizerSettings> read_recognizer_settings(const Flags& flags) {
   s.source.seed = static_cast<std::uint64_t>(*seed);
   s.top_k = static_cast<int>(*top_k);
   s.wait_for_readers = static_cast<int>(*readers);
-  AFEIS_TRY(services, parse_services(*wait_for, c.where("wait_for")));
+  AFEIS_TRY(services, parse_services(flags.get("wait-for").value_or(*wait_for),
+                                     flags.has("wait-for") ? std::string("--wait-for") : c.where("wait_for")));
   s.wait_for = std::move(*services);
   s.lead_in_s = *lead_in;
   s.exit_at_end = *exit_at_end || flags.has("exit-at-end");

@@ -119,6 +119,18 @@ TEST(RecognizerSettingsTest, WaitForNamesServices) {
   auto none = settings({"--config", dir.write("d.yaml", camera)});
   ASSERT_TRUE(none.ok()) << none.error().message;
   EXPECT_TRUE(none->wait_for.empty());
+  // --wait-for replaces the file's list (afeis demo --record adds the recorder).
+  auto flag = settings({"--config", dir.write("e.yaml", camera + "wait_for: console\n"), "--wait-for",
+                        "interpreter, record"});
+  ASSERT_TRUE(flag.ok()) << flag.error().message;
+  EXPECT_EQ(flag->wait_for, (std::vector<std::string>{"interpreter", "record"}));
+  auto cleared = settings({"--config", dir.file("e.yaml"), "--wait-for", ""});
+  ASSERT_TRUE(cleared.ok()) << cleared.error().message;
+  EXPECT_TRUE(cleared->wait_for.empty());
+  auto bad_flag = settings({"--config", dir.file("e.yaml"), "--wait-for", "recorder"});
+  ASSERT_FALSE(bad_flag.ok());
+  EXPECT_EQ(bad_flag.error().message.rfind("--wait-for 'recorder': 'recorder' is none of", 0), 0u)
+      << bad_flag.error().message;
 }
 
 // Participants by run_service's names: "afeis console" has no id, an

@@ -162,9 +162,9 @@ int run_demo(const std::vector<std::string>& args) {
     }
     if (s.run[0] == "recognizer") {
       s.run.insert(s.run.end(), {"--camera", "synthetic:" + script});
-      // The recorder must hear the first sign: the script waits for it too
-      // (it matched the camera up to 3 s after the interpreter, once in ~40
-      // runs, and missed the first sign).
+      // The recorder must hear the first sign, so the script waits for it
+      // too: it can match the camera up to 3 s after the interpreter, and
+      // once in CI the file lacked the first sign (docs/recording.md).
       if (!record.empty()) s.run.insert(s.run.end(), {"--wait-for", "interpreter, record"});
     }
     if (s.run[0] == "interpreter") s.run.insert(s.run.end(), {"--keymaps", keymaps, "--fresh"});
@@ -236,8 +236,11 @@ int run_demo(const std::vector<std::string>& args) {
   if (!security_dir.empty()) cf.security = security_dir;
   LauncherOptions lo;
   lo.output = [verbose](const std::string& service, const std::string& line, bool is_stderr) {
-    // Warnings and errors always; the rest with --verbose.
-    if (verbose || line.find(" error: ") != std::string::npos || line.find(" warn: ") != std::string::npos) {
+    // Warnings and errors always, and a command's own error on stderr
+    // ("afeis record: --out ...: the folder ... does not exist"); the rest
+    // with --verbose.
+    if (verbose || line.find(" error: ") != std::string::npos || line.find(" warn: ") != std::string::npos ||
+        (is_stderr && line.rfind("afeis ", 0) == 0)) {
       (is_stderr ? std::cerr : std::cout) << "  [" << service << "] " << line << std::endl;
     }
   };
@@ -328,7 +331,16 @@ int run_demo(const std::vector<std::string>& args) {
   } else {
     std::cout << "\nFAILED: " << failure << "\n";
   }
-  if (!record.empty()) std::cout << "the run is recorded in " << record << " (afeis record info " << record << ")\n";
+  if (!record.empty()) {
+    const auto recorder = launcher.exit_code("record");
+    if (recorder == 0) {
+      std::cout << "the run is recorded in " << record << " (afeis record info " << record << ")\n";
+    } else {
+      std::cout << "the run is not recorded in full: the recorder "
+                << (recorder ? "exited with code " + std::to_string(*recorder) : std::string("did not stop"))
+                << " (its error is above)\n";
+    }
+  }
   if (!report.empty()) {
     std::ofstream out(report);
     out << "{\"ok\":" << (ok ? "true" : "false") << ",\"vehicles\":[" << vehicles_json << "],\"signed\":" << program_json(want)

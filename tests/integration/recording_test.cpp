@@ -5,6 +5,8 @@
 // - three real recorders (zstd, LZ4, no compression) hear samples this
 //   process publishes on six topics; node decodes each and compares every field;
 // - a recorder killed with SIGKILL leaves a file readable up to its last chunk;
+// - `afeis demo --record` to a folder that is not there names the
+//   recorder's error and claims no file;
 // - `afeis demo --record` records the worked example; record info names its
 //   program; dryrun --mcap finds it again without DDS; replayed --from
 //   gesture/frames into a fresh interpreter and vehicle, the same program
@@ -273,6 +275,23 @@ TEST(RecordCrashTest, AKilledRecordersFileIsReadUpToItsLastChunk) {
   EXPECT_NE(info.out.find("cut: the file ends"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("read up to the last complete chunk"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("gesture/frames"), std::string::npos) << info.out;
+}
+
+// ---- A recorder that cannot write: the demo says why, and claims no file. ----
+
+TEST(DemoRecordingTest, ARecorderThatCannotWriteIsNamedWithItsError) {
+  testing::TempDir dir("record-demo-bad");
+  const std::string file = dir.file("no-such-folder/dive.mcap");
+  const auto demo = testing::run_afeis("demo --headless --domain 44 --timeout 30 --record " + q(file));
+  EXPECT_EQ(demo.code, 1) << demo.out;
+  EXPECT_NE(demo.out.find("[record] afeis record: --out " + file + ": the folder " + dir.file("no-such-folder") +
+                          " does not exist"),
+            std::string::npos)
+      << demo.out;
+  EXPECT_NE(demo.out.find("FAILED: service record exited with code 2"), std::string::npos) << demo.out;
+  EXPECT_NE(demo.out.find("the run is not recorded in full: the recorder exited with code 2"), std::string::npos)
+      << demo.out;
+  EXPECT_EQ(demo.out.find("the run is recorded in"), std::string::npos) << demo.out;
 }
 
 // ---- The worked example, recorded by the demo and replayed. ----
